@@ -1,0 +1,56 @@
+"""The formulas of Li Yan, Wu Lin & Fan Wei (1990), as printed and as geometrically correct.
+
+Section 2, eye-in-hand (:mod:`eyebench.paper.eye_in_hand`): the camera-to-base chain
+``mu T1(theta) T2(phi) T3(psi) D``, its psi = 0 form eq. (2-1), the back-projection of an image
+point (2-2) and the base coordinates of a point with one known coordinate (2-3)-(2-8).
+
+Section 3, fixed camera (:mod:`eyebench.paper.fixed`): the 11-parameter DLT (3-1), location
+from one image with one known coordinate, and two-image triangulation (3-2).
+
+Conventions: ``docs/conventions.md`` and the docstring of :mod:`eyebench.paper.eye_in_hand`.
+Errata: ``docs/paper-errata.md`` and :mod:`eyebench.paper.errata`.
+"""
+
+from eyebench.paper.eye_in_hand import (
+    PAPER_CAM_FROM_CV,
+    VARIANTS,
+    D_matrix,
+    PaperCamera,
+    backproject,
+    eq_2_1,
+    image_distance,
+    image_point_in_base,
+    matrix_from_paper_angles,
+    opencv_from_paper,
+    paper_angles_from_matrix,
+    paper_camera_from_cam2base,
+    paper_from_opencv,
+    pixel_to_base_matrix,
+    project,
+    projection_matrix,
+    rotation,
+)
+from eyebench.paper.fixed import dlt_calibrate, locate_with_known, triangulate
+
+__all__ = [
+    "PAPER_CAM_FROM_CV",
+    "VARIANTS",
+    "D_matrix",
+    "PaperCamera",
+    "backproject",
+    "dlt_calibrate",
+    "eq_2_1",
+    "image_distance",
+    "image_point_in_base",
+    "locate_with_known",
+    "matrix_from_paper_angles",
+    "opencv_from_paper",
+    "paper_angles_from_matrix",
+    "paper_camera_from_cam2base",
+    "paper_from_opencv",
+    "pixel_to_base_matrix",
+    "project",
+    "projection_matrix",
+    "rotation",
+    "triangulate",
+]

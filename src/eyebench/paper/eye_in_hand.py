@@ -1,0 +1,439 @@
+"""Section 2 of Li, Wu & Fan (1990): the eye-in-hand object-image relations.
+
+Conventions (also in ``docs/conventions.md``)
+---------------------------------------------
+- Lengths in mm, angles in radians, ``Ku``/``Kv`` in px/mm, ``u0``/``v0`` in px.
+- The paper's camera frame has its origin at the lens centre, the optical axis along camera
+  **+Y**, image x' along camera X and image z' along camera Z; the image plane lies at distance
+  ``f`` in front of the lens, so an image point is the camera-frame point ``(x', f, z')``.
+- A point with camera coordinates (Xc, Yc, Zc), Yc > 0, images at ``x' = f Xc / Yc``,
+  ``z' = f Zc / Yc`` and pixel ``u = u0 + Ku x'``, ``v = v0 + Kv z'``.
+- Camera-to-base rotation ``R = T1(theta) T2(phi) T3(psi)`` with the matrices exactly as
+  printed in section 2.1: T1 an active rotation about Z by theta, T2 about X by phi and
+  ``T3 = [[c, 0, -s], [0, 1, 0], [s, 0, c]]``, an active rotation about Y by **-psi**.
+- ``mu`` is the translation to the lens position ``(x_l, y_l, z_l)`` in base, so
+  ``p_base = lens + R p_cam`` and ``cam2base = [[R, lens], [0, 1]]``.
+
+What is as printed and what is corrected
+----------------------------------------
+``pixel_to_base_matrix`` is the paper's ``mu T1 T2 T3 D`` (with the evident intent of the
+garbled D matrix); with ``psi_zero=True`` it is eq. (2-1) typed entry by entry.
+``backproject(..., variant="printed")`` is the paper's *method* of eqs. (2-2)-(2-8): the
+back-projection line is ``lambda (x0, y0, z0)``, a line through the **base origin** and the
+image point, with the paper's separate cases for a known coordinate equal to zero.
+``variant="corrected"`` is the ray from the lens through the image point. See
+``docs/paper-errata.md`` for each erratum, the condition under which the variants agree, and
+the closed form of their difference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from eyebench._checks import (
+    check_array,
+    check_axis,
+    check_choice,
+    check_matrix,
+    check_points,
+    check_scalar,
+    check_uv,
+    check_values,
+)
+from eyebench._errors import DegenerateGeometryError
+
+VARIANTS = ("printed", "corrected")
+ERRORS = ("raise", "mask")
+
+# A ray is "parallel" to the known plane when its direction component along the plane normal
+# is below this fraction of its length: the cut would then lie ~1e12 ray lengths away.
+PARALLEL_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class PaperCamera:
+    """A camera in the paper's parametrisation.
+
+    Parameters
+    ----------
+    theta, phi, psi : float, radians
+        The rotation angles of T1 (about Z), T2 (about X) and T3 (about Y, by -psi).
+    lens : tuple of 3 floats, mm
+        The lens centre ``(x_l, y_l, z_l)`` in the base frame.
+    f : float, mm
+        Image distance of the lens (``f = (mu + 1) F``, see :func:`image_distance`).
+    Ku, Kv : float, px/mm
+        Pixels per millimetre along image x' and z' (``Kv < 0`` when v grows downwards).
+    u0, v0 : float, px
+        The pixel of the image origin (the principal point).
+    """
+
+    theta: float
+    phi: float
+    psi: float
+    lens: tuple[float, float, float]
+    f: float
+    Ku: float
+    Kv: float
+    u0: float
+    v0: float
+
+    def __post_init__(self) -> None:
+        for name in ("theta", "phi", "psi", "u0", "v0"):
+            object.__setattr__(self, name, check_scalar(getattr(self, name), name))
+        object.__setattr__(self, "f", check_scalar(self.f, "f", positive=True))
+        for name in ("Ku", "Kv"):
+            object.__setattr__(self, name, check_scalar(getattr(self, name), name, nonzero=True))
+        lens = check_array(self.lens, "lens", (3,))
+        object.__setattr__(self, "lens", tuple(float(c) for c in lens))
+
+    @property
+    def lens_array(self) -> np.ndarray:
+        """The lens centre in base, shape (3,), mm."""
+        return np.array(self.lens)
+
+    @property
+    def R(self) -> np.ndarray:
+        """Camera-to-base rotation ``T1 T2 T3``, shape (3, 3)."""
+        return rotation(self.theta, self.phi, self.psi)
+
+    @property
+    def cam2base(self) -> np.ndarray:
+        """Camera-to-base homogeneous transform, shape (4, 4)."""
+        T = np.eye(4)
+        T[:3, :3] = self.R
+        T[:3, 3] = self.lens
+        return T
+
+
+def image_distance(F: float, magnification: float) -> float:
+    """Image distance of a thin lens, ``f = (mu + 1) F`` (section 2.1).
+
+    Parameters
+    ----------
+    F : float, mm
+        Focal length of the lens.
+    magnification : float
+        The magnification mu (image size over object size), >= 0.
+    """
+    F = check_scalar(F, "F", positive=True)
+    mu = check_scalar(magnification, "magnification")
+    if mu < 0:
+        raise ValueError(f"magnification: expected a value >= 0, got {mu}")
+    return (mu + 1.0) * F
+
+
+def _T1(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _T2(phi: float) -> np.ndarray:
+    c, s = np.cos(phi), np.sin(phi)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _T3(psi: float) -> np.ndarray:
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+def rotation(theta: float, phi: float, psi: float) -> np.ndarray:
+    """The paper's camera-to-base rotation ``T1(theta) T2(phi) T3(psi)``, shape (3, 3).
+
+    The matrices are typed exactly as printed in section 2.1.
+    """
+    theta = check_scalar(theta, "theta")
+    phi = check_scalar(phi, "phi")
+    psi = check_scalar(psi, "psi")
+    return _T1(theta) @ _T2(phi) @ _T3(psi)
+
+
+matrix_from_paper_angles = rotation
+
+
+def paper_angles_from_matrix(R) -> tuple[float, float, float]:
+    """The paper's (theta, phi, psi) of a camera-to-base rotation matrix.
+
+    ``T1 T2 T3 = Rz(theta) Rx(phi) Ry(-psi)`` is scipy's intrinsic "ZXY" Euler sequence with
+    the last angle negated. phi is returned in [-pi/2, pi/2]; at phi = +-pi/2 (optical axis
+    along base Z) theta and psi are not unique and scipy's choice is returned.
+    """
+    R = check_matrix(R, "R", (3, 3))
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) <= 0:
+        raise ValueError("R: expected a proper rotation matrix (orthonormal, det = +1)")
+    theta, phi, minus_psi = Rotation.from_matrix(R).as_euler("ZXY")
+    return float(theta), float(phi), float(-minus_psi)
+
+
+def paper_camera_from_cam2base(cam2base, f: float, Ku: float, Kv: float, u0: float, v0: float):
+    """A :class:`PaperCamera` from a camera-to-base transform of the paper's camera frame.
+
+    Parameters
+    ----------
+    cam2base : array-like, shape (4, 4)
+        Pose of the paper camera frame (optical axis +Y) in base, mm.
+    f, Ku, Kv, u0, v0 : float
+        Intrinsics as in :class:`PaperCamera`.
+    """
+    T = check_matrix(cam2base, "cam2base", (4, 4))
+    theta, phi, psi = paper_angles_from_matrix(T[:3, :3])
+    return PaperCamera(theta, phi, psi, tuple(T[:3, 3]), f, Ku, Kv, u0, v0)
+
+
+# Columns: the OpenCV camera axes (x right, y down, z optical) in the paper camera frame.
+PAPER_CAM_FROM_CV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def opencv_from_paper(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray]:
+    """OpenCV intrinsics and camera pose of a paper camera.
+
+    Returns
+    -------
+    K : ndarray, shape (3, 3)
+        ``[[Ku f, 0, u0], [0, -Kv f, v0], [0, 0, 1]]``.
+    cam2base_cv : ndarray, shape (4, 4)
+        Pose of the OpenCV camera frame in base.
+    """
+    K = np.array([[cam.Ku * cam.f, 0.0, cam.u0], [0.0, -cam.Kv * cam.f, cam.v0], [0.0, 0.0, 1.0]])
+    T = cam.cam2base
+    T[:3, :3] = T[:3, :3] @ PAPER_CAM_FROM_CV
+    return K, T
+
+
+def paper_from_opencv(K, cam2base_cv, f: float) -> PaperCamera:
+    """The inverse of :func:`opencv_from_paper` for a zero-skew K and a given image distance f."""
+    K = check_matrix(K, "K", (3, 3))
+    T = check_matrix(cam2base_cv, "cam2base_cv", (4, 4))
+    f = check_scalar(f, "f", positive=True)
+    if abs(K[0, 1]) > 1e-12 * abs(K[0, 0]) or not np.allclose(K[2], [0, 0, 1]):
+        raise ValueError("K: the paper's model has no skew; expected K[0, 1] = 0 and K[2] = (0, 0, 1)")
+    T = T.copy()
+    T[:3, :3] = T[:3, :3] @ PAPER_CAM_FROM_CV.T
+    return paper_camera_from_cam2base(T, f, K[0, 0] / f, -K[1, 1] / f, K[0, 2], K[1, 2])
+
+
+def projection_matrix(cam: PaperCamera) -> np.ndarray:
+    """The 3x4 pixel projection matrix of a paper camera (homogeneous base -> (t u, t v, t)).
+
+    Scaled so that ``P[2, 3] = 1`` (the paper's a34 = 1), or to unit Frobenius norm when the
+    base origin lies on the camera's principal plane (then a34 = 0 and cannot be 1).
+    """
+    # rows of the intrinsic map from camera (X, Y, Z) to (t u, t v, t), t = Y
+    A = np.array([[cam.Ku * cam.f, cam.u0, 0.0], [0.0, cam.v0, cam.Kv * cam.f], [0.0, 1.0, 0.0]])
+    Rt = cam.R.T
+    P = A @ np.hstack([Rt, -(Rt @ cam.lens_array)[:, None]])
+    scale = P[2, 3]
+    if abs(scale) > 1e-12 * np.linalg.norm(P):
+        return P / scale
+    return P / np.linalg.norm(P)
+
+
+def D_matrix(cam: PaperCamera) -> np.ndarray:
+    """The paper's D: ``(u, f, v, 1) -> (x', f, z', 1)``, shape (4, 4).
+
+    The printed D is a garbled 5x4 array (erratum E1); this is its evident intent.
+    """
+    return np.array(
+        [
+            [1.0 / cam.Ku, 0.0, 0.0, -cam.u0 / cam.Ku],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0 / cam.Kv, -cam.v0 / cam.Kv],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def _mu(cam: PaperCamera) -> np.ndarray:
+    M = np.eye(4)
+    M[:3, 3] = cam.lens
+    return M
+
+
+def _homogeneous(R3: np.ndarray) -> np.ndarray:
+    M = np.eye(4)
+    M[:3, :3] = R3
+    return M
+
+
+def eq_2_1(cam: PaperCamera) -> np.ndarray:
+    """Eq. (2-1) typed entry by entry: ``mu T1 T2 D`` for psi = 0, shape (4, 4).
+
+    The camera's own psi is ignored: this is the paper's simplification.
+    """
+    ct, st = np.cos(cam.theta), np.sin(cam.theta)
+    cp, sp = np.cos(cam.phi), np.sin(cam.phi)
+    Ku, Kv, u0, v0 = cam.Ku, cam.Kv, cam.u0, cam.v0
+    xl, yl, zl = cam.lens
+    return np.array(
+        [
+            [ct / Ku, -st * cp, st * sp / Kv, -u0 / Ku * ct - v0 / Kv * st * sp + xl],
+            [st / Ku, ct * cp, -ct * sp / Kv, -u0 / Ku * st - v0 / Kv * (-ct * sp) + yl],
+            [0.0, sp, cp / Kv, -v0 / Kv * cp + zl],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def pixel_to_base_matrix(cam: PaperCamera, psi_zero: bool = False) -> np.ndarray:
+    """The paper's ``mu T1 T2 T3 D``, mapping ``(u, f, v, 1)`` to the image point in base.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    psi_zero : bool
+        If True, eq. (2-1): the paper's simplification psi = 0, whatever ``cam.psi`` is.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+    """
+    if not isinstance(cam, PaperCamera):
+        raise ValueError(f"cam: expected a PaperCamera, got {type(cam).__name__}")
+    if psi_zero:
+        return eq_2_1(cam)
+    T123 = _homogeneous(_T1(cam.theta) @ _T2(cam.phi) @ _T3(cam.psi))
+    return _mu(cam) @ T123 @ D_matrix(cam)
+
+
+def image_point_in_base(cam: PaperCamera, uv, psi_zero: bool = False) -> np.ndarray:
+    """The base coordinates ``(x0, y0, z0)`` of the image point ``(u, f, v)``.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    uv : array-like, shape (N, 2), pixels
+    psi_zero : bool
+        Use eq. (2-1) (psi = 0) instead of the full chain.
+
+    Returns
+    -------
+    ndarray, shape (N, 3), mm
+    """
+    uv = check_uv(uv)
+    M = pixel_to_base_matrix(cam, psi_zero)
+    return uv[:, :1] * M[:3, 0] + cam.f * M[:3, 1] + uv[:, 1:] * M[:3, 2] + M[:3, 3]
+
+
+def _fail(result: np.ndarray, ok: np.ndarray, errors: str, messages: list[tuple[np.ndarray, str]]):
+    """Raise for the first failing condition, or NaN the failed rows and return the mask."""
+    if errors == "raise":
+        for bad, message in messages:
+            if np.any(bad):
+                idx = np.flatnonzero(bad)
+                raise DegenerateGeometryError(
+                    f"{message} ({idx.size} of {bad.size} points, first at index {idx[0]})"
+                )
+        return result
+    result = result.copy()
+    result[~ok] = np.nan
+    return result, ok
+
+
+def project(cam: PaperCamera, points, errors: str = "raise"):
+    """Pixels of base points: the forward model of section 2.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    points : array-like, shape (N, 3), mm, base frame
+    errors : "raise" | "mask"
+        With "mask", return ``(uv, ok)``; points behind or on the lens plane are NaN, not ok.
+
+    Returns
+    -------
+    uv : ndarray, shape (N, 2), pixels
+    """
+    check_choice(errors, "errors", ERRORS)
+    points = check_points(points)
+    pc = (points - cam.lens_array) @ cam.R  # rows R^T (p - lens)
+    Y = pc[:, 1]
+    behind = ~(Y > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = np.column_stack(
+            [cam.u0 + cam.Ku * cam.f * pc[:, 0] / Y, cam.v0 + cam.Kv * cam.f * pc[:, 2] / Y]
+        )
+    return _fail(uv, ~behind, errors, [(behind, "point behind the camera or on its lens plane")])
+
+
+def backproject(
+    cam: PaperCamera,
+    uv,
+    axis: str,
+    value,
+    variant: str,
+    psi_zero: bool = False,
+    errors: str = "raise",
+):
+    """Base coordinates of image points whose ``axis`` coordinate is known, eqs. (2-2)-(2-8).
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    uv : array-like, shape (N, 2), pixels
+    axis : "x" | "y" | "z"
+        The base coordinate that is known.
+    value : float or array-like, shape (N,), mm
+        The known coordinate.
+    variant : "printed" | "corrected"
+        "printed": the paper's line ``lambda (x0, y0, z0)`` through the base origin, cut by the
+        plane ``axis = value`` (eqs. 2-3 .. 2-8), and for ``value == 0`` the paper's separate
+        case, which returns the image point's other two coordinates.
+        "corrected": the ray from the lens through the image point, cut by the plane.
+    psi_zero : bool
+        Use eq. (2-1) (psi = 0) for the image point instead of the full chain.
+    errors : "raise" | "mask"
+        What to do with degenerate points (ray parallel to the plane, cut behind the camera,
+        image point on the plane through the base origin for "printed"): raise
+        DegenerateGeometryError, or return ``(points, ok)`` with failed rows NaN.
+
+    Returns
+    -------
+    ndarray, shape (N, 3), mm
+    """
+    k = check_axis(axis)
+    check_choice(variant, "variant", VARIANTS)
+    check_choice(errors, "errors", ERRORS)
+    p0 = image_point_in_base(cam, uv, psi_zero)
+    n = p0.shape[0]
+    value = check_values(value, n)
+    if variant == "printed":
+        return _backproject_printed(p0, k, value, errors)
+    lens = cam.lens_array
+    d = p0 - lens
+    dk = d[:, k]
+    parallel = np.abs(dk) <= PARALLEL_TOL * np.linalg.norm(d, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (value - lens[k]) / dk
+    behind = ~parallel & ~(t > 0)
+    out = lens + t[:, None] * d
+    out[:, k] = value
+    return _fail(
+        out,
+        ~(parallel | behind),
+        errors,
+        [
+            (parallel, f"ray parallel to the known plane {axis} = value"),
+            (behind, f"the plane {axis} = value lies behind the camera along the ray"),
+        ],
+    )
+
+
+def _backproject_printed(p0: np.ndarray, k: int, value: np.ndarray, errors: str):
+    zero = value == 0
+    pk = p0[:, k]
+    # lambda = value / p0_k is undefined when the image point lies on the plane axis = 0
+    undefined = ~zero & (np.abs(pk) <= PARALLEL_TOL * np.linalg.norm(p0, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = np.where(zero, 1.0, value / pk)
+    out = lam[:, None] * p0  # eqs (2-3)..(2-8); for value == 0 the paper keeps (x0, y0, z0)
+    out[:, k] = value
+    return _fail(
+        out,
+        ~undefined,
+        errors,
+        [(undefined, "printed formula divides by zero: the image point lies on the plane through the base origin")],
+    )
