@@ -406,10 +406,10 @@ def backproject(
     d = p0 - lens
     dk = d[:, k]
     parallel = np.abs(dk) <= PARALLEL_TOL * np.linalg.norm(d, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (value - lens[k]) / dk
+        out = lens + t[:, None] * d
     behind = ~parallel & ~(t > 0)
-    out = lens + t[:, None] * d
     out[:, k] = value
     return _fail(
         out,
@@ -427,9 +427,9 @@ def _backproject_printed(p0: np.ndarray, k: int, value: np.ndarray, errors: str)
     pk = p0[:, k]
     # lambda = value / p0_k is undefined when the image point lies on the plane axis = 0
     undefined = ~zero & (np.abs(pk) <= PARALLEL_TOL * np.linalg.norm(p0, axis=1))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         lam = np.where(zero, 1.0, value / pk)
-    out = lam[:, None] * p0  # eqs (2-3)..(2-8); for value == 0 the paper keeps (x0, y0, z0)
+        out = lam[:, None] * p0  # eqs (2-3)..(2-8); for value == 0 the paper keeps (x0, y0, z0)
     out[:, k] = value
     return _fail(
         out,

@@ -108,7 +108,9 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
         checks = [
             (coplanar, "dlt_calibrate: the calibration points are coplanar or collinear; the "
              "11-parameter DLT needs a non-coplanar rig"),
-            (rank_deficient, "dlt_calibrate: the linear system of eq. (3-1) is rank deficient"),
+            (rank_deficient, "dlt_calibrate: the linear system of eq. (3-1) is rank deficient: "
+             "the world origin lies on the camera's principal plane (a34 = 0, so a34 = 1 "
+             "cannot be imposed) or the points are in a critical configuration"),
             (origin_on_plane, "dlt_calibrate: the world origin lies on the camera's principal "
              "plane, so a34 = 0 and the normalisation a34 = 1 is impossible"),
         ]
@@ -160,7 +162,7 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     rows = _image_rows(P, uv)
     a, b = rows[:, 0], rows[:, 1]
     det = a[:, i] * b[:, j] - a[:, j] * b[:, i]
-    scale = np.hypot(a[:, i], a[:, j]) * np.hypot(b[:, i], b[:, j])
+    scale = np.linalg.norm(a[:, :3], axis=1) * np.linalg.norm(b[:, :3], axis=1)
     parallel = np.abs(det) <= 1e-12 * scale
     ra = -(a[:, k] * value + a[:, 3])
     rb = -(b[:, k] * value + b[:, 3])

@@ -1,0 +1,85 @@
+# The default study: every sweep varies one parameter around the nominal condition of its
+# study; >= 1000 Monte-Carlo trials per sweep point, split into chunks (one job each).
+# Threads and resources belong on the command line (snakemake --cores 2), not here.
+base_seed: 19900401
+
+bootstrap:
+  n_resamples: 1000
+  level: 0.95
+
+eye_in_hand:
+  trials: 1000
+  chunks: 2
+  n_points: 20
+  nominal:
+    sigma_px: 0.5
+    psi_deg: 5.0
+    lens_distance_mm: 800.0
+    known_error_mm: 0.0
+    joint_sigma_deg: 0.0
+    k1: 0.0
+  sweeps:
+    sigma_px: [0.0, 0.25, 0.5, 1.0, 1.5, 2.0]
+    psi_deg: [0.0, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0]
+    lens_distance_mm: [0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 2000.0]
+    known_error_mm: [0.0, 0.1, 0.3, 1.0, 3.0, 10.0]
+    joint_sigma_deg: [0.0, 0.01, 0.03, 0.1, 0.3]
+    k1: [-0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2]
+  headline:
+    sweep: sigma_px
+    x: 0.5
+
+psi_map:
+  grid_u: 64
+  grid_v: 48
+  psi_deg: [5.0, 10.0, 20.0]
+
+dlt:
+  trials: 1000
+  chunks: 2
+  n_test: 50
+  nominal:
+    n_points: 20
+    sigma_px: 0.5
+    origin_depth_mm: 1000.0
+    unit_scale: 1.0
+  sweeps:
+    n_points: [6.0, 8.0, 12.0, 20.0, 50.0, 100.0, 200.0]
+    sigma_px: [0.0, 0.25, 0.5, 1.0, 2.0]
+    origin_depth_mm: [-1000.0, -100.0, -10.0, -1.0, 0.0, 1.0, 10.0, 100.0, 1000.0, 3000.0]
+    unit_scale: [0.001, 1.0]
+  headline:
+    sweep: n_points
+    x: 20.0
+
+locate:
+  trials: 1000
+  chunks: 2
+  n_cal: 20
+  n_test: 20
+  nominal:
+    sigma_px: 0.5
+    known_error_mm: 0.0
+  sweeps:
+    sigma_px: [0.0, 0.25, 0.5, 1.0, 2.0]
+    known_error_mm: [0.0, 0.3, 1.0, 3.0, 10.0]
+  headline:
+    sweep: sigma_px
+    x: 0.5
+
+triangulation:
+  trials: 1000
+  chunks: 2
+  n_points: 10
+  extent_mm: 200.0
+  nominal:
+    sigma_px: 0.5
+    convergence_deg: 30.0
+    distance_mm: 1000.0
+  sweeps:
+    sigma_px: [0.0, 0.25, 0.5, 1.0, 2.0]
+    convergence_deg: [2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 90.0, 120.0]
+    distance_mm: [500.0, 1000.0, 2000.0, 4000.0]
+  headline:
+    sweep: sigma_px
+    x: 0.5

@@ -1,0 +1,43 @@
+# Smoke test: the same DAG as configs/default.yaml (every study and sweep), 2 points per sweep
+# and 20 trials, finishing in well under a minute. Merged over configs/default.yaml.
+bootstrap:
+  n_resamples: 200
+
+eye_in_hand:
+  trials: 20
+  chunks: 2
+  sweeps:
+    sigma_px: [0.0, 0.5]
+    psi_deg: [0.0, 10.0]
+    lens_distance_mm: [0.0, 1000.0]
+    known_error_mm: [0.0, 1.0]
+    joint_sigma_deg: [0.0, 0.1]
+    k1: [0.0, 0.1]
+
+psi_map:
+  grid_u: 16
+  grid_v: 12
+
+dlt:
+  trials: 20
+  chunks: 2
+  sweeps:
+    n_points: [8.0, 20.0]
+    sigma_px: [0.0, 0.5]
+    origin_depth_mm: [0.0, 1000.0]
+    unit_scale: [0.001, 1.0]
+
+locate:
+  trials: 20
+  chunks: 2
+  sweeps:
+    sigma_px: [0.0, 0.5]
+    known_error_mm: [0.0, 1.0]
+
+triangulation:
+  trials: 20
+  chunks: 2
+  sweeps:
+    sigma_px: [0.0, 0.5]
+    convergence_deg: [10.0, 30.0]
+    distance_mm: [1000.0, 2000.0]

@@ -1,0 +1,1 @@
+"""Synthetic scenes: robots, cameras, work-pieces, calibration targets and noise."""

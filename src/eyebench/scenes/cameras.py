@@ -1,0 +1,396 @@
+"""Synthetic cameras: intrinsics, viewing poses, fixed cameras and stereo rigs.
+
+Conventions (docs/conventions.md): the paper camera looks along its **+Y** axis, image x'
+runs along camera X and image z' along camera Z; ``cam2base = [[R, lens], [0, 1]]`` with
+``R = T1(theta) T2(phi) T3(psi)``. Pixels are ``u = u0 + Ku f X/Y``, ``v = v0 + Kv f Z/Y``;
+the default intrinsics have ``Kv < 0`` (pixel v grows downwards while camera Z points up),
+so that OpenCV's ``fy = -Kv f`` is positive.
+
+:func:`look_at` with ``roll = 0`` keeps the camera X axis horizontal (perpendicular to base Z)
+with image up (camera +Z) on the upper side; for a camera that is not looking straight up or
+down this is exactly the paper's ``psi = 0`` (eq. 2-1), and ``roll`` is an active rotation of
+the camera about its own optical axis, i.e. ``psi = -roll`` (the paper's ``T3`` turns about
+Y by ``-psi``).
+
+The true pixels of scene points (:func:`true_pixels`) are computed with
+``cv2.projectPoints`` through the OpenCV form of the camera, independently of
+``eyebench.paper.project``, so that the paper's formulas are tested against a separate
+implementation.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pytransform3d.rotations as pr
+import pytransform3d.transformations as pt
+
+from eyebench._checks import check_matrix, check_points, check_scalar
+from eyebench._errors import DegenerateGeometryError
+from eyebench.paper import PaperCamera, paper_camera_from_cam2base
+
+__all__ = [
+    "FIXED_INTRINSICS",
+    "HAND_INTRINSICS",
+    "Intrinsics",
+    "camera_from_pose",
+    "camera_points",
+    "fixed_camera",
+    "in_view",
+    "look_at",
+    "optical_axis",
+    "stereo_rig",
+    "true_pixels",
+]
+
+#: Rotation taking OpenCV camera axes to paper camera axes (columns: cv x = paper X,
+#: cv y = -paper Z, cv z = paper Y), docs/conventions.md.
+_PAPER_CAM_FROM_CV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+_PAPER_CAM_FROM_CV.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Intrinsic parameters of a paper camera plus the image size.
+
+    Parameters
+    ----------
+    f : float, mm
+        Image distance (the paper's ``f = (mu + 1) F``), > 0.
+    Ku, Kv : float, px/mm
+        Pixel scale along image x' and z' (non-zero; ``Kv < 0`` when v grows downwards).
+    u0, v0 : float, px
+        Principal point.
+    width, height : int, px
+        Image size; a pixel is inside the image when ``0 <= u < width`` and
+        ``0 <= v < height``.
+    """
+
+    f: float
+    Ku: float
+    Kv: float
+    u0: float
+    v0: float
+    width: int
+    height: int
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "f", check_scalar(self.f, "f", positive=True))
+        object.__setattr__(self, "Ku", check_scalar(self.Ku, "Ku", nonzero=True))
+        object.__setattr__(self, "Kv", check_scalar(self.Kv, "Kv", nonzero=True))
+        object.__setattr__(self, "u0", check_scalar(self.u0, "u0"))
+        object.__setattr__(self, "v0", check_scalar(self.v0, "v0"))
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+                raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+            object.__setattr__(self, name, int(value))
+
+    @property
+    def K(self) -> np.ndarray:
+        """OpenCV camera matrix, shape (3, 3): ``fx = Ku f``, ``fy = -Kv f``, ``cx = u0``."""
+        return _K_from(self.f, self.Ku, self.Kv, self.u0, self.v0)
+
+
+def _K_from(f: float, Ku: float, Kv: float, u0: float, v0: float) -> np.ndarray:
+    return np.array([[Ku * f, 0.0, u0], [0.0, -Kv * f, v0], [0.0, 0.0, 1.0]])
+
+
+def _image_distance(F: float, object_distance: float) -> float:
+    # The paper's f = (mu + 1) F with the thin-lens magnification mu = F / (d - F).
+    mu = F / (object_distance - F)
+    return (mu + 1.0) * F
+
+
+#: Hand camera: a 16 mm lens focused at 450 mm on a 640 x 480 CCD with 8.33 x 8.0 um
+#: cells (Ku = 120, |Kv| = 125 px/mm, non-square on purpose so that swapped axes show),
+#: principal point a few pixels off centre. Field of view about 150 x 110 mm at 450 mm.
+HAND_INTRINSICS = Intrinsics(
+    f=_image_distance(16.0, 450.0), Ku=120.0, Kv=-125.0, u0=322.0, v0=236.0, width=640, height=480
+)
+
+#: Fixed camera: a 12 mm lens focused at 1000 mm on a 1280 x 1024 sensor with 5.26 um
+#: square cells (190 px/mm), principal point off centre. Field of view about 550 x 440 mm
+#: at 1000 mm.
+FIXED_INTRINSICS = Intrinsics(
+    f=_image_distance(12.0, 1000.0), Ku=190.0, Kv=-190.0, u0=644.0, v0=508.0, width=1280, height=1024
+)
+
+
+def vector3(x, name: str) -> np.ndarray:
+    """A finite float64 vector of shape (3,), or ValueError naming ``name``."""
+    if np.ndim(x) != 1 or np.shape(x)[0] != 3:
+        raise ValueError(f"{name}: expected shape (3,), got {np.shape(x)}")
+    return check_points(np.reshape(x, (1, 3)), name)[0]
+
+
+def check_intrinsics(intr, name: str = "intr") -> Intrinsics:
+    if not isinstance(intr, Intrinsics):
+        raise ValueError(f"{name}: expected an eyebench.scenes.Intrinsics, got {type(intr).__name__}")
+    return intr
+
+
+def check_camera(cam, name: str = "cam") -> PaperCamera:
+    if not isinstance(cam, PaperCamera):
+        raise ValueError(f"{name}: expected an eyebench.paper.PaperCamera, got {type(cam).__name__}")
+    return cam
+
+
+def check_transform(T, name: str) -> np.ndarray:
+    """A (4, 4) rigid transform: orthonormal proper rotation, last row (0, 0, 0, 1)."""
+    T = check_matrix(T, name, (4, 4))
+    R = T[:3, :3]
+    if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12, rtol=0.0):
+        raise ValueError(f"{name}: last row must be (0, 0, 0, 1), got {T[3]}")
+    err = np.abs(R.T @ R - np.eye(3)).max()
+    if err > 1e-9 or np.linalg.det(R) < 0:
+        raise ValueError(
+            f"{name}: rotation part is not a proper rotation (|R^T R - I| = {err:.2e}, "
+            f"det = {np.linalg.det(R):.6f})"
+        )
+    return T
+
+
+def look_at(eye, target, roll: float = 0.0) -> np.ndarray:
+    """``cam2base`` of a paper camera at ``eye`` whose optical axis (+Y) points at ``target``.
+
+    Parameters
+    ----------
+    eye : array-like, shape (3,), mm
+        Lens centre in base coordinates.
+    target : array-like, shape (3,), mm
+        Point that should image at the principal point ``(u0, v0)``.
+    roll : float, rad
+        Active rotation of the camera about its own optical axis, applied after the
+        level orientation (camera X horizontal, camera Z on the upper side). For a camera
+        not looking straight up or down the paper angles of the result have ``psi = -roll``.
+        When the optical axis is vertical, base +Y is taken as the image-up reference.
+
+    Returns
+    -------
+    cam2base : ndarray, shape (4, 4)
+        ``[[R, eye], [0, 1]]`` with the columns of ``R`` the camera X, Y, Z axes in base.
+
+    Raises
+    ------
+    DegenerateGeometryError
+        If ``eye`` and ``target`` coincide.
+    """
+    eye = vector3(eye, "eye")
+    target = vector3(target, "target")
+    roll = check_scalar(roll, "roll")
+    axis = target - eye
+    dist = np.linalg.norm(axis)
+    if dist < 1e-9:
+        raise DegenerateGeometryError(f"eye and target coincide ({eye}); no viewing direction")
+    y = axis / dist
+    x = np.cross(y, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-9:
+        # Looking straight up or down: the horizontal direction is undefined; use base +Y as
+        # the image-up reference so the result is still a well-defined rotation.
+        x = np.cross(y, [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    z = np.cross(x, y)
+    R_level = np.column_stack([x, y, z])
+    R = R_level @ pr.active_matrix_from_angle(1, roll)
+    return pt.transform_from(R, eye)
+
+
+def camera_from_pose(cam2base, intr: Intrinsics) -> PaperCamera:
+    """The paper camera (theta, phi, psi, lens, f, Ku, Kv, u0, v0) with a given pose.
+
+    Parameters
+    ----------
+    cam2base : array-like, shape (4, 4), mm
+        Rigid transform from the paper camera frame (optical axis +Y) to base.
+    intr : Intrinsics
+
+    Returns
+    -------
+    PaperCamera
+        Its ``cam2base`` equals the input (to rounding); the angles come from
+        ``eyebench.paper.paper_angles_from_matrix``.
+    """
+    cam2base = check_transform(cam2base, "cam2base")
+    intr = check_intrinsics(intr)
+    return paper_camera_from_cam2base(cam2base, intr.f, intr.Ku, intr.Kv, intr.u0, intr.v0)
+
+
+def fixed_camera(eye, target, intr: Intrinsics, roll: float = 0.0) -> PaperCamera:
+    """A fixed camera at ``eye`` looking at ``target`` (see :func:`look_at`).
+
+    Parameters
+    ----------
+    eye, target : array-like, shape (3,), mm
+    intr : Intrinsics
+    roll : float, rad
+
+    Returns
+    -------
+    PaperCamera
+    """
+    return camera_from_pose(look_at(eye, target, roll), intr)
+
+
+def optical_axis(cam: PaperCamera) -> np.ndarray:
+    """Unit optical axis (camera +Y) of ``cam`` in base, shape (3,)."""
+    return np.asarray(check_camera(cam).R, dtype=float)[:, 1].copy()
+
+
+def stereo_rig(
+    baseline: float,
+    convergence: float | None,
+    distance: float,
+    intr: Intrinsics,
+    center=(0.0, 0.0, 0.0),
+    *,
+    direction=(0.0, 1.0, -1.0),
+) -> tuple[PaperCamera, PaperCamera]:
+    """Two fixed cameras on a horizontal baseline, converging on the work volume.
+
+    The rig's forward axis is ``direction`` (from the rig towards ``center``); the baseline
+    is horizontal and perpendicular to it; its midpoint lies ``distance`` before ``center``
+    along the forward axis. Both optical axes lie in the plane of the baseline and the
+    forward axis, each turned inwards by ``convergence / 2``, so they cross on the forward
+    axis at ``baseline / (2 tan(convergence / 2))`` from the midpoint. With
+    ``convergence=None`` the crossing point is ``center`` itself (both cameras look at
+    ``center``, ``convergence = 2 atan(baseline / (2 distance))``). Camera 1 is on the left
+    as seen looking along ``direction``. Both cameras have zero roll (``psi = 0``).
+
+    Parameters
+    ----------
+    baseline : float, mm
+        Distance between the two lens centres, > 0.
+    convergence : float or None, rad
+        Total angle between the two optical axes, in [0, pi); None: both look at ``center``.
+    distance : float, mm
+        Working distance from the baseline midpoint to ``center``, > 0.
+    intr : Intrinsics
+        Shared by both cameras.
+    center : array-like, shape (3,), mm
+        Centre of the work volume.
+    direction : array-like, shape (3,)
+        Forward axis of the rig, not vertical (default: forward along base +Y and 45 degrees
+        down).
+
+    Returns
+    -------
+    cam1, cam2 : PaperCamera
+    """
+    baseline = check_scalar(baseline, "baseline", positive=True)
+    distance = check_scalar(distance, "distance", positive=True)
+    intr = check_intrinsics(intr)
+    center = vector3(center, "center")
+    fwd = vector3(direction, "direction")
+    if np.linalg.norm(fwd) == 0:
+        raise ValueError("direction: must be a non-zero vector")
+    fwd = fwd / np.linalg.norm(fwd)
+    side = np.cross(fwd, [0.0, 0.0, 1.0])
+    if np.linalg.norm(side) < 1e-6:
+        raise ValueError("direction: must not be vertical (the baseline is horizontal)")
+    side /= np.linalg.norm(side)
+    if convergence is None:
+        half = np.arctan2(baseline / 2.0, distance)
+    else:
+        convergence = check_scalar(convergence, "convergence")
+        if not 0.0 <= convergence < np.pi:
+            raise ValueError(f"convergence: expected a value in [0, pi) rad, got {convergence}")
+        half = convergence / 2.0
+    mid = center - distance * fwd
+    cams = []
+    for sign in (-1.0, 1.0):
+        eye = mid + sign * (baseline / 2.0) * side
+        # Turn the forward axis inwards (towards the other camera) by half the convergence.
+        axis = np.cos(half) * fwd - sign * np.sin(half) * side
+        cams.append(camera_from_pose(look_at(eye, eye + axis), intr))
+    return cams[0], cams[1]
+
+
+def camera_points(cam: PaperCamera, points) -> np.ndarray:
+    """Coordinates of base points in the paper camera frame, shape (N, 3), mm.
+
+    ``p_cam = R^T (p_base - lens)``; ``p_cam[:, 1]`` is the depth along the optical axis.
+    """
+    cam = check_camera(cam)
+    points = check_points(points)
+    base2cam = pt.invert_transform(np.asarray(cam.cam2base, dtype=float))
+    return points @ base2cam[:3, :3].T + base2cam[:3, 3]
+
+
+def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    cam2base_cv = np.asarray(cam.cam2base, dtype=float).copy()
+    cam2base_cv[:3, :3] = cam2base_cv[:3, :3] @ _PAPER_CAM_FROM_CV
+    base2cam_cv = pt.invert_transform(cam2base_cv)
+    rvec, _ = cv2.Rodrigues(base2cam_cv[:3, :3])
+    K = _K_from(cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0)
+    return rvec, base2cam_cv[:3, 3].copy(), K
+
+
+def true_pixels(cam: PaperCamera, points, dist_coeffs=None) -> np.ndarray:
+    """Pixels of base points, projected with ``cv2.projectPoints``.
+
+    Independent of ``eyebench.paper.project`` (it goes through the OpenCV camera of
+    docs/conventions.md). Points behind the camera project to meaningless pixels; screen
+    them with :func:`in_view`.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    points : array-like, shape (N, 3), mm
+        Base coordinates.
+    dist_coeffs : array-like, shape (4,), (5,), ... or None
+        OpenCV distortion coefficients ``(k1, k2, p1, p2[, k3, ...])``; None: no distortion.
+
+    Returns
+    -------
+    uv : ndarray, shape (N, 2), pixels
+    """
+    cam = check_camera(cam)
+    points = check_points(points)
+    if len(points) == 0:
+        return np.zeros((0, 2))
+    rvec, tvec, K = _cv_pose(cam)
+    dist = np.zeros(5) if dist_coeffs is None else np.asarray(dist_coeffs, dtype=float).ravel()
+    uv, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, tvec, K, dist)
+    return uv.reshape(-1, 2).astype(np.float64)
+
+
+def in_view(cam: PaperCamera, points, intr: Intrinsics, margin: float = 0.0) -> np.ndarray:
+    """Which base points are in front of the camera and image inside the picture.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    points : array-like, shape (N, 3), mm
+    intr : Intrinsics
+        Supplies the image size.
+    margin : float, px
+        Required distance from the image border, >= 0.
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (N,)
+        ``depth > 0`` and ``margin <= u < width - margin``, ``margin <= v < height - margin``.
+    """
+    cam = check_camera(cam)
+    points = check_points(points)
+    intr = check_intrinsics(intr)
+    margin = check_scalar(margin, "margin")
+    if margin < 0:
+        raise ValueError(f"margin: expected a value >= 0, got {margin}")
+    depth = camera_points(cam, points)[:, 1]
+    front = depth > 0.0
+    uv = np.full((len(points), 2), np.nan)
+    if np.any(front):
+        uv[front] = true_pixels(cam, points[front])
+    with np.errstate(invalid="ignore"):
+        inside = (
+            (uv[:, 0] >= margin)
+            & (uv[:, 0] < intr.width - margin)
+            & (uv[:, 1] >= margin)
+            & (uv[:, 1] < intr.height - margin)
+        )
+    return front & inside

@@ -1,0 +1,342 @@
+"""A multi-joint arm with a hand camera: standard DH kinematics of the PUMA 560.
+
+Frames: ``flange2base = fk(q)`` is the pose of the last DH frame (the flange, z along the
+tool axis) in the robot base frame, whose origin is on the shoulder (joint 2) axis, z up.
+The hand camera is rigidly mounted on the flange: ``cam2base = flange2base @ cam2flange``,
+with the paper camera frame of docs/conventions.md (optical axis +Y).
+
+Standard (distal) Denavit-Hartenberg convention: link ``i`` contributes
+``A_i = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, and
+``flange2base = A_1 A_2 ... A_n``. All joints are revolute. Lengths in mm, angles in rad.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytransform3d.batch_rotations as pbr
+import pytransform3d.rotations as pr
+import pytransform3d.transformations as pt
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from eyebench._checks import check_array
+from eyebench.paper import PaperCamera
+from eyebench.scenes.cameras import (
+    HAND_INTRINSICS,
+    Intrinsics,
+    camera_from_pose,
+    check_transform,
+)
+
+__all__ = [
+    "CAM2FLANGE_DEFAULT",
+    "PUMA560",
+    "PUMA560_QN",
+    "DHRobot",
+    "hand_camera",
+    "place_hand_camera",
+]
+
+# Rotation-residual weight in IK: turns rad into mm so that position and orientation
+# errors carry comparable weight for a 100 mm lever.
+_IK_LENGTH = 100.0
+
+# Deterministic restart directions for IK (no random generator inside a solver): each
+# row is a sign pattern over the six joints, scaled by the restart step.
+_RESTART_SIGNS = np.array(
+    [
+        [1, 1, 1, 1, 1, 1],
+        [-1, -1, -1, -1, -1, -1],
+        [1, -1, 1, -1, 1, -1],
+        [-1, 1, -1, 1, -1, 1],
+        [1, 1, -1, -1, 1, 1],
+        [-1, -1, 1, 1, -1, -1],
+        [1, -1, -1, 1, -1, 1],
+        [-1, 1, 1, -1, 1, -1],
+    ],
+    dtype=float,
+)
+
+
+class DHRobot:
+    """A serial arm of revolute joints in standard Denavit-Hartenberg form.
+
+    Parameters
+    ----------
+    dh : array-like, shape (n, 4)
+        One row per link: ``(a, alpha, d, offset)`` in (mm, rad, mm, rad); joint ``i``
+        turns ``theta_i = q_i + offset_i`` about ``z_{i-1}``.
+    qlim : array-like, shape (n, 2), rad, optional
+        Joint limits ``(min, max)``; only used by :meth:`within_limits`.
+    name : str
+
+    Attributes
+    ----------
+    dh : ndarray, shape (n, 4), read-only
+    qlim : ndarray, shape (n, 2), read-only, or None
+    n : int
+        Number of joints.
+    """
+
+    def __init__(self, dh, qlim=None, name: str = "robot") -> None:
+        dh = check_array(dh, "dh", (-1, 4), min_rows=1)
+        dh.setflags(write=False)
+        self.dh = dh
+        self.n = dh.shape[0]
+        if qlim is not None:
+            qlim = check_array(qlim, "qlim", (self.n, 2))
+            if np.any(qlim[:, 0] >= qlim[:, 1]):
+                raise ValueError("qlim: every row must be (min, max) with min < max")
+            qlim.setflags(write=False)
+        self.qlim = qlim
+        self.name = str(name)
+        # Tz(d) Tx(a) Rx(alpha) does not depend on q: precompute it per link.
+        self._fixed = np.stack(
+            [
+                pt.transform_from(pr.active_matrix_from_angle(0, alpha), [a, 0.0, d])
+                for a, alpha, d, _ in dh
+            ]
+        )
+
+    def __repr__(self) -> str:
+        return f"DHRobot(name={self.name!r}, n={self.n})"
+
+    def _check_q(self, q, name: str = "q") -> np.ndarray:
+        return check_array(q, name, (self.n,), batch=True)
+
+    def link_transforms(self, q) -> np.ndarray:
+        """The link matrices ``A_i``, shape (..., n, 4, 4), of joint angles (..., n) in rad."""
+        q = self._check_q(q)
+        theta = q + self.dh[:, 3]
+        Rz = pbr.active_matrices_from_angles(2, theta.reshape(-1)).reshape(theta.shape + (3, 3))
+        Rz_h = np.zeros(theta.shape + (4, 4))
+        Rz_h[..., :3, :3] = Rz
+        Rz_h[..., 3, 3] = 1.0
+        return Rz_h @ self._fixed
+
+    def fk(self, q) -> np.ndarray:
+        """Forward kinematics ``flange2base = A_1 ... A_n``.
+
+        Parameters
+        ----------
+        q : array-like, shape (..., n), rad
+            Joint angles; any leading batch axes.
+
+        Returns
+        -------
+        flange2base : ndarray, shape (..., 4, 4), mm
+        """
+        A = self.link_transforms(q)
+        T = A[..., 0, :, :]
+        for i in range(1, self.n):
+            T = T @ A[..., i, :, :]
+        return T
+
+    def _fk_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # dA_i/dtheta_i = Q A_i with Q the generator of rotation about z, so
+        # dT/dq_i = (A_1..A_{i-1}) Q (A_i..A_n): an exact Jacobian of every matrix entry.
+        A = self.link_transforms(q)
+        Q = np.zeros((4, 4))
+        Q[0, 1], Q[1, 0] = -1.0, 1.0
+        prefix = [np.eye(4)]
+        for i in range(self.n):
+            prefix.append(prefix[-1] @ A[i])
+        suffix = [np.eye(4)]
+        for i in reversed(range(self.n)):
+            suffix.append(A[i] @ suffix[-1])
+        suffix = suffix[::-1]  # suffix[i] = A_i ... A_n (0-based)
+        dT = np.stack([prefix[i] @ Q @ suffix[i] for i in range(self.n)])
+        return prefix[-1], dT
+
+    def within_limits(self, q) -> np.ndarray:
+        """Whether joint angles lie within ``qlim``, shape (...,) bool (all True without qlim)."""
+        q = self._check_q(q)
+        if self.qlim is None:
+            return np.ones(q.shape[:-1], dtype=bool)
+        return np.all((q >= self.qlim[:, 0]) & (q <= self.qlim[:, 1]), axis=-1)
+
+    def ik(
+        self,
+        flange2base_target,
+        q0,
+        *,
+        tol: float = 1e-9,
+        restarts: int = 8,
+        restart_step: float = 0.3,
+    ) -> np.ndarray:
+        """Numerical inverse kinematics with ``scipy.optimize.least_squares``.
+
+        Minimises the position error (mm) and ``100 mm * (R(q) - R_target)`` with the exact
+        Jacobian (Levenberg-Marquardt), first from ``q0``, then from ``restarts`` seeds
+        ``q0 + restart_step * s`` for fixed sign patterns ``s``. The first start that meets
+        the tolerance wins, so the solution is the one in the basin of ``q0`` (same arm,
+        elbow and wrist configuration) whenever that converges. The result is wrapped to
+        within pi of ``q0``. A solve takes about 1-3 ms.
+
+        Parameters
+        ----------
+        flange2base_target : array-like, shape (4, 4), mm
+            Requested flange pose (a rigid transform).
+        q0 : array-like, shape (n,), rad
+            Initial guess.
+        tol : float
+            Required residual: position error < ``tol`` mm and rotation error < ``tol`` rad.
+        restarts : int
+            Number of perturbed restarts after ``q0`` (at most 8).
+        restart_step : float, rad
+
+        Returns
+        -------
+        q : ndarray, shape (n,), rad
+
+        Raises
+        ------
+        RuntimeError
+            If no start converges; the message names the smallest residual reached
+            (e.g. for a target out of reach).
+        """
+        target = check_transform(flange2base_target, "flange2base_target")
+        q0 = check_array(q0, "q0", (self.n,))
+        if not 0 <= int(restarts) <= len(_RESTART_SIGNS):
+            raise ValueError(f"restarts: expected 0..{len(_RESTART_SIGNS)}, got {restarts}")
+        signs = np.resize(_RESTART_SIGNS, (len(_RESTART_SIGNS), self.n))[: int(restarts)]
+        seeds = [q0] + [q0 + restart_step * s for s in signs]
+        p_t, R_t = target[:3, 3], target[:3, :3]
+
+        def residual(q):
+            T = self.fk(q)
+            return np.concatenate([T[:3, 3] - p_t, _IK_LENGTH * (T[:3, :3] - R_t).ravel()])
+
+        def jacobian(q):
+            _, dT = self._fk_and_jacobian(q)
+            return np.concatenate([dT[:, :3, 3].T, _IK_LENGTH * dT[:, :3, :3].reshape(self.n, 9).T])
+
+        best = (np.inf, np.inf)
+        for seed in seeds:
+            sol = least_squares(
+                residual, seed, jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                max_nfev=200,
+            )
+            T = self.fk(sol.x)
+            pos_err = float(np.linalg.norm(T[:3, 3] - p_t))
+            rot_err = float(Rotation.from_matrix(R_t.T @ T[:3, :3]).magnitude())
+            if pos_err < tol and rot_err < tol:
+                return q0 + (sol.x - q0 + np.pi) % (2.0 * np.pi) - np.pi
+            if max(pos_err, rot_err) < max(best):
+                best = (pos_err, rot_err)
+        raise RuntimeError(
+            f"ik: no convergence from {len(seeds)} starts; smallest residual "
+            f"{best[0]:.3g} mm position, {best[1]:.3g} rad rotation (tolerance {tol:g})"
+        )
+
+
+def _puma560() -> DHRobot:
+    deg = np.pi / 180.0
+    # Standard DH table of the Unimation PUMA 560 from Corke's Robotics Toolbox
+    # (mdl_puma560, "params of 8/95"), after P. Corke and B. Armstrong-Helouvry, "A search
+    # for consensus among model parameters reported for the PUMA 560 robot", Proc. IEEE
+    # ICRA 1994, pp. 1608-1613: a2 = 431.8, a3 = 20.3, d3 = 150.05, d4 = 431.8 mm.
+    # Joint limits from the same model (Wang & Chen, IEEE Trans. RA 7(4), 1991).
+    dh = [
+        # a (mm), alpha (rad), d (mm), offset (rad)
+        [0.0, np.pi / 2, 0.0, 0.0],
+        [431.8, 0.0, 0.0, 0.0],
+        [20.3, -np.pi / 2, 150.05, 0.0],
+        [0.0, np.pi / 2, 431.8, 0.0],
+        [0.0, -np.pi / 2, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0],
+    ]
+    qlim = np.array([[-160, 160], [-45, 225], [-225, 45], [-110, 170], [-100, 100], [-266, 266]])
+    return DHRobot(dh, qlim * deg, name="PUMA 560")
+
+
+#: The PUMA 560 in standard DH form (Corke & Armstrong-Helouvry 1994 via Corke's Robotics
+#: Toolbox ``mdl_puma560``), mm and rad; base frame on the shoulder, z up. At ``q = 0`` the
+#: flange is at (a2 + a3, -d3, d4) = (452.1, -150.05, 431.8) mm with the identity rotation.
+PUMA560 = _puma560()
+
+#: Corke's nominal non-singular configuration ``qn`` of the PUMA 560, rad: the arm reaches
+#: forward with the tool axis pointing down, a good IK seed for looking at a table.
+PUMA560_QN = np.array([0.0, np.pi / 4, np.pi, 0.0, np.pi / 4, 0.0])
+PUMA560_QN.setflags(write=False)
+
+
+def _cam2flange_default() -> np.ndarray:
+    # The camera sits beside the welding torch: 60 mm off the tool axis (flange +y), 80 mm
+    # out from the flange face, its optical axis along the tool axis (flange +z) tilted
+    # 5 degrees towards it; camera X = flange x. Rx(90 deg) takes camera +Y to flange +z.
+    R = pr.active_matrix_from_angle(0, np.deg2rad(95.0))
+    T = pt.transform_from(R, [0.0, 60.0, 80.0])
+    T.setflags(write=False)
+    return T
+
+
+#: Default hand-to-camera transform ``cam2flange`` (4, 4), mm: camera 60 mm off the tool
+#: axis and 80 mm out from the flange, optical axis along the tool axis tilted 5 degrees
+#: towards it.
+CAM2FLANGE_DEFAULT = _cam2flange_default()
+
+
+def hand_camera(
+    robot: DHRobot,
+    q,
+    cam2flange=CAM2FLANGE_DEFAULT,
+    intr: Intrinsics = HAND_INTRINSICS,
+) -> PaperCamera:
+    """The hand camera of ``robot`` at joint angles ``q``: ``cam2base = fk(q) @ cam2flange``.
+
+    Parameters
+    ----------
+    robot : DHRobot
+    q : array-like, shape (n,), rad
+    cam2flange : array-like, shape (4, 4), mm
+    intr : Intrinsics
+
+    Returns
+    -------
+    PaperCamera
+    """
+    if not isinstance(robot, DHRobot):
+        raise ValueError(f"robot: expected a DHRobot, got {type(robot).__name__}")
+    q = check_array(q, "q", (robot.n,))
+    cam2flange = check_transform(cam2flange, "cam2flange")
+    return camera_from_pose(pt.concat(cam2flange, robot.fk(q)), intr)
+
+
+def place_hand_camera(
+    robot: DHRobot,
+    cam2base_target,
+    cam2flange=CAM2FLANGE_DEFAULT,
+    q0=PUMA560_QN,
+    **ik_options,
+) -> np.ndarray:
+    """Joint angles that put the hand camera at a requested pose (numerical IK).
+
+    Parameters
+    ----------
+    robot : DHRobot
+    cam2base_target : array-like, shape (4, 4), mm
+        Requested camera pose, e.g. from :func:`eyebench.scenes.look_at`.
+    cam2flange : array-like, shape (4, 4), mm
+    q0 : array-like, shape (n,), rad
+        IK seed (default: the PUMA 560 nominal pose ``qn``).
+    **ik_options
+        Passed to :meth:`DHRobot.ik` (``tol``, ``restarts``, ``restart_step``).
+
+    Returns
+    -------
+    q : ndarray, shape (n,), rad
+        ``fk(q) @ cam2flange`` equals ``cam2base_target`` to ``tol`` (1e-9 mm and rad).
+
+    Raises
+    ------
+    RuntimeError
+        If the pose is out of reach (from :meth:`DHRobot.ik`).
+    """
+    if not isinstance(robot, DHRobot):
+        raise ValueError(f"robot: expected a DHRobot, got {type(robot).__name__}")
+    cam2base_target = check_transform(cam2base_target, "cam2base_target")
+    cam2flange = check_transform(cam2flange, "cam2flange")
+    flange2base = pt.concat(pt.invert_transform(cam2flange), cam2base_target)
+    return robot.ik(flange2base, q0, **ik_options)
+

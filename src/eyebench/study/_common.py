@@ -1,0 +1,108 @@
+"""Helpers shared by the study modules: trial indices, per-trial error summaries, row building."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench.study.plan import trials_per_chunk
+from eyebench.study.tidy import COLUMNS, check_frame
+
+
+def first_trial(section: Mapping, chunk: int) -> int:
+    """Global index of the first trial of a chunk: ``chunk * ceil(trials / chunks)``."""
+    return int(chunk) * trials_per_chunk(section)
+
+
+def trial_rms(err, ok=None) -> tuple[np.ndarray, np.ndarray]:
+    """Per-trial RMS of per-point errors; a trial fails if any of its points failed.
+
+    Parameters
+    ----------
+    err : array-like, shape (T, N)
+        Per-point error (e.g. 3D distance, mm), NaN where the method failed.
+    ok : array-like of bool, shape (T, N) or None
+        Per-point success flag; None: the finite entries of ``err``.
+
+    Returns
+    -------
+    value : ndarray, shape (T,)
+        RMS over the points, NaN for failed trials.
+    failed : ndarray of bool, shape (T,)
+    """
+    err = np.asarray(err, dtype=np.float64)
+    ok = np.isfinite(err) if ok is None else np.asarray(ok, dtype=bool) & np.isfinite(err)
+    failed = ~np.all(ok, axis=-1)
+    with np.errstate(invalid="ignore"):
+        value = np.sqrt(np.mean(np.where(ok, err, 0.0) ** 2, axis=-1))
+    value[failed] = np.nan
+    return value, failed
+
+
+class Rows:
+    """Collects the tidy rows of one job (study, sweep, x, chunk)."""
+
+    def __init__(self, study: str, sweep: str, x: float, chunk: int, first: int):
+        self.ids = {"study": study, "sweep": sweep, "x": float(x), "chunk": int(chunk)}
+        self.first = int(first)
+        self.frames: list[pd.DataFrame] = []
+
+    def add(
+        self,
+        method: str,
+        variant: str,
+        metric: str,
+        value,
+        failed=None,
+        reason="",
+    ) -> None:
+        """Add one row per trial.
+
+        Parameters
+        ----------
+        method, variant, metric : str
+        value : array-like, shape (T,)
+            NaN where failed.
+        failed : array-like of bool, shape (T,) or None
+            None: ``~isfinite(value)``.
+        reason : str or array-like of str, shape (T,)
+            Failure reason(s); blanked for the trials that did not fail.
+        """
+        value = np.asarray(value, dtype=np.float64).ravel()
+        failed = ~np.isfinite(value) if failed is None else np.asarray(failed, dtype=bool).ravel()
+        value = np.where(failed, np.nan, value)
+        if isinstance(reason, str):
+            reason = np.full(value.shape, reason or "failed", dtype=object)
+        reason = np.where(failed, np.asarray(reason, dtype=object), "")
+        n = value.size
+        frame = pd.DataFrame(
+            {
+                **{k: np.full(n, v) for k, v in self.ids.items()},
+                "method": method,
+                "variant": variant,
+                "trial": self.first + np.arange(n),
+                "metric": metric,
+                "value": value,
+                "failed": failed,
+                "reason": reason.astype(str),
+            }
+        )
+        self.frames.append(frame[list(COLUMNS)])
+
+    def frame(self) -> pd.DataFrame:
+        """All rows collected, validated against the tidy contract."""
+        if not self.frames:
+            raise ValueError("no rows were added")
+        return check_frame(pd.concat(self.frames, ignore_index=True))
+
+
+def failure_reason(exc: BaseException) -> str:
+    """One-line failure reason: the exception class and message."""
+    return f"{type(exc).__name__}: {exc}".replace("\n", " ")[:300]
+
+
+def deg(x: float) -> float:
+    """Degrees to radians (sweep values are in degrees in the config)."""
+    return float(np.deg2rad(x))

@@ -1,0 +1,142 @@
+"""Summary statistics of Monte-Carlo errors: RMSE, mean, median, p95, max, bootstrap CIs.
+
+The statistics are taken over the trials that did not fail; the failure rate is reported
+separately, so that a method that fails is not credited with a small error. Confidence intervals
+are percentile-bootstrap 95 % intervals from an explicit seeded generator; the maximum has no
+interval (the bootstrap distribution of a sample maximum is degenerate).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+STATISTICS = ("rmse", "mean", "median", "p95")
+
+
+def _stats(values: np.ndarray) -> dict[str, np.ndarray]:
+    """Statistics along the last axis."""
+    return {
+        "rmse": np.sqrt(np.mean(values**2, axis=-1)),
+        "mean": np.mean(values, axis=-1),
+        "median": np.median(values, axis=-1),
+        "p95": np.percentile(values, 95.0, axis=-1),
+    }
+
+
+def summarize(
+    values,
+    failed,
+    rng: np.random.Generator,
+    n_boot: int = 1000,
+    level: float = 0.95,
+    max_boot_elements: int = 4_000_000,
+) -> dict[str, float]:
+    """Summary of one error sample with bootstrap confidence intervals.
+
+    Parameters
+    ----------
+    values : array-like, shape (N,)
+        Per-trial errors (e.g. mm or px); NaN where the trial failed.
+    failed : array-like of bool, shape (N,)
+        Failure flag per trial.
+    rng : numpy.random.Generator
+        Generator of the bootstrap resamples.
+    n_boot : int
+        Number of bootstrap resamples (0 for no intervals).
+    level : float
+        Confidence level of the intervals, in (0, 1).
+    max_boot_elements : int
+        Resamples are drawn in blocks of at most this many elements, to bound memory.
+
+    Returns
+    -------
+    dict
+        ``n``, ``n_failed``, ``failure_rate``, ``rmse``, ``mean``, ``median``, ``p95``, ``max``
+        and ``<stat>_lo``, ``<stat>_hi`` for every statistic but ``max``; NaN where undefined
+        (no successful trial).
+    """
+    values = np.asarray(values, dtype=np.float64).ravel()
+    failed = np.asarray(failed, dtype=bool).ravel()
+    if values.shape != failed.shape:
+        raise ValueError(f"values and failed: shapes differ, {values.shape} against {failed.shape}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level: expected a number in (0, 1), got {level}")
+    if n_boot < 0:
+        raise ValueError(f"n_boot: expected a non-negative integer, got {n_boot}")
+    ok = ~failed & np.isfinite(values)
+    good = values[ok]
+    n = int(values.size)
+    out: dict[str, float] = {
+        "n": n,
+        "n_failed": int(n - good.size),
+        "failure_rate": float(n - good.size) / n if n else np.nan,
+    }
+    nan_all = {s: np.nan for s in STATISTICS}
+    if good.size == 0:
+        out.update(nan_all)
+        out["max"] = np.nan
+        for s in STATISTICS:
+            out[f"{s}_lo"] = out[f"{s}_hi"] = np.nan
+        return out
+    point = _stats(good)
+    out.update({s: float(v) for s, v in point.items()})
+    out["max"] = float(np.max(good))
+    if n_boot == 0:
+        for s in STATISTICS:
+            out[f"{s}_lo"] = out[f"{s}_hi"] = np.nan
+        return out
+    block = max(1, max_boot_elements // good.size)
+    boots: dict[str, list[np.ndarray]] = {s: [] for s in STATISTICS}
+    done = 0
+    while done < n_boot:
+        b = min(block, n_boot - done)
+        sample = good[rng.integers(0, good.size, size=(b, good.size))]
+        for s, v in _stats(sample).items():
+            boots[s].append(v)
+        done += b
+    alpha = 100.0 * (1.0 - level) / 2.0
+    for s in STATISTICS:
+        lo, hi = np.percentile(np.concatenate(boots[s]), [alpha, 100.0 - alpha])
+        out[f"{s}_lo"] = float(lo)
+        out[f"{s}_hi"] = float(hi)
+    return out
+
+
+def rms(values, axis: int = -1) -> np.ndarray:
+    """Root mean square along an axis, ignoring nothing (NaN propagates).
+
+    Parameters
+    ----------
+    values : array-like
+    axis : int
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    values = np.asarray(values, dtype=np.float64)
+    return np.sqrt(np.mean(values**2, axis=axis))
+
+
+def crlb_efficiency(crlb_rmse: float, rmse: float) -> float:
+    """Efficiency of an estimator against its Cramer-Rao bound: ``(crlb_rmse / rmse) ** 2``.
+
+    The ratio of the bound's mean squared error to the achieved mean squared error; 1 for an
+    efficient estimator, below 1 otherwise (above 1 only by Monte-Carlo error or bias-free
+    violations of the bound's assumptions).
+
+    Parameters
+    ----------
+    crlb_rmse : float
+        Root of the mean CRLB variance over the same trials, same unit as ``rmse``.
+    rmse : float
+        Achieved RMSE.
+
+    Returns
+    -------
+    float
+        NaN when either input is NaN or ``rmse`` is 0.
+    """
+    if not (np.isfinite(crlb_rmse) and np.isfinite(rmse)) or rmse == 0.0:
+        return np.nan
+    return float((crlb_rmse / rmse) ** 2)

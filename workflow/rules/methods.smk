@@ -1,0 +1,26 @@
+# The Monte-Carlo chunk jobs: one (study, sweep, x, chunk) each.
+
+
+rule mc_chunk:
+    output:
+        "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet",
+    log:
+        "logs/raw/{study}/{sweep}/{x}/chunk{chunk}.log",
+    params:
+        section=study_section,
+        seed=job_seed,
+        n_trials=job_n_trials,
+    script:
+        "../scripts/run_chunk.py"
+
+
+rule psi_map:
+    output:
+        parquet="results/tidy/psi_map.parquet",
+        csv="results/tidy/psi_map.csv",
+    log:
+        "logs/psi_map.log",
+    params:
+        section=config["psi_map"],
+    script:
+        "../scripts/psi_map.py"
