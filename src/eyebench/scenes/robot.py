@@ -148,8 +148,31 @@ class DHRobot:
         dT = np.stack([prefix[i] @ Q @ suffix[i] for i in range(self.n)])
         return prefix[-1], dT
 
+    def wrap_to_limits(self, q) -> np.ndarray:
+        """Shift each joint angle by a multiple of 2 pi into ``qlim`` where one fits.
+
+        Parameters
+        ----------
+        q : array-like, shape (..., n), rad
+
+        Returns
+        -------
+        q : ndarray, shape (..., n), rad
+            Same pose (``fk`` unchanged); angles that fit no shift are left as given.
+        """
+        q = self._check_q(q)
+        if self.qlim is None:
+            return q
+        lo, hi = self.qlim[:, 0], self.qlim[:, 1]
+        # Smallest shift that lifts q above lo; it fits when it also stays below hi.
+        shifted = q + 2.0 * np.pi * np.ceil((lo - q) / (2.0 * np.pi))
+        return np.where(shifted <= hi, shifted, q)
+
     def within_limits(self, q) -> np.ndarray:
-        """Whether joint angles lie within ``qlim``, shape (...,) bool (all True without qlim)."""
+        """Whether joint angles lie within ``qlim`` as given (no wrapping), shape (...,) bool.
+
+        All True when the robot has no ``qlim``.
+        """
         q = self._check_q(q)
         if self.qlim is None:
             return np.ones(q.shape[:-1], dtype=bool)
@@ -163,6 +186,7 @@ class DHRobot:
         tol: float = 1e-9,
         restarts: int = 8,
         restart_step: float = 0.3,
+        max_nfev: int = 200,
     ) -> np.ndarray:
         """Numerical inverse kinematics with ``scipy.optimize.least_squares``.
 
@@ -184,6 +208,8 @@ class DHRobot:
         restarts : int
             Number of perturbed restarts after ``q0`` (at most 8).
         restart_step : float, rad
+        max_nfev : int
+            Function evaluations allowed per start.
 
         Returns
         -------
@@ -215,7 +241,7 @@ class DHRobot:
         for seed in seeds:
             sol = least_squares(
                 residual, seed, jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                max_nfev=200,
+                max_nfev=int(max_nfev),
             )
             T = self.fk(sol.x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))

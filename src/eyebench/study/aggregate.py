@@ -1,0 +1,278 @@
+"""From tidy trial rows to summary tables: merge chunks, summarise, render, headline.
+
+Summaries are per (study, sweep, x, method, variant, metric) over the trials; statistics skip
+failed trials and the failure rate says how many there were (:func:`eyebench.study.stats
+.summarize`). A pseudo-method ``crlb`` carries the Cramer-Rao bound of a metric; every other
+method of the same (study, sweep, x, metric) gets ``crlb_rmse`` and
+``efficiency = (crlb_rmse / rmse) ** 2`` from it. Bootstrap generators are seeded from the
+group's identity (:func:`eyebench.study.seeds.group_seed`), so the tables are deterministic.
+"""
+
+from __future__ import annotations
+
+import html
+import os
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from eyebench.study.seeds import group_seed
+from eyebench.study.stats import STATISTICS, crlb_efficiency, summarize
+from eyebench.study.tidy import (
+    provenance,
+    read_tidy,
+    write_csv,
+    write_parquet,
+    write_text,
+    write_tidy,
+)
+
+GROUP = ["study", "sweep", "x", "method", "variant", "metric"]
+BOUND_METHOD = "crlb"
+
+#: Columns of a summary table, in order.
+SUMMARY_COLUMNS = [
+    *GROUP,
+    "n",
+    "n_failed",
+    "failure_rate",
+    "rmse",
+    "rmse_lo",
+    "rmse_hi",
+    "mean",
+    "mean_lo",
+    "mean_hi",
+    "median",
+    "median_lo",
+    "median_hi",
+    "p95",
+    "p95_lo",
+    "p95_hi",
+    "max",
+    "crlb_rmse",
+    "efficiency",
+    "top_reason",
+]
+
+
+def merge_chunks(
+    paths: Sequence[str | os.PathLike],
+    parquet: str | os.PathLike,
+    csv: str | os.PathLike,
+    config: Mapping | None = None,
+) -> pd.DataFrame:
+    """Concatenate a study's chunk files into its tidy table (parquet + CSV + provenance).
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        Chunk parquet files.
+    parquet, csv : path-like
+        Destinations.
+    config : mapping or None
+        The experiment config (for the provenance record).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The merged table, sorted by sweep, x, method, variant, metric, trial.
+    """
+    df = read_tidy(list(paths))
+    df = df.sort_values(["sweep", "x", "method", "variant", "metric", "trial"], kind="stable")
+    df = df.reset_index(drop=True)
+    dup = df.duplicated(["study", "sweep", "x", "method", "variant", "metric", "trial"])
+    if dup.any():
+        raise ValueError(f"merge_chunks: {int(dup.sum())} duplicated (trial, metric) rows")
+    write_tidy(df, parquet, csv, config=config)
+    return df
+
+
+def summarize_tidy(
+    df: pd.DataFrame, n_boot: int, level: float, base_seed: int
+) -> pd.DataFrame:
+    """Summary statistics of every (study, sweep, x, method, variant, metric) group.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy rows (see :mod:`eyebench.study.tidy`).
+    n_boot : int
+        Bootstrap resamples per interval.
+    level : float
+        Confidence level.
+    base_seed : int
+        Seeds the bootstrap of each group (with the group's identity).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`SUMMARY_COLUMNS`.
+    """
+    out = []
+    for key, g in df.groupby(GROUP, sort=True):
+        ident = dict(zip(GROUP, key, strict=True))
+        rng = np.random.default_rng(group_seed(int(base_seed), "bootstrap", *key))
+        s = summarize(g["value"].to_numpy(), g["failed"].to_numpy(), rng, n_boot, level)
+        reasons = g.loc[g["failed"], "reason"]
+        s["top_reason"] = reasons.value_counts().index[0] if len(reasons) else ""
+        out.append({**ident, **s})
+    summary = pd.DataFrame(out)
+    summary["crlb_rmse"] = np.nan
+    summary["efficiency"] = np.nan
+    bound = summary[summary["method"] == BOUND_METHOD].set_index(
+        ["study", "sweep", "x", "metric"]
+    )["rmse"]
+    for i, row in summary.iterrows():
+        key = (row["study"], row["sweep"], row["x"], row["metric"])
+        if row["method"] == BOUND_METHOD or key not in bound.index:
+            continue
+        b = float(bound.loc[key])
+        summary.at[i, "crlb_rmse"] = b
+        summary.at[i, "efficiency"] = crlb_efficiency(b, float(row["rmse"]))
+    return summary[SUMMARY_COLUMNS]
+
+
+def method_label(method: str, variant: str) -> str:
+    """``paper/printed``, ``opencv``: the label of a (method, variant) in tables and figures."""
+    return f"{method}/{variant}" if variant else method
+
+
+def fmt(v: float, digits: int = 3) -> str:
+    """A number with ``digits`` significant digits ('-' for NaN)."""
+    if v is None or not np.isfinite(v):
+        return "-"
+    if v == 0:
+        return "0"
+    return f"{v:.{digits}g}"
+
+
+def readable(summary: pd.DataFrame) -> pd.DataFrame:
+    """A display version of a summary table: one column per statistic, CIs in brackets."""
+    rows = []
+    for _, r in summary.iterrows():
+        row = {
+            "sweep": r["sweep"],
+            "x": fmt(r["x"], 4),
+            "method": method_label(r["method"], r["variant"]),
+            "metric": r["metric"],
+            "n": int(r["n"]),
+            "failed": fmt(100.0 * r["failure_rate"], 3) + " %",
+        }
+        for s in STATISTICS:
+            row[s] = f"{fmt(r[s])} [{fmt(r[f'{s}_lo'])}, {fmt(r[f'{s}_hi'])}]"
+        row["max"] = fmt(r["max"])
+        row["CRLB rmse"] = fmt(r["crlb_rmse"])
+        row["efficiency"] = fmt(r["efficiency"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+_CSS = (
+    "body{font-family:sans-serif;font-size:13px;margin:1em}"
+    "table{border-collapse:collapse}th,td{border:1px solid #ccc;padding:2px 6px;"
+    "text-align:right;white-space:nowrap}th{background:#eee}tr:nth-child(even){background:#fafafa}"
+)
+
+
+def to_html(df: pd.DataFrame, title: str, note: str = "") -> str:
+    """A self-contained HTML page with one table."""
+    body = df.to_html(index=False, border=0, escape=True)
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+        f"<style>{_CSS}</style></head><body><h3>{html.escape(title)}</h3>"
+        f"<p>{html.escape(note)}</p>{body}</body></html>\n"
+    )
+
+
+TABLE_NOTE = (
+    "Statistics over the trials that did not fail, with 95 % percentile-bootstrap intervals "
+    "in brackets; 'failed' is the share of failed trials; efficiency = (CRLB rmse / rmse)^2."
+)
+
+
+def study_tables(
+    tidy: str | os.PathLike,
+    csv: str | os.PathLike,
+    html_path: str | os.PathLike,
+    config: Mapping,
+) -> pd.DataFrame:
+    """Summary table of one study: CSV (full precision) and HTML (readable).
+
+    Parameters
+    ----------
+    tidy : path-like
+        The study's tidy parquet.
+    csv, html_path : path-like
+        Destinations.
+    config : mapping
+        The experiment config (``bootstrap``, ``base_seed``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The summary (columns :data:`SUMMARY_COLUMNS`).
+    """
+    df = read_tidy(tidy)
+    boot = config["bootstrap"]
+    summary = summarize_tidy(df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"]))
+    write_csv(summary, csv)
+    write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", provenance(config))
+    study = str(df["study"].iloc[0])
+    write_text(to_html(readable(summary), f"Study {study}: summary", TABLE_NOTE), html_path)
+    return summary
+
+
+def headline(
+    tables: Sequence[str | os.PathLike],
+    csv: str | os.PathLike,
+    html_path: str | os.PathLike,
+    config: Mapping,
+) -> pd.DataFrame:
+    """All methods of every study at the study's representative condition (config ``headline``).
+
+    Parameters
+    ----------
+    tables : sequence of path-like
+        The per-study summary CSVs.
+    csv, html_path : path-like
+        Destinations.
+    config : mapping
+
+    Returns
+    -------
+    pandas.DataFrame
+        The selected summary rows.
+    """
+    picked = []
+    for path in tables:
+        s = pd.read_csv(path, keep_default_na=False, na_values=[""])
+        s["variant"] = s["variant"].fillna("").astype(str)
+        study = str(s["study"].iloc[0])
+        h = config[study]["headline"]
+        sel = s[(s["sweep"] == h["sweep"]) & np.isclose(s["x"], float(h["x"]), rtol=1e-12, atol=0)]
+        if sel.empty:
+            raise ValueError(f"headline: no rows for {study} at {h['sweep']} = {h['x']}")
+        picked.append(sel)
+    out = pd.concat(picked, ignore_index=True)
+    write_csv(out, csv)
+    shown = readable(out)
+    shown.insert(0, "study", out["study"].to_numpy())
+    write_text(to_html(shown, "Headline: every method at each study's representative condition", TABLE_NOTE), html_path)
+    return out
+
+
+def zhang_tables(csv: str | os.PathLike, html_path: str | os.PathLike) -> pd.DataFrame:
+    """The Zhang (1998) real-data table (:func:`eyebench.zhang.zhang_table`) as CSV and HTML."""
+    from eyebench import zhang
+
+    table = zhang.zhang_table()
+    if not isinstance(table, pd.DataFrame):
+        table = pd.DataFrame(table)
+    write_csv(table, csv)
+    shown = table.copy()
+    for c in shown.columns:
+        if pd.api.types.is_float_dtype(shown[c]):
+            shown[c] = shown[c].map(lambda v: fmt(v, 5))
+    write_text(to_html(shown, "Zhang (1998) calibration data: real images", ""), html_path)
+    return table

@@ -1,0 +1,77 @@
+"""Two-camera triangulation study: the paper's eq. (3-2) against the textbook methods.
+
+Scene: two fixed cameras (:func:`eyebench.scenes.stereo_rig`, :data:`FIXED_INTRINSICS`) whose
+optical axes converge at ``convergence_deg`` on the centre of the work volume, ``distance_mm``
+from the baseline midpoint (so ``baseline = 2 distance tan(convergence / 2)``). Each trial draws
+``n_points`` points uniformly in a cube of side ``extent_mm`` around the centre and adds
+Gaussian pixel noise ``sigma_px`` to both images. The cameras are known exactly (their true P),
+so the methods differ only in how they triangulate.
+
+Methods: ``paper`` (eq. 3-2, 4x3 linear least squares), ``opencv`` (cv2.triangulatePoints,
+homogeneous DLT), ``midpoint`` (midpoint of the common perpendicular), ``optimal``
+(Hartley-Sturm via cv2.correctMatches), and ``crlb``: the Cramer-Rao bound of an unbiased
+estimator (:func:`eyebench.bounds.crlb_triangulation`), reported as a pseudo-method with the
+same metric so that efficiencies can be computed from the tidy table.
+
+Metric ``err3d_mm``: per trial, the RMS over its points of the 3D distance to the truth, mm
+(for ``crlb``: the RMS over the points of ``sqrt(trace(CRLB))``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench import baselines, bounds, paper, scenes
+from eyebench.study._common import Rows, deg, first_trial, trial_rms
+
+METHODS = {
+    "paper": paper.triangulate,
+    "opencv": baselines.triangulate_opencv,
+    "midpoint": baselines.triangulate_midpoint,
+    "optimal": baselines.triangulate_optimal,
+}
+
+
+def condition(section: Mapping, sweep: str, x: float) -> dict:
+    """The nominal condition with the swept parameter set to ``x``."""
+    cond = dict(section["nominal"])
+    cond[sweep] = float(x)
+    return cond
+
+
+def rig(cond: Mapping) -> tuple[paper.PaperCamera, paper.PaperCamera]:
+    """The two cameras of a condition, converging on the base origin."""
+    conv = deg(cond["convergence_deg"])
+    distance = float(cond["distance_mm"])
+    baseline = 2.0 * distance * np.tan(conv / 2.0)
+    return scenes.stereo_rig(baseline, None, distance, scenes.FIXED_INTRINSICS)
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """Run ``n_trials`` triangulation trials at one sweep point (the study contract)."""
+    cond = condition(config, sweep, x)
+    cam1, cam2 = rig(cond)
+    P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
+    n, half = int(config["n_points"]), float(config["extent_mm"]) / 2.0
+    X = rng.uniform(-half, half, size=(n_trials * n, 3))
+    for cam in (cam1, cam2):
+        if not np.all(scenes.in_view(cam, X, scenes.FIXED_INTRINSICS)):
+            raise ValueError(f"triangulation: condition {cond} puts points outside an image")
+    sigma = float(cond["sigma_px"])
+    uv1 = scenes.add_pixel_noise(scenes.true_pixels(cam1, X), sigma, rng)
+    uv2 = scenes.add_pixel_noise(scenes.true_pixels(cam2, X), sigma, rng)
+    rows = Rows("triangulation", sweep, x, chunk, first_trial(config, chunk))
+    for name, method in METHODS.items():
+        Xh, ok = method(P1, P2, uv1, uv2, errors="mask")
+        err = np.linalg.norm(Xh - X, axis=1).reshape(n_trials, n)
+        value, failed = trial_rms(err, ok.reshape(n_trials, n))
+        rows.add(name, "", "err3d_mm", value, failed, f"{name}: degenerate geometry")
+    bound = bounds.crlb_triangulation(P1, P2, X, sigma)
+    value, failed = trial_rms(bound.reshape(n_trials, n))
+    rows.add("crlb", "", "err3d_mm", value, failed, "crlb: undefined")
+    return rows.frame()

@@ -1,0 +1,737 @@
+# JSON Schema of configs/*.yaml, checked by workflow/rules/common.smk.
+$schema: https://json-schema.org/draft/2020-12/schema
+title: eyebench experiment config
+description: The experiment only (sweeps, trials, seeds, chunking); threads and resources go on the command
+  line.
+type: object
+additionalProperties: false
+required:
+- base_seed
+- bootstrap
+- eye_in_hand
+- psi_map
+- dlt
+- locate
+- triangulation
+properties:
+  base_seed:
+    type: integer
+    description: Base seed; every job's seed is a hash of (base_seed, study, sweep, x, chunk)
+    default: 19900401
+    minimum: 0
+    maximum: 9223372036854775807
+  bootstrap:
+    type: object
+    description: Bootstrap confidence intervals of the summary statistics
+    default: {}
+    additionalProperties: false
+    required:
+    - level
+    - n_resamples
+    properties:
+      n_resamples:
+        type: integer
+        description: Bootstrap resamples per interval
+        default: 1000
+        minimum: 0
+        maximum: 100000
+      level:
+        type: number
+        description: Confidence level
+        default: 0.95
+        exclusiveMinimum: 0
+        maximum: 0.999
+  eye_in_hand:
+    type: object
+    description: 'Eye-in-hand study: PUMA 560 hand camera, weld seams with known height'
+    default: {}
+    additionalProperties: false
+    required:
+    - chunks
+    - headline
+    - n_points
+    - nominal
+    - sweeps
+    - trials
+    properties:
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
+        default: 1000
+        minimum: 1
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 2
+        minimum: 1
+        maximum: 1000
+      n_points:
+        type: integer
+        description: Seam points per trial
+        default: 20
+        minimum: 2
+        maximum: 10000
+      nominal:
+        type: object
+        description: 'Nominal condition: every sweep holds the other parameters here'
+        default: {}
+        additionalProperties: false
+        required:
+        - joint_sigma_deg
+        - k1
+        - known_error_mm
+        - lens_distance_mm
+        - psi_deg
+        - sigma_px
+        properties:
+          sigma_px:
+            type: number
+            description: Pixel noise standard deviation, px
+            default: 0.5
+            minimum: 0
+            maximum: 10
+          psi_deg:
+            type: number
+            description: Camera roll about the optical axis (the paper's psi), degrees
+            default: 5.0
+            minimum: -45
+            maximum: 45
+          lens_distance_mm:
+            type: number
+            description: Distance of the lens from the base origin in the lens-distance sweep's free-camera
+              scene, mm (used only by that sweep's nominal)
+            default: 800.0
+            minimum: 0
+            maximum: 10000
+          known_error_mm:
+            type: number
+            description: Standard deviation of the error in the known coordinate, mm
+            default: 0.0
+            minimum: 0
+            maximum: 100
+          joint_sigma_deg:
+            type: number
+            description: Standard deviation of the joint-angle error, degrees
+            default: 0.0
+            minimum: 0
+            maximum: 5
+          k1:
+            type: number
+            description: Unmodelled radial distortion coefficient k1 (OpenCV model, normalised coordinates)
+            default: 0.0
+            minimum: -1
+            maximum: 1
+      sweeps:
+        type: object
+        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        default: {}
+        additionalProperties: false
+        required:
+        - joint_sigma_deg
+        - k1
+        - known_error_mm
+        - lens_distance_mm
+        - psi_deg
+        - sigma_px
+        properties:
+          sigma_px:
+            type: array
+            description: Pixel noise sweep, px
+            default:
+            - 0.0
+            - 0.25
+            - 0.5
+            - 1.0
+            - 1.5
+            - 2.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          psi_deg:
+            type: array
+            description: Camera roll sweep, degrees
+            default:
+            - 0.0
+            - 1.0
+            - 2.0
+            - 5.0
+            - 10.0
+            - 15.0
+            - 20.0
+            items:
+              type: number
+              minimum: -45
+              maximum: 45
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          lens_distance_mm:
+            type: array
+            description: Lens distance from the base origin, mm
+            default:
+            - 0.0
+            - 1.0
+            - 3.0
+            - 10.0
+            - 30.0
+            - 100.0
+            - 300.0
+            - 1000.0
+            - 2000.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          known_error_mm:
+            type: array
+            description: Known-coordinate error sweep, mm
+            default:
+            - 0.0
+            - 0.1
+            - 0.3
+            - 1.0
+            - 3.0
+            - 10.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 100
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          joint_sigma_deg:
+            type: array
+            description: Joint-angle noise sweep, degrees
+            default:
+            - 0.0
+            - 0.01
+            - 0.03
+            - 0.1
+            - 0.3
+            items:
+              type: number
+              minimum: 0
+              maximum: 5
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          k1:
+            type: array
+            description: Unmodelled radial distortion sweep
+            default:
+            - -0.2
+            - -0.1
+            - -0.05
+            - 0.0
+            - 0.05
+            - 0.1
+            - 0.2
+            items:
+              type: number
+              minimum: -1
+              maximum: 1
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+      headline:
+        type: object
+        description: The representative condition of the headline table
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the headline condition
+            default: sigma_px
+            enum:
+            - joint_sigma_deg
+            - k1
+            - known_error_mm
+            - lens_distance_mm
+            - psi_deg
+            - sigma_px
+          x:
+            type: number
+            description: Sweep value of the headline condition (must be one of the sweep's values)
+            default: 0.5
+  psi_map:
+    type: object
+    description: The psi = 0 error map over the image (one deterministic job)
+    default: {}
+    additionalProperties: false
+    required:
+    - grid_u
+    - grid_v
+    - psi_deg
+    properties:
+      grid_u:
+        type: integer
+        description: Grid columns over the image width
+        default: 64
+        minimum: 2
+        maximum: 2000
+      grid_v:
+        type: integer
+        description: Grid rows over the image height
+        default: 48
+        minimum: 2
+        maximum: 2000
+      psi_deg:
+        type: array
+        description: Camera rolls of the map panels, degrees
+        default:
+        - 5.0
+        - 10.0
+        - 20.0
+        items:
+          type: number
+          minimum: -45
+          maximum: 45
+        minItems: 1
+        maxItems: 6
+        uniqueItems: true
+  dlt:
+    type: object
+    description: 'Fixed-camera calibration study: the paper''s DLT (a34 = 1) against the baselines'
+    default: {}
+    additionalProperties: false
+    required:
+    - chunks
+    - headline
+    - n_test
+    - nominal
+    - sweeps
+    - trials
+    properties:
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
+        default: 1000
+        minimum: 1
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 2
+        minimum: 1
+        maximum: 1000
+      n_test:
+        type: integer
+        description: Held-out test points per trial
+        default: 50
+        minimum: 1
+        maximum: 10000
+      nominal:
+        type: object
+        description: 'Nominal condition: every sweep holds the other parameters here'
+        default: {}
+        additionalProperties: false
+        required:
+        - n_points
+        - origin_depth_mm
+        - sigma_px
+        - unit_scale
+        properties:
+          n_points:
+            type: number
+            description: Calibration points
+            default: 20
+            minimum: 6
+            maximum: 10000
+          sigma_px:
+            type: number
+            description: Pixel noise standard deviation of the calibration images, px
+            default: 0.5
+            minimum: 0
+            maximum: 10
+          origin_depth_mm:
+            type: number
+            description: Signed depth of the world origin along the optical axis, mm
+            default: 1000.0
+            minimum: -100000
+            maximum: 100000
+          unit_scale:
+            type: number
+            description: 'World length unit in mm (1: mm, 0.001: m)'
+            default: 1.0
+            exclusiveMinimum: 0
+            maximum: 1000
+      sweeps:
+        type: object
+        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        default: {}
+        additionalProperties: false
+        required:
+        - n_points
+        - origin_depth_mm
+        - sigma_px
+        - unit_scale
+        properties:
+          n_points:
+            type: array
+            description: Calibration point count sweep
+            default:
+            - 6.0
+            - 8.0
+            - 12.0
+            - 20.0
+            - 50.0
+            - 100.0
+            - 200.0
+            items:
+              type: number
+              minimum: 6
+              maximum: 10000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          sigma_px:
+            type: array
+            description: Pixel noise sweep, px
+            default:
+            - 0.0
+            - 0.25
+            - 0.5
+            - 1.0
+            - 2.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          origin_depth_mm:
+            type: array
+            description: World origin depth sweep, mm
+            default:
+            - -1000.0
+            - -100.0
+            - -10.0
+            - -1.0
+            - 0.0
+            - 1.0
+            - 10.0
+            - 100.0
+            - 1000.0
+            - 3000.0
+            items:
+              type: number
+              minimum: -100000
+              maximum: 100000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          unit_scale:
+            type: array
+            description: Unit of the world coordinates, mm per unit
+            default:
+            - 0.001
+            - 1.0
+            items:
+              type: number
+              minimum: 1.0e-09
+              maximum: 1000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+      headline:
+        type: object
+        description: The representative condition of the headline table
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the headline condition
+            default: n_points
+            enum:
+            - n_points
+            - origin_depth_mm
+            - sigma_px
+            - unit_scale
+          x:
+            type: number
+            description: Sweep value of the headline condition (must be one of the sweep's values)
+            default: 20.0
+  locate:
+    type: object
+    description: Single-image location with one known coordinate (section 3.2)
+    default: {}
+    additionalProperties: false
+    required:
+    - chunks
+    - headline
+    - n_cal
+    - n_test
+    - nominal
+    - sweeps
+    - trials
+    properties:
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
+        default: 1000
+        minimum: 1
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 2
+        minimum: 1
+        maximum: 1000
+      n_cal:
+        type: integer
+        description: Calibration points per trial
+        default: 20
+        minimum: 6
+        maximum: 10000
+      n_test:
+        type: integer
+        description: Located points per trial
+        default: 20
+        minimum: 1
+        maximum: 10000
+      nominal:
+        type: object
+        description: 'Nominal condition: every sweep holds the other parameters here'
+        default: {}
+        additionalProperties: false
+        required:
+        - known_error_mm
+        - sigma_px
+        properties:
+          sigma_px:
+            type: number
+            description: Pixel noise of the calibration and measurement images, px
+            default: 0.5
+            minimum: 0
+            maximum: 10
+          known_error_mm:
+            type: number
+            description: Standard deviation of the error in the known coordinate, mm
+            default: 0.0
+            minimum: 0
+            maximum: 100
+      sweeps:
+        type: object
+        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        default: {}
+        additionalProperties: false
+        required:
+        - known_error_mm
+        - sigma_px
+        properties:
+          sigma_px:
+            type: array
+            description: Pixel noise sweep, px
+            default:
+            - 0.0
+            - 0.25
+            - 0.5
+            - 1.0
+            - 2.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          known_error_mm:
+            type: array
+            description: Known-coordinate error sweep, mm
+            default:
+            - 0.0
+            - 0.3
+            - 1.0
+            - 3.0
+            - 10.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 100
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+      headline:
+        type: object
+        description: The representative condition of the headline table
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the headline condition
+            default: sigma_px
+            enum:
+            - known_error_mm
+            - sigma_px
+          x:
+            type: number
+            description: Sweep value of the headline condition (must be one of the sweep's values)
+            default: 0.5
+  triangulation:
+    type: object
+    description: Two-camera triangulation study
+    default: {}
+    additionalProperties: false
+    required:
+    - chunks
+    - extent_mm
+    - headline
+    - n_points
+    - nominal
+    - sweeps
+    - trials
+    properties:
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
+        default: 1000
+        minimum: 1
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 2
+        minimum: 1
+        maximum: 1000
+      n_points:
+        type: integer
+        description: Points per trial
+        default: 10
+        minimum: 1
+        maximum: 10000
+      extent_mm:
+        type: number
+        description: Side of the cube the points are drawn from, mm
+        default: 200.0
+        exclusiveMinimum: 0
+        maximum: 10000
+      nominal:
+        type: object
+        description: 'Nominal condition: every sweep holds the other parameters here'
+        default: {}
+        additionalProperties: false
+        required:
+        - convergence_deg
+        - distance_mm
+        - sigma_px
+        properties:
+          sigma_px:
+            type: number
+            description: Pixel noise standard deviation, px
+            default: 0.5
+            minimum: 0
+            maximum: 10
+          convergence_deg:
+            type: number
+            description: Total convergence angle between the optical axes, degrees
+            default: 30.0
+            exclusiveMinimum: 0
+            maximum: 170
+          distance_mm:
+            type: number
+            description: Working distance from the baseline midpoint to the volume centre, mm
+            default: 1000.0
+            exclusiveMinimum: 0
+            maximum: 100000
+      sweeps:
+        type: object
+        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        default: {}
+        additionalProperties: false
+        required:
+        - convergence_deg
+        - distance_mm
+        - sigma_px
+        properties:
+          sigma_px:
+            type: array
+            description: Pixel noise sweep, px
+            default:
+            - 0.0
+            - 0.25
+            - 0.5
+            - 1.0
+            - 2.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          convergence_deg:
+            type: array
+            description: Convergence angle sweep (narrow to wide baseline), degrees
+            default:
+            - 2.0
+            - 5.0
+            - 10.0
+            - 20.0
+            - 30.0
+            - 60.0
+            - 90.0
+            - 120.0
+            items:
+              type: number
+              minimum: 0.001
+              maximum: 170
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          distance_mm:
+            type: array
+            description: Working distance sweep, mm
+            default:
+            - 500.0
+            - 1000.0
+            - 2000.0
+            - 4000.0
+            items:
+              type: number
+              minimum: 1
+              maximum: 100000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+      headline:
+        type: object
+        description: The representative condition of the headline table
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the headline condition
+            default: sigma_px
+            enum:
+            - convergence_deg
+            - distance_mm
+            - sigma_px
+          x:
+            type: number
+            description: Sweep value of the headline condition (must be one of the sweep's values)
+            default: 0.5
