@@ -44,7 +44,8 @@ def test_E3_f_theta_in_eq_2_2():
     # implemented reading agrees with eq (2-1) applied to (u, f, v, 1); the literal one does not
     M = paper.eq_2_1(CAM0)
     np.testing.assert_allclose(
-        implemented, (np.column_stack([UV[:, 0], np.full(50, CAM0.f), UV[:, 1], np.ones(50)]) @ M.T)[:, :3]
+        implemented,
+        (np.column_stack([UV[:, 0], np.full(50, CAM0.f), UV[:, 1], np.ones(50)]) @ M.T)[:, :3],
     )
     assert np.abs(literal - implemented).max() > 1.0
 
@@ -53,7 +54,9 @@ def test_E4_f_phi_in_eqs_2_4_2_6_2_8():
     literal = errata.printed_z_of_2_6(CAM0, UV)
     implemented = paper.image_point_in_base(CAM0, UV, psi_zero=True)[:, 2]
     # f phi in place of f s(phi): off by f (phi - sin phi), 0.33 mm here, for every pixel
-    np.testing.assert_allclose(literal - implemented, CAM0.f * (CAM0.phi - np.sin(CAM0.phi)), rtol=1e-9)
+    np.testing.assert_allclose(
+        literal - implemented, CAM0.f * (CAM0.phi - np.sin(CAM0.phi)), rtol=1e-9
+    )
     assert np.abs(literal - implemented).min() > 0.1
     # the numerator of (2-3) (f theta s phi, read as f s phi) is the implemented z0
     cp, sp = np.cos(CAM0.phi), np.sin(CAM0.phi)
@@ -65,7 +68,9 @@ def test_E4_f_phi_in_eqs_2_4_2_6_2_8():
 def test_E5_eliminated_form_of_3_1():
     rng = np.random.default_rng(1)
     X = rng.uniform(-300, 300, (30, 3))
-    cam = paper.PaperCamera(0.4, -0.6, 0.05, (-300.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    cam = paper.PaperCamera(
+        0.4, -0.6, 0.05, (-300.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
     P = paper.projection_matrix(cam)
     uv = paper.project(cam, X)
     res = errata.printed_eliminated_3_1(P, X, uv)
@@ -80,8 +85,12 @@ def test_E5_eliminated_form_of_3_1():
 def test_E6_first_row_of_3_2():
     rng = np.random.default_rng(2)
     X = rng.uniform(-300, 300, (20, 3))
-    c1 = paper.PaperCamera(0.3, -0.6, 0.0, (-400.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0)
-    c2 = paper.PaperCamera(-0.3, -0.6, 0.0, (500.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    c1 = paper.PaperCamera(
+        0.3, -0.6, 0.0, (-400.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
+    c2 = paper.PaperCamera(
+        -0.3, -0.6, 0.0, (500.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
     A, B = paper.projection_matrix(c1), paper.projection_matrix(c2)
     uv1, uv2 = paper.project(c1, X), paper.project(c2, X)
     M, F = errata.printed_system_3_2(A, B, uv1, uv2)
@@ -94,8 +103,12 @@ def test_E7_P_is_not_square():
     """The printed V = P^-1 F: P is 4x3, so the solution is the least-squares one; with noise
     the four equations are inconsistent and no exact inverse exists."""
     rng = np.random.default_rng(3)
-    c1 = paper.PaperCamera(0.3, -0.6, 0.0, (-400.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0)
-    c2 = paper.PaperCamera(-0.3, -0.6, 0.0, (500.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    c1 = paper.PaperCamera(
+        0.3, -0.6, 0.0, (-400.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
+    c2 = paper.PaperCamera(
+        -0.3, -0.6, 0.0, (500.0, -1500.0, 900.0), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
     A, B = paper.projection_matrix(c1), paper.projection_matrix(c2)
     X = rng.uniform(-300, 300, (1, 3))
     uv1 = paper.project(c1, X) + 0.5
@@ -106,4 +119,6 @@ def test_E7_P_is_not_square():
     V = paper.triangulate(A, B, uv1, uv2)[0]
     residual = M[0] @ V - F[0]
     assert np.abs(residual).max() > 1e-6  # inconsistent: no V solves all four exactly
-    np.testing.assert_allclose(M[0].T @ residual, 0.0, atol=1e-6 * np.abs(M[0]).max() * np.abs(F).max())
+    np.testing.assert_allclose(
+        M[0].T @ residual, 0.0, atol=1e-6 * np.abs(M[0]).max() * np.abs(F).max()
+    )

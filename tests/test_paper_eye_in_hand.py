@@ -21,9 +21,10 @@ def random_camera(rng, psi=None, lens=None) -> paper.PaperCamera:
 
 
 def points_in_front(rng, cam, n, depth=(300.0, 1500.0)):
-    pc = np.column_stack(
-        [rng.uniform(-0.3, 0.3, n), np.ones(n), rng.uniform(-0.25, 0.25, n)]
-    ) * rng.uniform(*depth, n)[:, None]
+    pc = (
+        np.column_stack([rng.uniform(-0.3, 0.3, n), np.ones(n), rng.uniform(-0.25, 0.25, n)])
+        * rng.uniform(*depth, n)[:, None]
+    )
     return cam.lens_array + pc @ cam.R.T
 
 
@@ -109,12 +110,16 @@ def test_psi_zero_simplification_error_is_measured_not_assumed():
     errs = []
     for psi in (0.0, np.radians(5), np.radians(20)):
         cam = random_camera(np.random.default_rng(6), psi=psi)
-        diff = paper.image_point_in_base(cam, uv, psi_zero=True) - paper.image_point_in_base(cam, uv)
+        diff = paper.image_point_in_base(cam, uv, psi_zero=True) - paper.image_point_in_base(
+            cam, uv
+        )
         errs.append(np.abs(diff).max())
         # psi rotates the image plane about the optical axis: the offset is a rotation of
         # (x', z') by psi, of size 2 sin(psi / 2) r
         r = np.hypot((uv[:, 0] - cam.u0) / cam.Ku, (uv[:, 1] - cam.v0) / cam.Kv)
-        np.testing.assert_allclose(np.linalg.norm(diff, axis=1), 2 * np.sin(psi / 2) * r, atol=1e-12)
+        np.testing.assert_allclose(
+            np.linalg.norm(diff, axis=1), 2 * np.sin(psi / 2) * r, atol=1e-12
+        )
     assert errs[0] < 1e-12  # rounding only: same rotation, two orders of products
     assert 0 < errs[1] < errs[2]
 
@@ -241,7 +246,9 @@ def test_degenerate_backprojection():
     # a pixel above the horizon sees z = 0 behind the camera
     with pytest.raises(DegenerateGeometryError, match="behind"):
         paper.backproject(cam, [[300.0, 100.0]], "z", 0.0, "corrected")
-    X, ok = paper.backproject(cam, [[300.0, 240.0], [300.0, 300.0]], "z", 0.0, "corrected", errors="mask")
+    X, ok = paper.backproject(
+        cam, [[300.0, 240.0], [300.0, 300.0]], "z", 0.0, "corrected", errors="mask"
+    )
     assert ok.tolist() == [False, True]
     assert np.isnan(X[0]).all() and np.isfinite(X[1]).all()
     # printed: the image point lies on the plane through the origin -> division by zero
@@ -276,7 +283,9 @@ def test_bad_input(kwargs, match):
     [("f", 0.0), ("f", -1.0), ("Ku", 0.0), ("theta", np.nan), ("lens", (1.0, 2.0)), ("u0", "a")],
 )
 def test_camera_validation(field, bad):
-    args = dict(theta=0.0, phi=0.0, psi=0.0, lens=(0.0, 0.0, 0.0), f=16.0, Ku=1.0, Kv=1.0, u0=0.0, v0=0.0)
+    args = dict(
+        theta=0.0, phi=0.0, psi=0.0, lens=(0.0, 0.0, 0.0), f=16.0, Ku=1.0, Kv=1.0, u0=0.0, v0=0.0
+    )
     args[field] = bad
     with pytest.raises(ValueError, match=field):
         paper.PaperCamera(**args)
@@ -296,7 +305,9 @@ def test_opencv_conversion_matches_projectpoints():
     assert K[1, 1] > 0  # Kv < 0: v grows downward, OpenCV's fy is positive
     back = paper.paper_from_opencv(K, cam2base_cv, cam.f)
     np.testing.assert_allclose(back.cam2base, cam.cam2base, atol=1e-12)
-    np.testing.assert_allclose([back.Ku, back.Kv, back.u0, back.v0], [cam.Ku, cam.Kv, cam.u0, cam.v0])
+    np.testing.assert_allclose(
+        [back.Ku, back.Kv, back.u0, back.v0], [cam.Ku, cam.Kv, cam.u0, cam.v0]
+    )
 
 
 @settings(max_examples=60, deadline=None)

@@ -46,7 +46,9 @@ def test_dlt_batched_equals_unbatched():
     batched = paper.dlt_calibrate(X, uv)
     assert batched.shape == (4, 3, 4)
     for i in range(4):
-        np.testing.assert_allclose(batched[i], paper.dlt_calibrate(X[i], uv[i]), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(
+            batched[i], paper.dlt_calibrate(X[i], uv[i]), rtol=1e-10, atol=1e-12
+        )
     # the same as numpy's own least squares on the same (unnormalised) system
     A = []
     b = []
@@ -86,7 +88,9 @@ def test_dlt_origin_on_principal_plane():
     X = base + rng.uniform(-200, 200, (40, 3))
     # move the lens so that the origin lies on the principal plane (camera-Y = 0)
     offset = cam.R @ np.array([300.0, 0.0, 100.0])  # in the lens plane
-    cam = paper.PaperCamera(cam.theta, cam.phi, cam.psi, tuple(-offset), 16.0, 90.0, -95.0, 320.0, 240.0)
+    cam = paper.PaperCamera(
+        cam.theta, cam.phi, cam.psi, tuple(-offset), 16.0, 90.0, -95.0, 320.0, 240.0
+    )
     X = X - offset
     assert abs(((np.zeros(3) - cam.lens_array) @ cam.R)[1]) < 1e-9
     uv = paper.project(cam, X)
@@ -168,7 +172,14 @@ def test_triangulate_equals_generic_lstsq_of_eq_3_2():
                 B[1, :3] - B[2, :3] * y2,
             ]
         )
-        F = np.array([A[2, 3] * x1 - A[0, 3], A[2, 3] * y1 - A[1, 3], B[2, 3] * x2 - B[0, 3], B[2, 3] * y2 - B[1, 3]])
+        F = np.array(
+            [
+                A[2, 3] * x1 - A[0, 3],
+                A[2, 3] * y1 - A[1, 3],
+                B[2, 3] * x2 - B[0, 3],
+                B[2, 3] * y2 - B[1, 3],
+            ]
+        )
         np.testing.assert_allclose(got[i], np.linalg.lstsq(M, F, rcond=None)[0], rtol=1e-8)
 
 

@@ -34,7 +34,9 @@ def check_finite(arr: np.ndarray, name: str) -> np.ndarray:
     return arr
 
 
-def check_array(a, name: str, shape: tuple, *, min_rows: int = 0, batch: bool = False) -> np.ndarray:
+def check_array(
+    a, name: str, shape: tuple, *, min_rows: int = 0, batch: bool = False
+) -> np.ndarray:
     """Validate an array against ``shape`` where ``-1`` means any length.
 
     With ``batch=True`` any number of leading batch axes is accepted in front of ``shape``.
@@ -52,9 +54,7 @@ def check_array(a, name: str, shape: tuple, *, min_rows: int = 0, batch: bool = 
         prefix = "(..., " + want[1:] if batch else want
         raise ValueError(f"{name}: expected shape {prefix}, got {arr.shape}")
     if min_rows and arr.shape[-len(shape)] < min_rows:
-        raise ValueError(
-            f"{name}: expected at least {min_rows} rows, got {arr.shape[-len(shape)]}"
-        )
+        raise ValueError(f"{name}: expected at least {min_rows} rows, got {arr.shape[-len(shape)]}")
     return check_finite(arr, name)
 
 

@@ -51,3 +51,8 @@ def job_n_trials(wildcards):
 
 def study_section(wildcards):
     return config[wildcards.study]
+
+
+def headline_conditions():
+    """The representative condition of each study, for the headline table."""
+    return {name: config[name]["headline"] for name in plan.MC_STUDIES}

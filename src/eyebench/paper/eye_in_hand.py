@@ -43,10 +43,9 @@ from eyebench._checks import (
     check_uv,
     check_values,
 )
-from eyebench._errors import DegenerateGeometryError
+from eyebench._failures import ERRORS, finish, quiet_numerics
 
 VARIANTS = ("printed", "corrected")
-ERRORS = ("raise", "mask")
 
 # A ray is "parallel" to the known plane when its direction component along the plane normal
 # is below this fraction of its length: the cut would then lie ~1e12 ray lengths away.
@@ -210,12 +209,15 @@ def paper_from_opencv(K, cam2base_cv, f: float) -> PaperCamera:
     T = check_matrix(cam2base_cv, "cam2base_cv", (4, 4))
     f = check_scalar(f, "f", positive=True)
     if abs(K[0, 1]) > 1e-12 * abs(K[0, 0]) or not np.allclose(K[2], [0, 0, 1]):
-        raise ValueError("K: the paper's model has no skew; expected K[0, 1] = 0 and K[2] = (0, 0, 1)")
+        raise ValueError(
+            "K: the paper's model has no skew; expected K[0, 1] = 0 and K[2] = (0, 0, 1)"
+        )
     T = T.copy()
     T[:3, :3] = T[:3, :3] @ PAPER_CAM_FROM_CV.T
     return paper_camera_from_cam2base(T, f, K[0, 0] / f, -K[1, 1] / f, K[0, 2], K[1, 2])
 
 
+@quiet_numerics
 def projection_matrix(cam: PaperCamera) -> np.ndarray:
     """The 3x4 pixel projection matrix of a paper camera (homogeneous base -> (t u, t v, t)).
 
@@ -299,6 +301,7 @@ def pixel_to_base_matrix(cam: PaperCamera, psi_zero: bool = False) -> np.ndarray
     return _mu(cam) @ T123 @ D_matrix(cam)
 
 
+@quiet_numerics
 def image_point_in_base(cam: PaperCamera, uv, psi_zero: bool = False) -> np.ndarray:
     """The base coordinates ``(x0, y0, z0)`` of the image point ``(u, f, v)``.
 
@@ -315,24 +318,13 @@ def image_point_in_base(cam: PaperCamera, uv, psi_zero: bool = False) -> np.ndar
     """
     uv = check_uv(uv)
     M = pixel_to_base_matrix(cam, psi_zero)
-    return uv[:, :1] * M[:3, 0] + cam.f * M[:3, 1] + uv[:, 1:] * M[:3, 2] + M[:3, 3]
+    p0 = uv[:, :1] * M[:3, 0] + cam.f * M[:3, 1] + uv[:, 1:] * M[:3, 2] + M[:3, 3]
+    if not np.all(np.isfinite(p0)):
+        raise ValueError("image_point_in_base: result not finite (pixels or camera too large)")
+    return p0
 
 
-def _fail(result: np.ndarray, ok: np.ndarray, errors: str, messages: list[tuple[np.ndarray, str]]):
-    """Raise for the first failing condition, or NaN the failed rows and return the mask."""
-    if errors == "raise":
-        for bad, message in messages:
-            if np.any(bad):
-                idx = np.flatnonzero(bad)
-                raise DegenerateGeometryError(
-                    f"{message} ({idx.size} of {bad.size} points, first at index {idx[0]})"
-                )
-        return result
-    result = result.copy()
-    result[~ok] = np.nan
-    return result, ok
-
-
+@quiet_numerics
 def project(cam: PaperCamera, points, errors: str = "raise"):
     """Pixels of base points: the forward model of section 2.
 
@@ -356,9 +348,10 @@ def project(cam: PaperCamera, points, errors: str = "raise"):
         uv = np.column_stack(
             [cam.u0 + cam.Ku * cam.f * pc[:, 0] / Y, cam.v0 + cam.Kv * cam.f * pc[:, 2] / Y]
         )
-    return _fail(uv, ~behind, errors, [(behind, "point behind the camera or on its lens plane")])
+    return finish(uv, errors, [(behind, "point behind the camera or on its lens plane")])
 
 
+@quiet_numerics
 def backproject(
     cam: PaperCamera,
     uv,
@@ -411,9 +404,8 @@ def backproject(
         out = lens + t[:, None] * d
     behind = ~parallel & ~(t > 0)
     out[:, k] = value
-    return _fail(
+    return finish(
         out,
-        ~(parallel | behind),
         errors,
         [
             (parallel, f"ray parallel to the known plane {axis} = value"),
@@ -431,9 +423,14 @@ def _backproject_printed(p0: np.ndarray, k: int, value: np.ndarray, errors: str)
         lam = np.where(zero, 1.0, value / pk)
         out = lam[:, None] * p0  # eqs (2-3)..(2-8); for value == 0 the paper keeps (x0, y0, z0)
     out[:, k] = value
-    return _fail(
+    return finish(
         out,
-        ~undefined,
         errors,
-        [(undefined, "printed formula divides by zero: the image point lies on the plane through the base origin")],
+        [
+            (
+                undefined,
+                "printed formula divides by zero: the image point lies on the plane "
+                "through the base origin",
+            )
+        ],
     )

@@ -26,7 +26,7 @@ from eyebench._checks import (
     check_values,
 )
 from eyebench._errors import DegenerateGeometryError
-from eyebench.paper.eye_in_hand import ERRORS, _fail
+from eyebench._failures import ERRORS, finish, quiet_numerics
 
 MIN_DLT_POINTS = 6
 # Smallest singular value of the centred points over the largest below which the points are
@@ -54,6 +54,7 @@ def _dlt_system(points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndar
     return A, b
 
 
+@quiet_numerics
 def dlt_calibrate(points, uv, errors: str = "raise"):
     """Calibrate a fixed camera by the paper's DLT, eq. (3-1), with a34 = 1.
 
@@ -103,20 +104,33 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
     Xh = np.concatenate([points, np.ones((*points.shape[:-1], 1))], axis=-1)
     depth = np.abs(np.einsum("...j,...nj->...n", P[..., 2, :], Xh))
     origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
-    ok = ~(bad | origin_on_plane)
+    overflow = ~(bad | origin_on_plane) & ~np.all(np.isfinite(P), axis=(-2, -1))
+    ok = ~(bad | origin_on_plane | overflow)
     if errors == "raise":
         checks = [
-            (coplanar, "dlt_calibrate: the calibration points are coplanar or collinear; the "
-             "11-parameter DLT needs a non-coplanar rig"),
-            (rank_deficient, "dlt_calibrate: the linear system of eq. (3-1) is rank deficient: "
-             "the world origin lies on the camera's principal plane (a34 = 0, so a34 = 1 "
-             "cannot be imposed) or the points are in a critical configuration"),
-            (origin_on_plane, "dlt_calibrate: the world origin lies on the camera's principal "
-             "plane, so a34 = 0 and the normalisation a34 = 1 is impossible"),
+            (
+                coplanar,
+                "dlt_calibrate: the calibration points are coplanar or collinear; the "
+                "11-parameter DLT needs a non-coplanar rig",
+            ),
+            (
+                rank_deficient,
+                "dlt_calibrate: the linear system of eq. (3-1) is rank deficient: "
+                "the world origin lies on the camera's principal plane (a34 = 0, so a34 = 1 "
+                "cannot be imposed) or the points are in a critical configuration",
+            ),
+            (
+                origin_on_plane,
+                "dlt_calibrate: the world origin lies on the camera's principal "
+                "plane, so a34 = 0 and the normalisation a34 = 1 is impossible",
+            ),
+            (overflow, "dlt_calibrate: result not finite (coordinates too large or too small)"),
         ]
         for mask, message in checks:
             if np.any(mask):
-                where = "" if mask.ndim == 0 else f" (batch items {np.flatnonzero(mask)[:5].tolist()})"
+                where = (
+                    "" if mask.ndim == 0 else f" (batch items {np.flatnonzero(mask)[:5].tolist()})"
+                )
                 raise DegenerateGeometryError(message + where)
         return P
     P = np.where(ok[..., None, None], P, np.nan)
@@ -128,6 +142,7 @@ def _image_rows(P: np.ndarray, uv: np.ndarray) -> np.ndarray:
     return P[None, :2, :] - uv[:, :, None] * P[None, 2:3, :]
 
 
+@quiet_numerics
 def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     """Locate points from one image when one base coordinate is known (section 3.2).
 
@@ -174,9 +189,8 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     # cheirality: a point is in front of the camera iff det(M) * (P[2] . X) > 0, whatever P's scale
     w = out @ P[2, :3] + P[2, 3]
     behind = ~parallel & ~(np.sign(np.linalg.det(P[:, :3])) * w > 0)
-    return _fail(
+    return finish(
         out,
-        ~(parallel | behind),
         errors,
         [
             (parallel, f"locate_with_known: ray parallel to the known plane {axis} = value"),
@@ -185,6 +199,7 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     )
 
 
+@quiet_numerics
 def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     """Two-image triangulation by the paper's 4x3 linear least squares, eq. (3-2).
 
@@ -233,6 +248,8 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
         y1 = (c01 * r[:, 0] + c11 * r[:, 1] + c12 * r[:, 2]) / det
         y2 = (c02 * r[:, 0] + c12 * r[:, 1] + c22 * r[:, 2]) / det
     out = np.column_stack([y0, y1, y2]) * s
-    return _fail(
-        out, ~parallel, errors, [(parallel, "triangulate: the two rays are parallel (or the baseline is zero)")]
+    return finish(
+        out,
+        errors,
+        [(parallel, "triangulate: the two rays are parallel (or the baseline is zero)")],
     )

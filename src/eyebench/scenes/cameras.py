@@ -28,9 +28,10 @@ import numpy as np
 import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 
-from eyebench._checks import check_matrix, check_points, check_scalar
+from eyebench._checks import check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera, paper_camera_from_cam2base
+from eyebench.scenes._validate import check_camera, check_transform, vector3
 
 __all__ = [
     "FIXED_INTRINSICS",
@@ -116,42 +117,22 @@ HAND_INTRINSICS = Intrinsics(
 #: square cells (190 px/mm), principal point off centre. Field of view about 550 x 440 mm
 #: at 1000 mm.
 FIXED_INTRINSICS = Intrinsics(
-    f=_image_distance(12.0, 1000.0), Ku=190.0, Kv=-190.0, u0=644.0, v0=508.0, width=1280, height=1024
+    f=_image_distance(12.0, 1000.0),
+    Ku=190.0,
+    Kv=-190.0,
+    u0=644.0,
+    v0=508.0,
+    width=1280,
+    height=1024,
 )
-
-
-def vector3(x, name: str) -> np.ndarray:
-    """A finite float64 vector of shape (3,), or ValueError naming ``name``."""
-    if np.ndim(x) != 1 or np.shape(x)[0] != 3:
-        raise ValueError(f"{name}: expected shape (3,), got {np.shape(x)}")
-    return check_points(np.reshape(x, (1, 3)), name)[0]
 
 
 def check_intrinsics(intr, name: str = "intr") -> Intrinsics:
     if not isinstance(intr, Intrinsics):
-        raise ValueError(f"{name}: expected an eyebench.scenes.Intrinsics, got {type(intr).__name__}")
-    return intr
-
-
-def check_camera(cam, name: str = "cam") -> PaperCamera:
-    if not isinstance(cam, PaperCamera):
-        raise ValueError(f"{name}: expected an eyebench.paper.PaperCamera, got {type(cam).__name__}")
-    return cam
-
-
-def check_transform(T, name: str) -> np.ndarray:
-    """A (4, 4) rigid transform: orthonormal proper rotation, last row (0, 0, 0, 1)."""
-    T = check_matrix(T, name, (4, 4))
-    R = T[:3, :3]
-    if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12, rtol=0.0):
-        raise ValueError(f"{name}: last row must be (0, 0, 0, 1), got {T[3]}")
-    err = np.abs(R.T @ R - np.eye(3)).max()
-    if err > 1e-9 or np.linalg.det(R) < 0:
         raise ValueError(
-            f"{name}: rotation part is not a proper rotation (|R^T R - I| = {err:.2e}, "
-            f"det = {np.linalg.det(R):.6f})"
+            f"{name}: expected an eyebench.scenes.Intrinsics, got {type(intr).__name__}"
         )
-    return T
+    return intr
 
 
 def look_at(eye, target, roll: float = 0.0) -> np.ndarray:

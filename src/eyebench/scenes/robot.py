@@ -148,6 +148,21 @@ class DHRobot:
         dT = np.stack([prefix[i] @ Q @ suffix[i] for i in range(self.n)])
         return prefix[-1], dT
 
+    def jacobian(self, q) -> np.ndarray:
+        """Geometric Jacobian of the flange in base, shape (6, n).
+
+        Rows 0-2: velocity of the flange origin per joint rate (mm/rad); rows 3-5: angular
+        velocity per joint rate (rad/rad), both in base coordinates.
+
+        Parameters
+        ----------
+        q : array-like, shape (n,), rad
+        """
+        q = check_array(q, "q", (self.n,))
+        T, dT = self._fk_and_jacobian(q)
+        omega = dT[:, :3, :3] @ T[:3, :3].T  # skew-symmetric, one per joint
+        return np.vstack([dT[:, :3, 3].T, np.stack([omega[:, 2, 1], omega[:, 0, 2], omega[:, 1, 0]])])
+
     def wrap_to_limits(self, q) -> np.ndarray:
         """Shift each joint angle by a multiple of 2 pi into ``qlim`` where one fits.
 
@@ -240,7 +255,13 @@ class DHRobot:
         best = (np.inf, np.inf)
         for seed in seeds:
             sol = least_squares(
-                residual, seed, jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                residual,
+                seed,
+                jac=jacobian,
+                method="lm",
+                xtol=1e-15,
+                ftol=1e-15,
+                gtol=1e-15,
                 max_nfev=int(max_nfev),
             )
             T = self.fk(sol.x)
@@ -365,4 +386,3 @@ def place_hand_camera(
     cam2flange = check_transform(cam2flange, "cam2flange")
     flange2base = pt.concat(pt.invert_transform(cam2flange), cam2base_target)
     return robot.ik(flange2base, q0, **ik_options)
-

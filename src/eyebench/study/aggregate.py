@@ -4,7 +4,8 @@ Summaries are per (study, sweep, x, method, variant, metric) over the trials; st
 failed trials and the failure rate says how many there were (:func:`eyebench.study.stats
 .summarize`). A pseudo-method ``crlb`` carries the Cramer-Rao bound of a metric; every other
 method of the same (study, sweep, x, metric) gets ``crlb_rmse`` and
-``efficiency = (crlb_rmse / rmse) ** 2`` from it. Bootstrap generators are seeded from the
+``efficiency = rmse / crlb_rmse`` from it (as :func:`eyebench.bounds.efficiency`: 1 for an
+efficient estimator, larger otherwise). Bootstrap generators are seeded from the
 group's identity (:func:`eyebench.study.seeds.group_seed`), so the tables are deterministic.
 """
 
@@ -187,7 +188,7 @@ def to_html(df: pd.DataFrame, title: str, note: str = "") -> str:
 
 TABLE_NOTE = (
     "Statistics over the trials that did not fail, with 95 % percentile-bootstrap intervals "
-    "in brackets; 'failed' is the share of failed trials; efficiency = (CRLB rmse / rmse)^2."
+    "in brackets; 'failed' is the share of failed trials; efficiency = rmse / CRLB rmse (1 = efficient)."
 )
 
 

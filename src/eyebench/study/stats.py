@@ -119,24 +119,23 @@ def rms(values, axis: int = -1) -> np.ndarray:
 
 
 def crlb_efficiency(crlb_rmse: float, rmse: float) -> float:
-    """Efficiency of an estimator against its Cramer-Rao bound: ``(crlb_rmse / rmse) ** 2``.
+    """RMSE over its Cramer-Rao bound, ``rmse / crlb_rmse`` (as :func:`eyebench.bounds.efficiency`).
 
-    The ratio of the bound's mean squared error to the achieved mean squared error; 1 for an
-    efficient estimator, below 1 otherwise (above 1 only by Monte-Carlo error or bias-free
-    violations of the bound's assumptions).
+    1 for an efficient estimator, above 1 otherwise (below 1 only by Monte-Carlo error, or a
+    biased estimator, or noise outside the bound's model).
 
     Parameters
     ----------
     crlb_rmse : float
-        Root of the mean CRLB variance over the same trials, same unit as ``rmse``.
+        Root of the mean CRLB trace over the same points and trials, same unit as ``rmse``.
     rmse : float
         Achieved RMSE.
 
     Returns
     -------
     float
-        NaN when either input is NaN or ``rmse`` is 0.
+        NaN when either input is NaN or the bound is 0.
     """
-    if not (np.isfinite(crlb_rmse) and np.isfinite(rmse)) or rmse == 0.0:
+    if not (np.isfinite(crlb_rmse) and np.isfinite(rmse)) or crlb_rmse == 0.0:
         return np.nan
-    return float((crlb_rmse / rmse) ** 2)
+    return float(rmse / crlb_rmse)

@@ -50,6 +50,16 @@ def rig(cond: Mapping) -> tuple[paper.PaperCamera, paper.PaperCamera]:
     return scenes.stereo_rig(baseline, None, distance, scenes.FIXED_INTRINSICS)
 
 
+def crlb_rms(P1, P2, X, sigma: float, n_trials: int, n: int):
+    """Per-trial RMS over the points of ``sqrt(trace CRLB)`` (0 at zero noise)."""
+    if sigma == 0.0:
+        return np.zeros(n_trials), np.zeros(n_trials, dtype=bool), ""
+    cov, ok = bounds.crlb_triangulation(P1, P2, X, sigma, errors="mask")
+    trace = np.trace(cov, axis1=1, axis2=2)
+    value, failed = trial_rms(np.sqrt(trace).reshape(n_trials, n), ok.reshape(n_trials, n))
+    return value, failed, "crlb: singular Fisher information"
+
+
 def run_chunk(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
 ) -> pd.DataFrame:
@@ -71,7 +81,5 @@ def run_chunk(
         err = np.linalg.norm(Xh - X, axis=1).reshape(n_trials, n)
         value, failed = trial_rms(err, ok.reshape(n_trials, n))
         rows.add(name, "", "err3d_mm", value, failed, f"{name}: degenerate geometry")
-    bound = bounds.crlb_triangulation(P1, P2, X, sigma)
-    value, failed = trial_rms(bound.reshape(n_trials, n))
-    rows.add("crlb", "", "err3d_mm", value, failed, "crlb: undefined")
+    rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
     return rows.frame()

@@ -1,0 +1,61 @@
+"""Per-point failures: raise with the cause, or mask the failed rows (``errors="mask"``).
+
+Also guards against numerical overflow: a row whose result is not finite although no
+geometric check failed is a failure ("result not finite"), never silent garbage.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from eyebench._errors import DegenerateGeometryError
+
+ERRORS = ("raise", "mask")
+
+
+def quiet_numerics(func):
+    """Run ``func`` with numpy's floating-point warnings off; its results are checked instead."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return func(*args, **kwargs)
+
+    return wrapper
+
+
+def finish(result: np.ndarray, errors: str, checks: list[tuple[np.ndarray, str]]):
+    """Apply the failure policy to a (N, ...) result.
+
+    Parameters
+    ----------
+    result : ndarray, shape (N, ...)
+    errors : "raise" | "mask"
+    checks : list of (bad, message)
+        ``bad`` a boolean (N,) array of rows failing that check, ``message`` its cause.
+
+    Returns
+    -------
+    result, or (result, ok) with failed rows NaN when ``errors == "mask"``.
+    """
+    n = result.shape[0]
+    failed = np.zeros(n, bool)
+    for bad, _ in checks:
+        failed |= bad
+    flat = result.reshape(n, -1)
+    overflow = ~failed & ~np.all(np.isfinite(flat), axis=1)
+    checks = [*checks, (overflow, "result not finite (coordinates too large or too small)")]
+    failed |= overflow
+    if errors == "raise":
+        for bad, message in checks:
+            if np.any(bad):
+                idx = np.flatnonzero(bad)
+                raise DegenerateGeometryError(
+                    f"{message} ({idx.size} of {n} points, first at index {idx[0]})"
+                )
+        return result
+    result = result.copy()
+    result[failed] = np.nan
+    return result, ~failed

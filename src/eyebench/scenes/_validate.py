@@ -1,0 +1,55 @@
+"""Input checks shared by the scenes modules; each returns the cleaned value or raises ValueError."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from eyebench._checks import check_matrix, check_points
+from eyebench.paper import PaperCamera
+
+
+def vector3(x, name: str) -> np.ndarray:
+    """A finite float64 vector of shape (3,), or ValueError naming ``name``."""
+    if np.ndim(x) != 1 or np.shape(x)[0] != 3:
+        raise ValueError(f"{name}: expected shape (3,), got {np.shape(x)}")
+    return check_points(np.reshape(x, (1, 3)), name)[0]
+
+
+def check_camera(cam, name: str = "cam") -> PaperCamera:
+    if not isinstance(cam, PaperCamera):
+        raise ValueError(
+            f"{name}: expected an eyebench.paper.PaperCamera, got {type(cam).__name__}"
+        )
+    return cam
+
+
+def check_transform(T, name: str) -> np.ndarray:
+    """A (4, 4) rigid transform: orthonormal proper rotation, last row (0, 0, 0, 1)."""
+    T = check_matrix(T, name, (4, 4))
+    R = T[:3, :3]
+    if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12, rtol=0.0):
+        raise ValueError(f"{name}: last row must be (0, 0, 0, 1), got {T[3]}")
+    err = np.abs(R.T @ R - np.eye(3)).max()
+    if err > 1e-9 or np.linalg.det(R) < 0:
+        raise ValueError(
+            f"{name}: rotation part is not a proper rotation (|R^T R - I| = {err:.2e}, "
+            f"det = {np.linalg.det(R):.6f})"
+        )
+    return T
+
+
+def check_count(n, name: str, minimum: int) -> int:
+    """A Python or NumPy integer >= ``minimum``, or ValueError naming ``name``."""
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral):
+        raise ValueError(f"{name}: expected an integer, got {type(n).__name__} {n!r}")
+    if n < minimum:
+        raise ValueError(f"{name}: expected an integer >= {minimum}, got {n}")
+    return int(n)
+
+
+def check_rng(rng) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+    return rng

@@ -1,0 +1,206 @@
+"""Fixed-camera calibration study: the paper's DLT (eq. 3-1, a34 = 1) against the baselines.
+
+Scene: one fixed camera (:data:`eyebench.scenes.FIXED_INTRINSICS`) at :data:`EYE` looking at the
+base origin, 1000 mm away. Each trial draws ``n_points`` calibration points and ``n_test``
+held-out points uniformly in a cube of side :data:`EXTENT` mm around the base origin, images the
+calibration points with Gaussian pixel noise ``sigma_px`` and calibrates.
+
+World coordinates. The calibration runs in a world frame whose origin lies on the optical axis at
+signed depth ``origin_depth_mm`` from the lens (1000 mm: the base origin, the nominal), and whose
+unit is ``1 / unit_scale`` mm (``unit_scale`` = 1: mm, 0.001: m), i.e. ``X_world = unit_scale
+(X_base - origin)``. The paper's normalisation a34 = 1 fixes the third homogeneous coordinate of
+the world origin's image to 1, which is impossible when the origin lies on the camera's principal
+plane (depth 0) and ill-conditioned near it; the other methods are invariant to the world frame.
+
+Methods: ``paper`` (:func:`eyebench.paper.dlt_calibrate`, OLS with a34 = 1, vectorised over
+trials), ``normalized`` (Hartley's normalised DLT, vectorised), ``gold`` (normalised DLT + LM on
+the reprojection error; loops over trials) and ``opencv`` (cv2.calibrateCameraExtended, no
+distortion, zero skew; loops over trials), and ``crlb`` (the bounds of
+:func:`eyebench.bounds.crlb_dlt_reprojection` and :func:`eyebench.bounds.crlb_dlt_location`).
+
+Metrics on the held-out points, against their exact pixels (so that only the calibration error
+counts): ``reproj_px``, the RMS reprojection error, px; ``err3d_mm``, the RMS 3D error of the
+held-out points located from their exact pixels with their z known
+(:func:`eyebench.paper.locate_with_known`), mm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
+from eyebench.study._common import Rows, failure_reason, first_trial, trial_rms
+
+#: Lens centre of the fixed camera in base, mm (1000 mm from the base origin it looks at).
+EYE = (0.0, -800.0, 600.0)
+#: Side of the cube of calibration and test points around the base origin, mm.
+EXTENT = 300.0
+METHODS = ("paper", "normalized", "gold", "opencv")
+
+
+def condition(section: Mapping, sweep: str, x: float) -> dict:
+    """The nominal condition with the swept parameter set to ``x``."""
+    cond = dict(section["nominal"])
+    cond[sweep] = float(x)
+    return cond
+
+
+def camera() -> paper.PaperCamera:
+    """The fixed camera of the study."""
+    return scenes.fixed_camera(EYE, (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+
+
+def world_frame(cam: paper.PaperCamera, depth: float, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(origin, world_from_base)``: the world origin in base, mm, and the 4x4 map of points.
+
+    ``X_world = scale (X_base - origin)``, ``origin = lens + depth * optical axis``.
+    """
+    origin = cam.lens_array + depth * scenes.optical_axis(cam)
+    T = np.eye(4)
+    T[:3, :3] *= scale
+    T[:3, 3] = -scale * origin
+    return origin, T
+
+
+def sample(rng: np.random.Generator, n_trials: int, n: int) -> np.ndarray:
+    """Points uniform in the cube, shape (n_trials, n, 3), mm."""
+    return rng.uniform(-EXTENT / 2.0, EXTENT / 2.0, size=(n_trials, n, 3))
+
+
+def pixels(cam: paper.PaperCamera, X: np.ndarray) -> np.ndarray:
+    """Exact pixels of base points of shape (..., n, 3) -> (..., n, 2)."""
+    return scenes.true_pixels(cam, X.reshape(-1, 3)).reshape(*X.shape[:-1], 2)
+
+
+def per_trial(fn: Callable, points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Run a calibration per trial, catching its failures: ``(P (T, 3, 4), reasons (T,))``."""
+    T = points.shape[0]
+    P = np.full((T, 3, 4), np.nan)
+    reasons = [""] * T
+    for t in range(T):
+        try:
+            P[t] = fn(points[t], uv[t])
+        except (DegenerateGeometryError, RuntimeError, np.linalg.LinAlgError) as exc:
+            reasons[t] = failure_reason(exc)
+    return P, reasons
+
+
+def batched(fn: Callable, points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Run a vectorised calibration; if any trial fails, fall back to :func:`per_trial`."""
+    try:
+        return fn(points, uv), [""] * points.shape[0]
+    except (DegenerateGeometryError, RuntimeError, np.linalg.LinAlgError):
+        return per_trial(fn, points, uv)
+
+
+def calibrate_paper(points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """The paper's DLT on every trial at once (batched, errors masked)."""
+    try:
+        P, ok = paper.dlt_calibrate(points, uv, errors="mask")
+    except DegenerateGeometryError as exc:  # too few points: every trial fails
+        return np.full((points.shape[0], 3, 4), np.nan), [failure_reason(exc)] * points.shape[0]
+    reasons = ["" if o else "dlt_calibrate: degenerate (coplanar points or a34 = 0)" for o in ok]
+    return P, reasons
+
+
+def _opencv_one(size: tuple[int, int]) -> Callable:
+    def fn(points: np.ndarray, uv: np.ndarray) -> np.ndarray:
+        res = baselines.calibrate_opencv([points], [uv], size, distortion="none")
+        return baselines.projection_from_calibration(res.K, res.rvecs[0], res.tvecs[0])
+
+    return fn
+
+
+def calibrate(method: str, points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Calibrate every trial with one method: ``(P (T, 3, 4), failure reasons (T,))``."""
+    if method == "paper":
+        return calibrate_paper(points, uv)
+    if method == "normalized":
+        return batched(baselines.dlt_normalized, points, uv)
+    if method == "gold":
+        return per_trial(baselines.dlt_gold_standard, points, uv)
+    if method == "opencv":
+        intr = scenes.FIXED_INTRINSICS
+        return per_trial(_opencv_one((intr.width, intr.height)), points, uv)
+    raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+
+
+def project_batch(P: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Pixels of points X (T, M, 3) under cameras P (T, 3, 4): (T, M, 2); NaN for NaN P."""
+    Xh = np.concatenate([X, np.ones((*X.shape[:-1], 1))], axis=-1)
+    x = np.einsum("tij,tmj->tmi", P, Xh)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return x[..., :2] / x[..., 2:]
+
+
+def locate_batch(P: np.ndarray, uv: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Points located from pixels uv (T, M, 2) with z (T, M) known: (T, M, 3), NaN if failed."""
+    out = np.full((*uv.shape[:-1], 3), np.nan)
+    for t in range(P.shape[0]):
+        if np.all(np.isfinite(P[t])):
+            out[t] = paper.locate_with_known(P[t], uv[t], "z", z[t], errors="mask")[0]
+    return out
+
+
+def crlb_rows(
+    cam: paper.PaperCamera, Xcal: np.ndarray, Xtest: np.ndarray, sigma: float
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Per-trial bounds ``(reproj_px (T,), err3d_mm (T,), reasons)``, in the base frame.
+
+    The bound on a reprojected pixel or a located point does not depend on the world frame the
+    camera is calibrated in, so it is computed once in base coordinates.
+    """
+    T = Xcal.shape[0]
+    if sigma == 0.0:
+        return np.zeros(T), np.zeros(T), [""] * T
+    P = paper.projection_matrix(cam)
+    rep, loc, reasons = np.full(T, np.nan), np.full(T, np.nan), [""] * T
+    for t in range(T):
+        try:
+            rep[t] = bounds.crlb_dlt_reprojection(P, Xcal[t], Xtest[t], sigma)
+            C = bounds.crlb_dlt_location(P, Xcal[t], Xtest[t], "z", sigma, include_pixel_noise=False)
+            loc[t] = np.sqrt(np.mean(np.trace(C, axis1=1, axis2=2)))
+        except (DegenerateGeometryError, np.linalg.LinAlgError) as exc:
+            reasons[t] = failure_reason(exc)
+    return rep, loc, reasons
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """Run ``n_trials`` calibration trials at one sweep point (the study contract)."""
+    cond = condition(config, sweep, x)
+    cam = camera()
+    n_cal, n_test = int(round(cond["n_points"])), int(config["n_test"])
+    sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
+    Xcal, Xtest = sample(rng, n_trials, n_cal), sample(rng, n_trials, n_test)
+    uv_cal = pixels(cam, Xcal)
+    uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
+    uv_test = pixels(cam, Xtest)
+    _, T = world_frame(cam, float(cond["origin_depth_mm"]), scale)
+    Wcal = Xcal @ T[:3, :3].T + T[:3, 3]
+    Wtest = Xtest @ T[:3, :3].T + T[:3, 3]
+
+    rows = Rows("dlt", sweep, x, chunk, first_trial(config, chunk))
+    for method in METHODS:
+        P, reasons = calibrate(method, Wcal, uv_cal)
+        rep = np.linalg.norm(project_batch(P, Wtest) - uv_test, axis=-1)
+        value, failed = trial_rms(rep)
+        rows.add(method, "", "reproj_px", value, failed, _reasons(reasons, method))
+        located = locate_batch(P, uv_test, Wtest[..., 2])
+        err = np.linalg.norm(located - Wtest, axis=-1) / scale
+        value, failed = trial_rms(err)
+        rows.add(method, "", "err3d_mm", value, failed, _reasons(reasons, method, "locate"))
+    rep, loc, reasons = crlb_rows(cam, Xcal, Xtest, sigma)
+    rows.add("crlb", "", "reproj_px", rep, None, _reasons(reasons, "crlb"))
+    rows.add("crlb", "", "err3d_mm", loc, None, _reasons(reasons, "crlb"))
+    return rows.frame()
+
+
+def _reasons(reasons: list[str], method: str, stage: str = "calibration") -> np.ndarray:
+    """Failure reasons; a trial whose calibration succeeded but whose metric is NaN failed later."""
+    default = f"{method}: {stage} failed or gave a non-finite result"
+    return np.array([r or default for r in reasons], dtype=object)

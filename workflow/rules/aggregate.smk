@@ -1,0 +1,74 @@
+# Merge chunk files into tidy tables, then summarise them into the report tables.
+
+
+rule merge:
+    input:
+        chunk_files,
+    output:
+        parquet="results/tidy/{study}.parquet",
+        csv="results/tidy/{study}.csv",
+        provenance="results/tidy/{study}.provenance.json",
+    log:
+        "logs/merge/{study}.log",
+    params:
+        study="{study}",
+    script:
+        "../scripts/merge.py"
+
+
+rule study_table:
+    input:
+        "results/tidy/{study}.parquet",
+    output:
+        csv="results/tables/{study}.csv",
+        parquet="results/tables/{study}.parquet",
+        html=report(
+            "results/tables/{study}.html",
+            caption="../../report/study_table.rst",
+            category="Tables",
+            subcategory="{study}",
+            labels={"study": "{study}", "type": "summary table"},
+        ),
+    log:
+        "logs/tables/{study}.log",
+    params:
+        study="{study}",
+    script:
+        "../scripts/study_table.py"
+
+
+rule headline:
+    input:
+        study_tables(),
+    output:
+        csv="results/tables/headline.csv",
+        html=report(
+            "results/tables/headline.html",
+            caption="../../report/headline.rst",
+            category="Headline",
+            labels={"table": "headline"},
+        ),
+    log:
+        "logs/tables/headline.log",
+    params:
+        headline=headline_conditions(),
+    script:
+        "../scripts/headline.py"
+
+
+rule zhang:
+    output:
+        csv="results/tables/zhang.csv",
+        html=report(
+            "results/tables/zhang.html",
+            caption="../../report/zhang.rst",
+            category="Tables",
+            subcategory="zhang (real data)",
+            labels={"study": "zhang", "type": "real-data table"},
+        ),
+    log:
+        "logs/tables/zhang.log",
+    params:
+        source="eyebench/data/zhang1998",
+    script:
+        "../scripts/zhang.py"
