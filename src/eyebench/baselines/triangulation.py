@@ -186,8 +186,9 @@ def triangulate_optimal(P1, P2, uv1, uv2, errors: str = "raise"):
     F = fundamental_from_projections(P1, P2)
     c1, c2 = _correct_matches(F, uv1, uv2)
     nan = ~(np.all(np.isfinite(c1), axis=1) & np.all(np.isfinite(c2), axis=1))
-    c1 = np.where(nan[:, None], uv1, c1)
-    c2 = np.where(nan[:, None], uv2, c2)
+    # any finite stand-in keeps the arithmetic of the failed rows quiet; they are reported
+    c1 = np.where(nan[:, None], 0.0, c1)
+    c2 = np.where(nan[:, None], 0.0, c2)
     X = _linear(P1, P2, c1, c2)
     ok, messages = _checks(
         P1, P2, c1, c2, X, extra=[(nan, "cv2.correctMatches returned NaN for the correspondence")]
