@@ -177,4 +177,6 @@ def test_input_is_validated(stereo):
     with pytest.raises(ValueError, match="errors"):
         bl.triangulate_optimal(P1, P2, np.zeros((3, 2)), np.zeros((3, 2)), errors="ignore")
     with pytest.raises(eyebench.DegenerateGeometryError, match="infinity"):
-        bl.triangulate_opencv(P1, np.hstack([np.ones((3, 3)), np.ones((3, 1))]), np.zeros((1, 2)), np.zeros((1, 2)))
+        bl.triangulate_opencv(
+            P1, np.hstack([np.ones((3, 3)), np.ones((3, 1))]), np.zeros((1, 2)), np.zeros((1, 2))
+        )

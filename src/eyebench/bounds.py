@@ -27,8 +27,8 @@ import numpy as np
 
 from eyebench._checks import check_axis, check_choice, check_matrix, check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
+from eyebench._failures import ERRORS
 
-ERRORS = ("raise", "mask")
 # reciprocal condition number of a Fisher matrix below which the unknowns are not determined
 RCOND_TOL = 1e-12
 
@@ -118,7 +118,9 @@ def _inverse_fisher(F: np.ndarray, errors: str, what: str):
     return C, ok
 
 
-def crlb_triangulation(P1, P2, X, sigma: float, errors: str = "raise"):
+def crlb_triangulation(
+    P1, P2, X, sigma: float, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """CRLB of a point triangulated from two calibrated views.
 
     Parameters
@@ -159,7 +161,9 @@ def _embed(C2: np.ndarray, k: int) -> np.ndarray:
     return C
 
 
-def crlb_backprojection(P, X, axis: str, sigma: float, errors: str = "raise"):
+def crlb_backprojection(
+    P, X, axis: str, sigma: float, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """CRLB of a point located from one image with one known base coordinate.
 
     Two measured pixels, two unknowns: the bound is ``sigma^2 (J^T J)^-1 = sigma^2 J^-1 J^-T``

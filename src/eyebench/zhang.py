@@ -21,9 +21,16 @@ plane combined by Zhang's method, which OpenCV implements.
 
 Zero skew. OpenCV's camera matrix has no skew term, Zhang's has gamma = 0.2045 px. In normalised
 coordinates ``u = alpha x + gamma y + u0``; dropping gamma changes the pixels by at most
-``gamma max|y|`` (about 0.08 px for this data), and :func:`skew_effect` measures what it does to the
+``gamma max|y|`` (0.066 px for this data), and :func:`skew_effect` measures what it does to the
 calibrated parameters by calibrating, with OpenCV, synthetic pixels made from Zhang's published
 camera (with skew) at OpenCV's poses.
+
+Result (OpenCV 5.1, "k1k2"): fx 832.207 (published 832.50, -0.035 %), fy 832.243 (832.53,
+-0.035 %), u0 304.068 (303.959, +0.11 px), v0 206.372 (206.585, -0.21 px), k1 -0.22853
+(-0.228601), k2 0.19101 (0.190353), RMS 0.3369 px. The skew alone, in the synthetic experiment,
+moves fx by -0.284, fy by -0.278, u0 by +0.107 and v0 by -0.212 px: 97 % (fx, fy, u0) to
+99.6 % (v0) of each difference; the remainder (under 0.01 px) is far inside OpenCV's own standard
+deviations (1.4 px for the focal lengths, 0.7 px for the principal point).
 """
 
 from __future__ import annotations
@@ -127,15 +134,21 @@ def skew_effect(result: CalibrationResult | None = None, skew: float = PUBLISHED
     model, _, _ = load_zhang1998()
     K, dist = published_camera()
     K[0, 1] = check_scalar(skew, "skew")
-    synth = [project_with_skew(K, dist, r, t, model) for r, t in zip(result.rvecs, result.tvecs, strict=True)]
+    synth = [
+        project_with_skew(K, dist, r, t, model)
+        for r, t in zip(result.rvecs, result.tvecs, strict=True)
+    ]
     fit = calibrate_opencv([model] * N_VIEWS, synth, IMAGE_SIZE, "k1k2")
     ys = np.concatenate(
-        [cv2.projectPoints(model, r, t, np.eye(3), None)[0][:, 0, 1] for r, t in zip(result.rvecs, result.tvecs, strict=True)]
+        [
+            cv2.projectPoints(model, r, t, np.eye(3), None)[0][:, 0, 1]
+            for r, t in zip(result.rvecs, result.tvecs, strict=True)
+        ]
     )
     out = {"max_pixel_shift": abs(K[0, 1]) * float(np.abs(ys).max()), "rms": fit.rms}
     for name, value in _opencv_values(fit).items():
         if name != "skew":
-            out[name] = value - PUBLISHED[name]
+            out[name] = float(value - PUBLISHED[name])
     return out
 
 

@@ -1,8 +1,6 @@
-"""Helpers shared by the baselines: failure reporting, scaling and camera centres of P.
+"""Helpers shared by the baselines: scaling, camera centres and projection with a P.
 
-``finish`` has the semantics of the project's ``errors="raise" | "mask"`` convention
-(docs/conventions.md); it mirrors the private helper of :mod:`eyebench.paper.eye_in_hand`,
-kept here so that the baselines do not import a private name of another package.
+The failure policy (``errors="raise" | "mask"``) is the project's, :mod:`eyebench._failures`.
 """
 
 from __future__ import annotations
@@ -10,32 +8,6 @@ from __future__ import annotations
 import numpy as np
 
 from eyebench._errors import DegenerateGeometryError
-
-ERRORS = ("raise", "mask")
-
-
-def finish(result: np.ndarray, ok: np.ndarray, errors: str, messages: list[tuple[np.ndarray, str]]):
-    """Raise for the first failing condition, or NaN the failed rows and return ``(result, ok)``.
-
-    Parameters
-    ----------
-    result : ndarray, shape (N, ...)
-    ok : ndarray of bool, shape (N,)
-    errors : "raise" | "mask"
-    messages : list of (bad mask (N,), message)
-        Checked in order; the first condition that fails any row is raised.
-    """
-    if errors == "raise":
-        for bad, message in messages:
-            if np.any(bad):
-                idx = np.flatnonzero(bad)
-                raise DegenerateGeometryError(
-                    f"{message} ({idx.size} of {bad.size} points, first at index {idx[0]})"
-                )
-        return result
-    result = np.array(result, dtype=np.float64, copy=True)
-    result[~ok] = np.nan
-    return result, ok
 
 
 def scale_projection(P: np.ndarray) -> np.ndarray:

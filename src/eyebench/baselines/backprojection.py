@@ -18,13 +18,37 @@ import cv2
 import numpy as np
 from pytransform3d.transformations import check_transform
 
-from eyebench._checks import check_array, check_axis, check_choice, check_matrix, check_uv, check_values
-from eyebench.baselines._common import ERRORS, finish
+from eyebench._checks import (
+    check_array,
+    check_axis,
+    check_choice,
+    check_matrix,
+    check_uv,
+    check_values,
+)
+from eyebench._failures import ERRORS, finish, quiet_numerics
 from eyebench.paper import locate_with_known
 
 UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-12)
 UNDISTORT_TOL = 1e-6  # px
 ON_PLANE_TOL = 1e-9  # relative to 1 mm + |centre coordinate| + |value|
+
+
+def check_opencv_camera_matrix(K) -> np.ndarray:
+    """An OpenCV camera matrix ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]``, fx, fy > 0.
+
+    OpenCV's distortion functions ignore ``K[0, 1]``, so a skewed K is rejected rather than
+    silently misread.
+    """
+    K = check_matrix(K, "K", (3, 3))
+    if not (K[0, 0] > 0 and K[1, 1] > 0):
+        raise ValueError(f"K: expected positive focal lengths, got fx={K[0, 0]}, fy={K[1, 1]}")
+    if abs(K[0, 1]) > 1e-12 * K[0, 0] or np.any(K[[1, 2, 2], [0, 0, 1]] != 0) or K[2, 2] != 1:
+        raise ValueError(
+            "K: expected [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (OpenCV's distortion model has "
+            f"no skew), got {K.tolist()}"
+        )
+    return K
 
 
 def undistort_to_normalised(K: np.ndarray, dist: np.ndarray, uv: np.ndarray):
@@ -36,11 +60,16 @@ def undistort_to_normalised(K: np.ndarray, dist: np.ndarray, uv: np.ndarray):
     xy = cv2.undistortPoints(uv[:, None, :], K, dist, criteria=UNDISTORT_CRITERIA)[:, 0, :]
     rays = np.column_stack([xy, np.ones(len(xy))])
     back = cv2.projectPoints(rays, np.zeros(3), np.zeros(3), K, dist)[0][:, 0, :]
-    converged = np.all(np.isfinite(xy), axis=1) & (np.linalg.norm(back - uv, axis=1) <= UNDISTORT_TOL)
+    converged = np.all(np.isfinite(xy), axis=1) & (
+        np.linalg.norm(back - uv, axis=1) <= UNDISTORT_TOL
+    )
     return xy, converged
 
 
-def backproject_opencv(K, dist, cam2base, uv, axis: str, value, errors: str = "raise"):
+@quiet_numerics
+def backproject_opencv(
+    K, dist, cam2base, uv, axis: str, value, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Base coordinates of image points whose ``axis`` coordinate is known (OpenCV route).
 
     Parameters
@@ -71,7 +100,7 @@ def backproject_opencv(K, dist, cam2base, uv, axis: str, value, errors: str = "r
         converged, ray parallel to the plane, plane behind the camera.
     """
     check_choice(errors, "errors", ERRORS)
-    K = check_matrix(K, "K", (3, 3))
+    K = check_opencv_camera_matrix(K)
     dist = np.zeros(0) if dist is None else check_array(np.ravel(dist), "dist", (-1,))
     if dist.size not in (0, 4, 5, 8, 12, 14):
         raise ValueError(f"dist: expected 0, 4, 5, 8, 12 or 14 coefficients, got {dist.size}")
@@ -84,14 +113,18 @@ def backproject_opencv(K, dist, cam2base, uv, axis: str, value, errors: str = "r
     R, c = T[:3, :3], T[:3, 3]
     on_plane = np.abs(c[k] - value) <= ON_PLANE_TOL * (1.0 + abs(c[k]) + np.abs(value))
     base2cam = np.column_stack([R.T, -R.T @ c])  # the projection matrix of normalised coordinates
-    X, ok_cut = locate_with_known(base2cam, np.where(converged[:, None], xy, 0.0), axis, value, errors="mask")
-    ok = converged & ~on_plane & ok_cut
     messages = [
         (on_plane, f"backproject_opencv: the camera centre lies on the known plane {axis} = value"),
-        (~converged, f"backproject_opencv: cv2.undistortPoints did not converge to {UNDISTORT_TOL:g} px"),
+        (
+            ~converged,
+            f"backproject_opencv: cv2.undistortPoints did not converge to {UNDISTORT_TOL:g} px",
+        ),
     ]
-    if errors == "raise" and not np.any(on_plane | ~converged):
-        # the cut's own message names its cause (parallel ray, plane behind the camera)
+    xy = np.where(converged[:, None], xy, 0.0)  # NaN-free stand-in for the rows that failed
+    if errors == "raise":
+        finish(xy, "raise", messages)
+        # the cut names its own failures (ray parallel to the plane, plane behind the camera)
         return locate_with_known(base2cam, xy, axis, value, errors="raise")
-    messages.append((~ok & ~on_plane & converged, "backproject_opencv: ray-plane cut failed"))
-    return finish(X, ok, errors, messages)
+    X, ok_cut = locate_with_known(base2cam, xy, axis, value, errors="mask")
+    cut_failed = ~ok_cut & converged & ~on_plane
+    return finish(X, "mask", [*messages, (cut_failed, "backproject_opencv: ray-plane cut failed")])

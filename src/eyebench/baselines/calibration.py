@@ -3,8 +3,9 @@
 :func:`calibrate_opencv` wraps ``cv2.calibrateCameraExtended``. OpenCV initialises the
 intrinsics by itself only for planar targets (from homographies); for a non-coplanar rig the
 camera matrix is initialised from the normalised DLT of the largest non-coplanar view
-(:func:`eyebench.baselines.dlt_normalized` and :func:`eyebench.baselines.decompose_projection`)
-and passed with ``CALIB_USE_INTRINSIC_GUESS``.
+(:func:`eyebench.baselines.dlt_normalized` and :func:`eyebench.baselines.decompose_projection`,
+skew dropped; a principal point outside the image, which OpenCV refuses, is replaced by the
+image centre) and passed with ``CALIB_USE_INTRINSIC_GUESS``.
 
 OpenCV's model has zero skew and its distortion coefficients are, in order,
 ``(k1, k2, p1, p2, k3)`` acting on normalised image coordinates; ``distortion`` chooses which
@@ -13,8 +14,9 @@ are estimated (the others are fixed at zero).
 Convergence. OpenCV's Levenberg-Marquardt returns no status, so after it stops the result is
 checked: the Jacobian of all residuals with respect to all estimated parameters
 (cv2.projectPoints) gives the Gauss-Newton step from the returned solution, and if that step
-would still lower the RMS by more than ``gn_tol`` px (default 1e-6 px) the calibration has
-not converged. Non-finite output and OpenCV exceptions are failures too.
+would still lower the RMS by more than ``gn_tol * rms + 1e-9`` px (default ``gn_tol`` 1e-4:
+a hundredth of a percent of the RMS; the floor serves noise-free data) the calibration has not
+converged. Non-finite output and OpenCV exceptions are failures too.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import numpy as np
 
 from eyebench._checks import check_choice, check_points, check_uv
 from eyebench._errors import DegenerateGeometryError
-from eyebench.baselines._common import ERRORS
+from eyebench._failures import ERRORS
 from eyebench.baselines.dlt import COPLANAR_TOL, decompose_projection, dlt_normalized
 
 DISTORTION_MODELS = ("none", "k1k2", "k1k2p1p2k3")
@@ -37,7 +39,8 @@ _FLAGS = {
 }
 # indices into OpenCV's (k1, k2, p1, p2, k3) that each model estimates
 _FREE_DIST = {"none": [], "k1k2": [0, 1], "k1k2p1p2k3": [0, 1, 2, 3, 4]}
-GN_TOL = 1e-6
+GN_TOL = 1e-4  # relative to the RMS
+GN_FLOOR = 1e-9  # px
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,14 +88,20 @@ def _coplanar(points: np.ndarray) -> bool:
     return bool(sv[2] <= COPLANAR_TOL * sv[0])
 
 
-def _initial_camera(objs: list[np.ndarray], imgs: list[np.ndarray]) -> np.ndarray | None:
-    """Zero-skew K from the DLT of the largest non-coplanar view, or None if all are planar."""
+def _initial_camera(objs: list[np.ndarray], imgs: list[np.ndarray], size) -> np.ndarray | None:
+    """Zero-skew K from the DLT of the largest non-coplanar view, or None if all are planar.
+
+    OpenCV refuses a guess whose principal point lies outside the image; a noisy DLT of few
+    points can put it there, and then the image centre is the start instead.
+    """
     rigs = [i for i, o in enumerate(objs) if not _coplanar(o)]
     if not rigs:
         return None
     i = max(rigs, key=lambda j: objs[j].shape[0])
     K = decompose_projection(dlt_normalized(objs[i], imgs[i]))[0]
     K[0, 1] = 0.0
+    if not (0 <= K[0, 2] < size[0] and 0 <= K[1, 2] < size[1]):
+        K[:2, 2] = (size[0] - 1) / 2, (size[1] - 1) / 2
     return K
 
 
@@ -142,7 +151,7 @@ def calibrate_opencv(
     max_iter: int = 100,
     gn_tol: float = GN_TOL,
     errors: str = "raise",
-):
+) -> CalibrationResult | tuple[CalibrationResult, bool]:
     """Calibrate a camera with OpenCV (cv2.calibrateCameraExtended).
 
     Parameters
@@ -156,9 +165,11 @@ def calibrate_opencv(
     distortion : "none" | "k1k2" | "k1k2p1p2k3"
         Which OpenCV distortion terms are estimated.
     max_iter : int
-        Iteration limit of OpenCV's Levenberg-Marquardt (termination COUNT + EPS, eps = DBL_EPSILON).
-    gn_tol : float, pixels
-        Convergence check: largest RMS decrease a further Gauss-Newton step may bring.
+        Iteration limit of OpenCV's Levenberg-Marquardt (termination COUNT + EPS,
+        eps = DBL_EPSILON).
+    gn_tol : float
+        Convergence check: the largest RMS decrease a further Gauss-Newton step may bring, as a
+        fraction of the RMS (plus 1e-9 px).
     errors : "raise" | "mask"
         With "mask", return ``(result, ok)``; a failed calibration has NaN fields and
         ``converged=False``.
@@ -190,16 +201,20 @@ def calibrate_opencv(
         )
     for i, (o, u) in enumerate(zip(objs, imgs, strict=True)):
         if o.shape[0] != u.shape[0]:
-            raise ValueError(f"view {i}: {o.shape[0]} object points against {u.shape[0]} image points")
+            raise ValueError(
+                f"view {i}: {o.shape[0]} object points against {u.shape[0]} image points"
+            )
         need = 4 if _coplanar(o) else 6
         if o.shape[0] < need:
-            raise DegenerateGeometryError(f"view {i}: needs at least {need} points, got {o.shape[0]}")
+            raise DegenerateGeometryError(
+                f"view {i}: needs at least {need} points, got {o.shape[0]}"
+            )
     size = tuple(int(s) for s in image_size)
     if len(size) != 2 or min(size) <= 0:
         raise ValueError(f"image_size: expected (width, height) > 0, got {image_size!r}")
 
     flags = _FLAGS[distortion]
-    K0 = _initial_camera(objs, imgs)
+    K0 = _initial_camera(objs, imgs, size)
     if K0 is not None:
         flags |= cv2.CALIB_USE_INTRINSIC_GUESS
     else:
@@ -226,11 +241,13 @@ def calibrate_opencv(
         return fail("OpenCV returned non-finite parameters")
     if not (K[0, 0] > 0 and K[1, 1] > 0):
         return fail(f"OpenCV returned non-positive focal lengths fx={K[0, 0]}, fy={K[1, 1]}")
-    _, gain = _gauss_newton_gain(objs, imgs, K, dist, rvecs, tvecs, _FREE_DIST[distortion])
-    if not gain <= gn_tol:
+    rms_now, gain = _gauss_newton_gain(objs, imgs, K, dist, rvecs, tvecs, _FREE_DIST[distortion])
+    tol = gn_tol * rms_now + GN_FLOOR
+    if not gain <= tol:
         return fail(
             f"Levenberg-Marquardt did not converge within {max_iter} iterations: a further "
-            f"Gauss-Newton step would lower the RMS by {gain:.3g} px (tolerance {gn_tol:g} px)",
+            f"Gauss-Newton step would lower the RMS of {rms_now:.3g} px by {gain:.3g} px "
+            f"(tolerance {tol:.3g} px)",
             gain,
         )
     result = CalibrationResult(

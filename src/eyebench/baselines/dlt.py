@@ -172,7 +172,13 @@ def _gold_standard_one(points: np.ndarray, uv: np.ndarray, max_nfev: int) -> np.
     # residuals in normalised pixels are the pixel residuals times one constant (Tuv is a
     # similarity), so this minimises the reprojection error in pixels
     sol = least_squares(
-        fun, np.zeros(11), jac=jac, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14,
+        fun,
+        np.zeros(11),
+        jac=jac,
+        method="lm",
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
         max_nfev=max_nfev,
     )
     if sol.status <= 0:
@@ -305,7 +311,9 @@ def reprojection_error(P, points, uv) -> np.ndarray:
     points = check_points(points)
     uv = check_uv(uv)
     if points.shape[0] != uv.shape[0]:
-        raise ValueError(f"points and uv: row counts differ, {points.shape[0]} against {uv.shape[0]}")
+        raise ValueError(
+            f"points and uv: row counts differ, {points.shape[0]} against {uv.shape[0]}"
+        )
     with np.errstate(divide="ignore", invalid="ignore"):
         proj = project(P, points)
     e = np.linalg.norm(proj - uv, axis=1)

@@ -9,9 +9,10 @@
 
 Failures. A zero baseline (or a camera at infinity) is a property of the two cameras and always
 raises DegenerateGeometryError. Per point, with ``errors="raise" | "mask"``: rays closer to
-parallel than ``MIN_PARALLAX`` (1e-7 rad, about the threshold of :func:`eyebench.paper.triangulate`),
-a point at infinity or non-finite output, a point behind either camera, and for the optimal
-method a correspondence that cv2.correctMatches cannot correct (NaN output or an OpenCV error).
+parallel than ``MIN_PARALLAX`` (1e-7 rad, about the threshold of
+:func:`eyebench.paper.triangulate`), a point at infinity or non-finite output, a point behind
+either camera, and for the optimal method a correspondence that cv2.correctMatches cannot
+correct (NaN output or an OpenCV error, which is isolated to its points by bisection).
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ import numpy as np
 
 from eyebench._checks import check_choice, check_matrix, check_same_rows, check_uv
 from eyebench._errors import DegenerateGeometryError
-from eyebench.baselines._common import ERRORS, camera_centre, finish, homogeneous
+from eyebench._failures import ERRORS, finish, quiet_numerics
+from eyebench.baselines._common import camera_centre, homogeneous
 
 MIN_PARALLAX = 1e-7  # rad
 BASELINE_TOL = 1e-9  # baseline over the larger distance of a centre from the origin (or 1 mm)
@@ -63,35 +65,32 @@ def _depth_sign_ok(P: np.ndarray, X: np.ndarray) -> np.ndarray:
     return np.sign(np.linalg.det(P[:, :3])) * w > 0
 
 
-def _checks(P1, P2, uv1, uv2, X, extra=()):
+def _checks(P1, P2, uv1, uv2, X, extra=()) -> list[tuple[np.ndarray, str]]:
+    """The per-point failure conditions ``(bad (N,), cause)``, ``extra`` first."""
     parallel = ~(_parallax_sine(P1, P2, uv1, uv2) > MIN_PARALLAX)
     finite = np.all(np.isfinite(X), axis=1)
-    with np.errstate(invalid="ignore"):
-        behind = ~parallel & finite & ~(_depth_sign_ok(P1, X) & _depth_sign_ok(P2, X))
-    infinite = ~parallel & ~finite
-    messages = [*extra]
-    messages += [
+    behind = ~parallel & finite & ~(_depth_sign_ok(P1, X) & _depth_sign_ok(P2, X))
+    return [
+        *extra,
         (parallel, f"the two rays are parallel (parallax below {MIN_PARALLAX:g} rad)"),
-        (infinite, "the triangulated point is at infinity"),
+        (~parallel & ~finite, "the triangulated point is at infinity"),
         (behind, "the triangulated point lies behind a camera"),
     ]
-    bad = parallel | infinite | behind
-    for m, _ in extra:
-        bad = bad | m
-    return ~bad, messages
 
 
 def _linear(P1, P2, uv1, uv2) -> np.ndarray:
     Xh = cv2.triangulatePoints(P1, P2, np.ascontiguousarray(uv1.T), np.ascontiguousarray(uv2.T))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        X = (Xh[:3] / Xh[3]).T
+    X = (Xh[:3] / Xh[3]).T
     # a homogeneous w of rounding size is a point at infinity, not a far point
     tiny = np.abs(Xh[3]) <= 1e-12 * np.linalg.norm(Xh[:3], axis=0)
     X[tiny] = np.inf
     return X
 
 
-def triangulate_opencv(P1, P2, uv1, uv2, errors: str = "raise"):
+@quiet_numerics
+def triangulate_opencv(
+    P1, P2, uv1, uv2, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Triangulate by the homogeneous linear method, cv2.triangulatePoints.
 
     Parameters
@@ -114,11 +113,15 @@ def triangulate_opencv(P1, P2, uv1, uv2, errors: str = "raise"):
     """
     P1, P2, uv1, uv2, _, _ = _setup(P1, P2, uv1, uv2, errors)
     X = _linear(P1, P2, uv1, uv2)
-    ok, messages = _checks(P1, P2, uv1, uv2, X)
-    return finish(X, ok, errors, [(b, f"triangulate_opencv: {m}") for b, m in messages])
+    return finish(
+        X, errors, [(b, f"triangulate_opencv: {m}") for b, m in _checks(P1, P2, uv1, uv2, X)]
+    )
 
 
-def triangulate_midpoint(P1, P2, uv1, uv2, errors: str = "raise"):
+@quiet_numerics
+def triangulate_midpoint(
+    P1, P2, uv1, uv2, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Triangulate as the midpoint of the common perpendicular of the two rays.
 
     Parameters and failures as :func:`triangulate_opencv`.
@@ -136,12 +139,11 @@ def triangulate_midpoint(P1, P2, uv1, uv2, errors: str = "raise"):
     c = np.einsum("ij,ij->i", d1, d2)
     p, q = d1 @ b, d2 @ b
     det = 1.0 - c**2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = (p - c * q) / det
-        t = (c * p - q) / det
+    s = (p - c * q) / det
+    t = (c * p - q) / det
     X = 0.5 * ((C1 + s[:, None] * d1) + (C2 + t[:, None] * d2))
-    ok, messages = _checks(P1, P2, uv1, uv2, X)
-    return finish(X, ok, errors, [(b_, f"triangulate_midpoint: {m}") for b_, m in messages])
+    checks = _checks(P1, P2, uv1, uv2, X)
+    return finish(X, errors, [(bad, f"triangulate_midpoint: {m}") for bad, m in checks])
 
 
 def fundamental_from_projections(P1: np.ndarray, P2: np.ndarray) -> np.ndarray:
@@ -168,7 +170,10 @@ def _correct_matches(F, uv1, uv2):
         return np.vstack([a1, b1]), np.vstack([a2, b2])
 
 
-def triangulate_optimal(P1, P2, uv1, uv2, errors: str = "raise"):
+@quiet_numerics
+def triangulate_optimal(
+    P1, P2, uv1, uv2, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Triangulate by Hartley-Sturm's optimal method: cv2.correctMatches, then linear.
 
     The correspondences are moved to the nearest pair (in summed squared pixel distance) that
@@ -190,7 +195,7 @@ def triangulate_optimal(P1, P2, uv1, uv2, errors: str = "raise"):
     c1 = np.where(nan[:, None], 0.0, c1)
     c2 = np.where(nan[:, None], 0.0, c2)
     X = _linear(P1, P2, c1, c2)
-    ok, messages = _checks(
+    checks = _checks(
         P1, P2, c1, c2, X, extra=[(nan, "cv2.correctMatches returned NaN for the correspondence")]
     )
-    return finish(X, ok, errors, [(b, f"triangulate_optimal: {m}") for b, m in messages])
+    return finish(X, errors, [(b, f"triangulate_optimal: {m}") for b, m in checks])
