@@ -1,4 +1,4 @@
-"""Input checks shared by the scenes modules; each returns the cleaned value or raises ValueError."""
+"""Input checks shared by the scenes modules: return the cleaned value or raise ValueError."""
 
 from __future__ import annotations
 

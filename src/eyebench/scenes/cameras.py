@@ -27,10 +27,11 @@ import cv2
 import numpy as np
 import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
+from numpy.typing import ArrayLike
 
 from eyebench._checks import check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
-from eyebench.paper import PaperCamera, paper_camera_from_cam2base
+from eyebench.paper import PaperCamera, image_distance, paper_camera_from_cam2base
 from eyebench.scenes._validate import check_camera, check_transform, vector3
 
 __all__ = [
@@ -102,13 +103,12 @@ def _K_from(f: float, Ku: float, Kv: float, u0: float, v0: float) -> np.ndarray:
 
 def _image_distance(F: float, object_distance: float) -> float:
     # The paper's f = (mu + 1) F with the thin-lens magnification mu = F / (d - F).
-    mu = F / (object_distance - F)
-    return (mu + 1.0) * F
+    return image_distance(F, F / (object_distance - F))
 
 
 #: Hand camera: a 16 mm lens focused at 450 mm on a 640 x 480 CCD with 8.33 x 8.0 um
 #: cells (Ku = 120, |Kv| = 125 px/mm, non-square on purpose so that swapped axes show),
-#: principal point a few pixels off centre. Field of view about 150 x 110 mm at 450 mm.
+#: principal point a few pixels off centre. Field of view about 145 x 105 mm at 450 mm.
 HAND_INTRINSICS = Intrinsics(
     f=_image_distance(16.0, 450.0), Ku=120.0, Kv=-125.0, u0=322.0, v0=236.0, width=640, height=480
 )
@@ -135,7 +135,7 @@ def check_intrinsics(intr, name: str = "intr") -> Intrinsics:
     return intr
 
 
-def look_at(eye, target, roll: float = 0.0) -> np.ndarray:
+def look_at(eye: ArrayLike, target: ArrayLike, roll: float = 0.0) -> np.ndarray:
     """``cam2base`` of a paper camera at ``eye`` whose optical axis (+Y) points at ``target``.
 
     Parameters
@@ -180,7 +180,7 @@ def look_at(eye, target, roll: float = 0.0) -> np.ndarray:
     return pt.transform_from(R, eye)
 
 
-def camera_from_pose(cam2base, intr: Intrinsics) -> PaperCamera:
+def camera_from_pose(cam2base: ArrayLike, intr: Intrinsics) -> PaperCamera:
     """The paper camera (theta, phi, psi, lens, f, Ku, Kv, u0, v0) with a given pose.
 
     Parameters
@@ -200,7 +200,9 @@ def camera_from_pose(cam2base, intr: Intrinsics) -> PaperCamera:
     return paper_camera_from_cam2base(cam2base, intr.f, intr.Ku, intr.Kv, intr.u0, intr.v0)
 
 
-def fixed_camera(eye, target, intr: Intrinsics, roll: float = 0.0) -> PaperCamera:
+def fixed_camera(
+    eye: ArrayLike, target: ArrayLike, intr: Intrinsics, roll: float = 0.0
+) -> PaperCamera:
     """A fixed camera at ``eye`` looking at ``target`` (see :func:`look_at`).
 
     Parameters
@@ -226,9 +228,9 @@ def stereo_rig(
     convergence: float | None,
     distance: float,
     intr: Intrinsics,
-    center=(0.0, 0.0, 0.0),
+    center: ArrayLike = (0.0, 0.0, 0.0),
     *,
-    direction=(0.0, 1.0, -1.0),
+    direction: ArrayLike = (0.0, 1.0, -1.0),
 ) -> tuple[PaperCamera, PaperCamera]:
     """Two fixed cameras on a horizontal baseline, converging on the work volume.
 
@@ -290,7 +292,7 @@ def stereo_rig(
     return cams[0], cams[1]
 
 
-def camera_points(cam: PaperCamera, points) -> np.ndarray:
+def camera_points(cam: PaperCamera, points: ArrayLike) -> np.ndarray:
     """Coordinates of base points in the paper camera frame, shape (N, 3), mm.
 
     ``p_cam = R^T (p_base - lens)``; ``p_cam[:, 1]`` is the depth along the optical axis.
@@ -310,7 +312,9 @@ def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rvec, base2cam_cv[:3, 3].copy(), K
 
 
-def true_pixels(cam: PaperCamera, points, dist_coeffs=None) -> np.ndarray:
+def true_pixels(
+    cam: PaperCamera, points: ArrayLike, dist_coeffs: ArrayLike | None = None
+) -> np.ndarray:
     """Pixels of base points, projected with ``cv2.projectPoints``.
 
     Independent of ``eyebench.paper.project`` (it goes through the OpenCV camera of
@@ -339,7 +343,9 @@ def true_pixels(cam: PaperCamera, points, dist_coeffs=None) -> np.ndarray:
     return uv.reshape(-1, 2).astype(np.float64)
 
 
-def in_view(cam: PaperCamera, points, intr: Intrinsics, margin: float = 0.0) -> np.ndarray:
+def in_view(
+    cam: PaperCamera, points: ArrayLike, intr: Intrinsics, margin: float = 0.0
+) -> np.ndarray:
     """Which base points are in front of the camera and image inside the picture.
 
     Parameters
@@ -367,11 +373,11 @@ def in_view(cam: PaperCamera, points, intr: Intrinsics, margin: float = 0.0) -> 
     uv = np.full((len(points), 2), np.nan)
     if np.any(front):
         uv[front] = true_pixels(cam, points[front])
-    with np.errstate(invalid="ignore"):
-        inside = (
-            (uv[:, 0] >= margin)
-            & (uv[:, 0] < intr.width - margin)
-            & (uv[:, 1] >= margin)
-            & (uv[:, 1] < intr.height - margin)
-        )
+    # NaN rows (behind the camera) compare False
+    inside = (
+        (uv[:, 0] >= margin)
+        & (uv[:, 0] < intr.width - margin)
+        & (uv[:, 1] >= margin)
+        & (uv[:, 1] < intr.height - margin)
+    )
     return front & inside

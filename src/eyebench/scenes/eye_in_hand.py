@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from eyebench._checks import check_array, check_scalar
 from eyebench._errors import DegenerateGeometryError
@@ -91,18 +92,19 @@ def eye_in_hand_scene(
     rng: np.random.Generator,
     *,
     n: int = 20,
-    q=None,
+    q: ArrayLike | None = None,
     robot: DHRobot = PUMA560,
-    cam2flange=CAM2FLANGE_DEFAULT,
+    cam2flange: ArrayLike = CAM2FLANGE_DEFAULT,
     intr: Intrinsics = HAND_INTRINSICS,
-    heights=(-200.0, 100.0),
-    distances=(300.0, 600.0),
-    tilts=(0.0, np.pi / 6),
-    reach=(300.0, 600.0),
-    azimuths=(-np.pi / 2, np.pi / 2),
-    seam_size=(0.3, 0.6),
+    heights: ArrayLike = (-200.0, 100.0),
+    distances: ArrayLike = (300.0, 600.0),
+    tilts: ArrayLike = (np.pi / 36, np.pi / 6),
+    rolls: ArrayLike = (-np.pi, np.pi),
+    reach: ArrayLike = (300.0, 600.0),
+    azimuths: ArrayLike = (-np.pi / 2, np.pi / 2),
+    seam_size: ArrayLike = (0.3, 0.6),
     kind: str | None = None,
-    q0=PUMA560_Q_DOWN,
+    q0: ArrayLike = PUMA560_Q_DOWN,
     min_singular: float = 0.1,
     margin: float = 5.0,
     max_tries: int = 100,
@@ -112,12 +114,13 @@ def eye_in_hand_scene(
     Without ``q``: draw the seam height ``z`` in ``heights``, the seam centre at horizontal
     distance ``reach`` from the base z axis and polar angle ``azimuths`` (about base +z from
     +x), a camera ``distances`` from the centre, tilted ``tilts`` from straight down in a
-    random direction, with a random roll about its axis; solve the IK (from ``q0``) for
-    that camera pose; accept it if the joints are within the robot's limits and the arm is
-    well away from singularities; else draw again. This costs about 5-20 ms (the IK, 1-3 ms
-    a solve, and rejected draws: about half the draws fail the PUMA's wrist limit).
+    random direction and rolled about its axis by ``rolls`` (its paper angle is then
+    ``psi = -roll``); solve the IK (from ``q0``) for that camera pose; accept it if the joints
+    are within the robot's limits and the arm is well away from singularities, else draw
+    again. This costs about 5-10 ms a scene: the IK takes 1-3 ms a solve, and about 1.4
+    rejected draws per scene (mostly the PUMA's +-100 degree wrist limit) come on top.
 
-    With ``q``: keep that robot pose (no IK, about 0.5 ms) and put the seam centre on the
+    With ``q``: keep that robot pose (no IK, about 1.5 ms) and put the seam centre on the
     optical axis at a height drawn from the part of ``heights`` that lies ``distances``
     from the camera along the axis.
 
@@ -140,7 +143,12 @@ def eye_in_hand_scene(
     distances : (float, float), mm
         Range of the distance from the lens to the seam centre along the optical axis.
     tilts : (float, float), rad
-        Range of the angle between the optical axis and straight down.
+        Range of the angle between the optical axis and straight down (default 5-30
+        degrees: down-ish, but never exactly down, where the paper's theta and psi are
+        not separable).
+    rolls : (float, float), rad
+        Range of the roll about the optical axis (:func:`eyebench.scenes.look_at`);
+        ``(0, 0)`` gives the paper's ``psi = 0`` of eq. (2-1). Unused with ``q``.
     reach : (float, float), mm
         Range of the horizontal distance of the seam centre from the base z axis.
     azimuths : (float, float), rad
@@ -150,7 +158,8 @@ def eye_in_hand_scene(
     kind : {"line", "arc", "spline"} or None
         Seam shape; None: drawn per scene.
     q0 : array-like, shape (6,), rad
-        IK seed (default: the PUMA looking down, :data:`PUMA560_Q_DOWN`).
+        IK seed (default: the PUMA looking down, :data:`PUMA560_Q_DOWN`); its joint 1 (a
+        base joint about base z, as on the PUMA) is turned by the seam centre's azimuth.
     min_singular : float
         Smallest accepted singular value of the Jacobian with its linear rows divided by
         100 mm (a unit-free distance from singular poses).
@@ -179,11 +188,13 @@ def eye_in_hand_scene(
     tilts = _range(tilts, "tilts")
     if tilts[0] < 0 or tilts[1] >= np.pi / 2:
         raise ValueError(f"tilts: expected angles in [0, pi/2) rad, got {tilts}")
+    rolls = _range(rolls, "rolls")
     reach = _range(reach, "reach")
     azimuths = _range(azimuths, "azimuths")
     seam_size = _range(seam_size, "seam_size", positive=True)
     if kind is not None and kind not in SEAM_KINDS:
         raise ValueError(f"kind: expected one of {list(SEAM_KINDS)} or None, got {kind!r}")
+    q0 = check_array(q0, "q0", (robot.n,))
     min_singular = check_scalar(min_singular, "min_singular")
     margin = check_scalar(margin, "margin")
     max_tries = check_count(max_tries, "max_tries", 1)
@@ -211,10 +222,12 @@ def eye_in_hand_scene(
             dist = rng.uniform(*distances)
             tilt, tilt_dir = rng.uniform(*tilts), rng.uniform(-np.pi, np.pi)
             back = [np.sin(tilt) * np.cos(tilt_dir), np.sin(tilt) * np.sin(tilt_dir), np.cos(tilt)]
-            cam2base = look_at(target + dist * np.array(back), target, rng.uniform(-np.pi, np.pi))
+            cam2base = look_at(target + dist * np.array(back), target, rng.uniform(*rolls))
             try:
+                # Seed the base joint towards the seam: fewer iterations, fewer failures.
+                seed = q0 + np.eye(robot.n)[0] * az
                 q_try = place_hand_camera(
-                    robot, cam2base, cam2flange, q0, restarts=0, max_nfev=50
+                    robot, cam2base, cam2flange, seed, restarts=0, max_nfev=50
                 )
             except RuntimeError:
                 continue

@@ -11,11 +11,12 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from eyebench._checks import check_array, check_matrix, check_scalar, check_uv
 from eyebench.paper import PaperCamera
-from eyebench.scenes.cameras import Intrinsics, _K_from
 from eyebench.scenes._validate import check_rng
+from eyebench.scenes.cameras import Intrinsics, _K_from
 
 __all__ = ["add_pixel_noise", "distort_radial", "joint_noise", "perturb"]
 
@@ -27,7 +28,7 @@ def _check_sigma(sigma, name: str = "sigma") -> float:
     return sigma
 
 
-def add_pixel_noise(uv, sigma: float, rng: np.random.Generator) -> np.ndarray:
+def add_pixel_noise(uv: ArrayLike, sigma: float, rng: np.random.Generator) -> np.ndarray:
     """Add independent Gaussian noise to pixel coordinates.
 
     Parameters
@@ -57,7 +58,9 @@ def _camera_matrix(cam_or_K) -> np.ndarray:
     return K
 
 
-def distort_radial(cam_or_K, uv, k1: float, k2: float = 0.0) -> np.ndarray:
+def distort_radial(
+    cam_or_K: PaperCamera | Intrinsics | ArrayLike, uv: ArrayLike, k1: float, k2: float = 0.0
+) -> np.ndarray:
     """Apply radial lens distortion to undistorted pixels (OpenCV's radial model).
 
     ``(x, y, 1) = K^-1 (u, v, 1)``, ``r^2 = x^2 + y^2``,
@@ -90,7 +93,7 @@ def distort_radial(cam_or_K, uv, k1: float, k2: float = 0.0) -> np.ndarray:
     return xy_d @ K[:2, :2].T + K[:2, 2]
 
 
-def perturb(value, sigma: float, rng: np.random.Generator):
+def perturb(value: float | ArrayLike, sigma: float, rng: np.random.Generator) -> float | np.ndarray:
     """Add Gaussian error to a "known" coordinate (or array of them).
 
     Parameters
@@ -113,7 +116,7 @@ def perturb(value, sigma: float, rng: np.random.Generator):
     return arr + sigma * rng.standard_normal(arr.shape)
 
 
-def joint_noise(q, sigma, rng: np.random.Generator) -> np.ndarray:
+def joint_noise(q: ArrayLike, sigma: float | ArrayLike, rng: np.random.Generator) -> np.ndarray:
     """Add independent Gaussian noise to joint angles.
 
     Parameters

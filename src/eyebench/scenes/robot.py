@@ -16,17 +16,14 @@ import numpy as np
 import pytransform3d.batch_rotations as pbr
 import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
+from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from eyebench._checks import check_array
+from eyebench._checks import check_array, check_scalar
 from eyebench.paper import PaperCamera
-from eyebench.scenes.cameras import (
-    HAND_INTRINSICS,
-    Intrinsics,
-    camera_from_pose,
-    check_transform,
-)
+from eyebench.scenes._validate import check_transform
+from eyebench.scenes.cameras import HAND_INTRINSICS, Intrinsics, camera_from_pose
 
 __all__ = [
     "CAM2FLANGE_DEFAULT",
@@ -78,7 +75,7 @@ class DHRobot:
         Number of joints.
     """
 
-    def __init__(self, dh, qlim=None, name: str = "robot") -> None:
+    def __init__(self, dh: ArrayLike, qlim: ArrayLike | None = None, name: str = "robot") -> None:
         dh = check_array(dh, "dh", (-1, 4), min_rows=1)
         dh.setflags(write=False)
         self.dh = dh
@@ -104,7 +101,7 @@ class DHRobot:
     def _check_q(self, q, name: str = "q") -> np.ndarray:
         return check_array(q, name, (self.n,), batch=True)
 
-    def link_transforms(self, q) -> np.ndarray:
+    def link_transforms(self, q: ArrayLike) -> np.ndarray:
         """The link matrices ``A_i``, shape (..., n, 4, 4), of joint angles (..., n) in rad."""
         q = self._check_q(q)
         theta = q + self.dh[:, 3]
@@ -114,7 +111,7 @@ class DHRobot:
         Rz_h[..., 3, 3] = 1.0
         return Rz_h @ self._fixed
 
-    def fk(self, q) -> np.ndarray:
+    def fk(self, q: ArrayLike) -> np.ndarray:
         """Forward kinematics ``flange2base = A_1 ... A_n``.
 
         Parameters
@@ -148,7 +145,7 @@ class DHRobot:
         dT = np.stack([prefix[i] @ Q @ suffix[i] for i in range(self.n)])
         return prefix[-1], dT
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
         """Geometric Jacobian of the flange in base, shape (6, n).
 
         Rows 0-2: velocity of the flange origin per joint rate (mm/rad); rows 3-5: angular
@@ -161,9 +158,11 @@ class DHRobot:
         q = check_array(q, "q", (self.n,))
         T, dT = self._fk_and_jacobian(q)
         omega = dT[:, :3, :3] @ T[:3, :3].T  # skew-symmetric, one per joint
-        return np.vstack([dT[:, :3, 3].T, np.stack([omega[:, 2, 1], omega[:, 0, 2], omega[:, 1, 0]])])
+        return np.vstack(
+            [dT[:, :3, 3].T, np.stack([omega[:, 2, 1], omega[:, 0, 2], omega[:, 1, 0]])]
+        )
 
-    def wrap_to_limits(self, q) -> np.ndarray:
+    def wrap_to_limits(self, q: ArrayLike) -> np.ndarray:
         """Shift each joint angle by a multiple of 2 pi into ``qlim`` where one fits.
 
         Parameters
@@ -183,7 +182,7 @@ class DHRobot:
         shifted = q + 2.0 * np.pi * np.ceil((lo - q) / (2.0 * np.pi))
         return np.where(shifted <= hi, shifted, q)
 
-    def within_limits(self, q) -> np.ndarray:
+    def within_limits(self, q: ArrayLike) -> np.ndarray:
         """Whether joint angles lie within ``qlim`` as given (no wrapping), shape (...,) bool.
 
         All True when the robot has no ``qlim``.
@@ -195,8 +194,8 @@ class DHRobot:
 
     def ik(
         self,
-        flange2base_target,
-        q0,
+        flange2base_target: ArrayLike,
+        q0: ArrayLike,
         *,
         tol: float = 1e-9,
         restarts: int = 8,
@@ -238,6 +237,8 @@ class DHRobot:
         """
         target = check_transform(flange2base_target, "flange2base_target")
         q0 = check_array(q0, "q0", (self.n,))
+        tol = check_scalar(tol, "tol", positive=True)
+        restart_step = check_scalar(restart_step, "restart_step")
         if not 0 <= int(restarts) <= len(_RESTART_SIGNS):
             raise ValueError(f"restarts: expected 0..{len(_RESTART_SIGNS)}, got {restarts}")
         signs = np.resize(_RESTART_SIGNS, (len(_RESTART_SIGNS), self.n))[: int(restarts)]
@@ -282,7 +283,9 @@ def _puma560() -> DHRobot:
     # Standard DH table of the Unimation PUMA 560 from Corke's Robotics Toolbox
     # (mdl_puma560, "params of 8/95"), after P. Corke and B. Armstrong-Helouvry, "A search
     # for consensus among model parameters reported for the PUMA 560 robot", Proc. IEEE
-    # ICRA 1994, pp. 1608-1613: a2 = 431.8, a3 = 20.3, d3 = 150.05, d4 = 431.8 mm.
+    # ICRA 1994, pp. 1608-1613: a2 = 431.8, a3 = 20.3, d3 = 150.05, d4 = 431.8 mm, base
+    # frame on the shoulder (d1 = 0). Other published sets differ by up to 1.5 mm (e.g.
+    # a3 = 20.32, d3 = 149.09, d4 = 433.07 mm); one consistent set is what matters here.
     # Joint limits from the same model (Wang & Chen, IEEE Trans. RA 7(4), 1991).
     dh = [
         # a (mm), alpha (rad), d (mm), offset (rad)
@@ -326,8 +329,8 @@ CAM2FLANGE_DEFAULT = _cam2flange_default()
 
 def hand_camera(
     robot: DHRobot,
-    q,
-    cam2flange=CAM2FLANGE_DEFAULT,
+    q: ArrayLike,
+    cam2flange: ArrayLike = CAM2FLANGE_DEFAULT,
     intr: Intrinsics = HAND_INTRINSICS,
 ) -> PaperCamera:
     """The hand camera of ``robot`` at joint angles ``q``: ``cam2base = fk(q) @ cam2flange``.
@@ -352,9 +355,9 @@ def hand_camera(
 
 def place_hand_camera(
     robot: DHRobot,
-    cam2base_target,
-    cam2flange=CAM2FLANGE_DEFAULT,
-    q0=PUMA560_QN,
+    cam2base_target: ArrayLike,
+    cam2flange: ArrayLike = CAM2FLANGE_DEFAULT,
+    q0: ArrayLike = PUMA560_QN,
     **ik_options,
 ) -> np.ndarray:
     """Joint angles that put the hand camera at a requested pose (numerical IK).

@@ -17,13 +17,20 @@ from __future__ import annotations
 import numpy as np
 import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
+from numpy.typing import ArrayLike
 from scipy.interpolate import make_interp_spline
 
 from eyebench._checks import check_array, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera
 from eyebench.scenes._validate import check_camera, check_count, check_rng, vector3
-from eyebench.scenes.cameras import Intrinsics, check_intrinsics, in_view
+from eyebench.scenes.cameras import (
+    FIXED_INTRINSICS,
+    HAND_INTRINSICS,
+    Intrinsics,
+    check_intrinsics,
+    in_view,
+)
 
 __all__ = [
     "SEAM_KINDS",
@@ -39,6 +46,10 @@ __all__ = [
 
 SEAM_KINDS = ("line", "arc", "spline")
 
+# Board tilt to the image plane: a board parallel to the image plane leaves the calibration
+# degenerate (Zhang, PAMI 2000), and Zhang's tests do best near 45 degrees.
+_TILT_RANGE = (np.deg2rad(20.0), np.deg2rad(45.0))
+
 
 def _vector2(x, name: str) -> np.ndarray:
     if np.ndim(x) != 1 or np.shape(x)[0] != 2:
@@ -50,7 +61,7 @@ def _at_height(xy: np.ndarray, height: float) -> np.ndarray:
     return np.column_stack([xy, np.full(len(xy), height)])
 
 
-def seam_line(start, end, n: int) -> np.ndarray:
+def seam_line(start: ArrayLike, end: ArrayLike, n: int) -> np.ndarray:
     """``n`` evenly spaced points on the segment from ``start`` to ``end``.
 
     Parameters
@@ -70,11 +81,12 @@ def seam_line(start, end, n: int) -> np.ndarray:
     if np.linalg.norm(end - start) == 0:
         raise ValueError("start, end: the seam has zero length")
     t = np.linspace(0.0, 1.0, n)[:, None]
-    return (1.0 - t) * start + t * end
+    # start + t (end - start) keeps a coordinate that start and end share exact (the height)
+    return start + t * (end - start)
 
 
 def seam_arc(
-    center, radius: float, start_angle: float, stop_angle: float, n: int, height: float
+    center: ArrayLike, radius: float, start_angle: float, stop_angle: float, n: int, height: float
 ) -> np.ndarray:
     """``n`` points on a circular arc in the plane ``z = height``.
 
@@ -123,7 +135,7 @@ def _spline_through(pts: np.ndarray, n: int, name: str) -> np.ndarray:
     return spline(np.linspace(0.0, 1.0, n))
 
 
-def seam_spline(control_xy, n: int, height: float) -> np.ndarray:
+def seam_spline(control_xy: ArrayLike, n: int, height: float) -> np.ndarray:
     """``n`` points on the interpolating spline through planar control points at ``z = height``.
 
     A cubic (fewer than 4 control points: the highest possible degree) interpolating
@@ -154,7 +166,12 @@ def _unit(angle: float) -> np.ndarray:
 
 
 def random_planar_seam(
-    rng: np.random.Generator, center, size: float, height: float, n: int, kind: str | None = None
+    rng: np.random.Generator,
+    center: ArrayLike,
+    size: float,
+    height: float,
+    n: int,
+    kind: str | None = None,
 ) -> np.ndarray:
     """A random line, arc or spline seam of about ``size`` mm around ``center`` at ``z = height``.
 
@@ -211,7 +228,7 @@ def random_planar_seam(
 def seam_spatial(
     n: int,
     rng: np.random.Generator,
-    center=(500.0, 0.0, -100.0),
+    center: ArrayLike = (500.0, 0.0, -100.0),
     size: float = 100.0,
     depth: float = 30.0,
     kind: str = "spline",
@@ -268,7 +285,7 @@ def seam_spatial(
     return np.column_stack([xy, center[2] + z])
 
 
-def rig_3d(rng: np.random.Generator, n: int, center, extent) -> np.ndarray:
+def rig_3d(rng: np.random.Generator, n: int, center: ArrayLike, extent: ArrayLike) -> np.ndarray:
     """Points of a non-coplanar calibration rig, uniform in a box.
 
     Parameters
@@ -325,6 +342,13 @@ def chessboard(rows: int, cols: int, square: float) -> np.ndarray:
     return np.column_stack([j.ravel() * square, i.ravel() * square, np.zeros(rows * cols)])
 
 
+def _intrinsics_of(cam: PaperCamera) -> Intrinsics:
+    for intr in (FIXED_INTRINSICS, HAND_INTRINSICS):
+        if (cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0) == (intr.f, intr.Ku, intr.Kv, intr.u0, intr.v0):
+            return intr
+    raise ValueError("intr: needed for the image size (cam has non-default intrinsics)")
+
+
 def chessboard_views(
     rng: np.random.Generator,
     cam: PaperCamera,
@@ -333,9 +357,9 @@ def chessboard_views(
     cols: int,
     square: float,
     *,
-    intr: Intrinsics,
-    tilt=(np.deg2rad(20.0), np.deg2rad(45.0)),
-    fill=(0.4, 0.7),
+    intr: Intrinsics | None = None,
+    tilt: ArrayLike = _TILT_RANGE,
+    fill: ArrayLike = (0.4, 0.7),
     margin: float = 10.0,
     max_tries: int = 200,
 ) -> list[np.ndarray]:
@@ -356,8 +380,9 @@ def chessboard_views(
     rows, cols : int
         Inner corners (see :func:`chessboard`).
     square : float, mm
-    intr : Intrinsics
-        Gives the image size (keyword).
+    intr : Intrinsics, optional
+        Gives the image size (keyword). None: whichever of ``FIXED_INTRINSICS`` and
+        ``HAND_INTRINSICS`` has the intrinsics of ``cam`` (ValueError if neither).
     tilt : (float, float), rad
         Range of the angle between the board normal and the optical axis,
         0 <= min <= max < pi/2.
@@ -379,7 +404,7 @@ def chessboard_views(
     """
     rng = check_rng(rng)
     cam = check_camera(cam)
-    intr = check_intrinsics(intr)
+    intr = _intrinsics_of(cam) if intr is None else check_intrinsics(intr)
     n_views = check_count(n_views, "n_views", 1)
     corners = chessboard(rows, cols, square)
     max_tries = check_count(max_tries, "max_tries", 1)
@@ -395,9 +420,9 @@ def chessboard_views(
     diag_px = np.hypot(intr.width, intr.height)
     px_per_mm = cam.f * np.sqrt(abs(cam.Ku * cam.Kv))  # at unit depth
     cam2base = np.asarray(cam.cam2base, dtype=float)
-    # Board facing the camera: board x = camera X, board y = camera -Z (image down), board
-    # z = camera +Y (away from the camera).
-    face = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    # Board facing the camera, Rx(-90 deg): board x = camera X, board y = camera -Z (image
+    # down), board z = camera +Y (away from the camera).
+    face = pr.active_matrix_from_angle(0, -np.pi / 2)
     views = []
     for _ in range(n_views):
         for _ in range(max_tries):
