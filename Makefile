@@ -6,6 +6,11 @@ BIN    := $(VENV)/bin
 CONFIG ?= configs/default.yaml
 CORES  ?= 2
 STAMP  := $(VENV)/.eyebench-installed
+# One BLAS thread per process: Snakemake and pytest-xdist already run one process per core,
+# and threaded BLAS on small matrices only adds contention (and run-to-run jitter).
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
 
 .PHONY: report test lint bench clean venv
 
@@ -28,6 +33,11 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check src tests workflow
 	$(BIN)/snakefmt --check Snakefile workflow/rules
+
+# kernel benchmarks (results/benchmarks/kernels.csv, kernels_throughput.png) and the cold study
+# timed with 1 and 2 cores (results/benchmarks/study.csv); docs/performance.md
+bench: $(STAMP)
+	$(BIN)/python -m eyebench.bench
 
 clean:
 	rm -rf results .snakemake

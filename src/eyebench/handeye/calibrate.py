@@ -1,0 +1,410 @@
+"""The calibration chain of an eye-in-hand camera: intrinsics, then the hand-to-camera mount.
+
+Intrinsics: :func:`calibrate_camera_views` runs :func:`eyebench.baselines.calibrate_opencv`
+(Zhang's method, ``cv2.calibrateCameraExtended``) on the chessboard views and returns the
+camera matrix, the distortion and the board pose in every view (``board2cam_cv``, OpenCV
+camera frame). A calibration whose reprojection RMS is far above the injected pixel noise is
+flagged (:func:`rms_flagged`) and raised as a failure: it means a model mismatch (e.g. an
+unmodelled distortion) or a false minimum, and averaging it in would hide it. So is a
+calibration whose focal lengths are far from the datasheet values (views too alike to
+determine the intrinsics).
+
+Hand-eye: :func:`calibrate_hand_eye` solves ``A X = X B`` with ``cv2.calibrateHandEye`` (TSAI,
+PARK, HORAUD, ANDREFF, DANIILIDIS) or ``A X = Z B`` with ``cv2.calibrateRobotWorldHandEye``
+(SHAH, LI), which also returns the board pose in base. OpenCV's conventions: the inputs are
+``gripper2base`` (here ``flange2base``, the forward kinematics of the reported joints) and
+``target2cam`` (``board2cam_cv``); the output is ``cam2gripper`` of the **OpenCV** camera frame.
+It is converted to the paper camera frame (optical axis +Y) by
+``cam2flange = cam2flange_cv @ [[PAPER_CAM_FROM_CV^T, 0], [0, 1]]`` (docs/conventions.md:
+``cam2base_cv = cam2base_paper @ [[PAPER_CAM_FROM_CV, 0], [0, 1]]``).
+
+Failure modes, each raised (never returned as a plausible number):
+
+- fewer than 3 poses, fewer than 2 motions with a rotation, or all relative rotations about
+  parallel axes (:func:`check_motion_set`): ``DegenerateGeometryError`` before OpenCV is called
+  (``AX = XB`` then leaves a rotation about that axis, or a translation along it, free);
+- OpenCV's TSAI, when the rotations between poses are small, logs "Hand-eye calibration
+  failed! Not enough informative motions" and returns ``R = I, t = 0`` without raising;
+  any method returning exactly that is a ``RuntimeError`` (a real mount is never exactly the
+  identity with zero offset);
+- OpenCV raising, or returning non-finite or non-rotation output: ``RuntimeError``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pytransform3d.transformations as pt
+from scipy.spatial.transform import Rotation
+
+from eyebench._checks import check_array, check_choice, check_scalar
+from eyebench._errors import DegenerateGeometryError
+from eyebench.baselines import CalibrationResult, calibrate_opencv
+from eyebench.paper import PAPER_CAM_FROM_CV
+
+__all__ = [
+    "HAND_EYE_METHODS",
+    "METHODS",
+    "ROBOT_WORLD_METHODS",
+    "CameraCalibration",
+    "HandEyeEstimate",
+    "calibrate_camera_views",
+    "calibrate_hand_eye",
+    "check_motion_set",
+    "cv_from_paper_pose",
+    "paper_from_cv_pose",
+    "pose_error",
+    "rms_flagged",
+]
+
+HAND_EYE_METHODS = {
+    "TSAI": cv2.CALIB_HAND_EYE_TSAI,
+    "PARK": cv2.CALIB_HAND_EYE_PARK,
+    "HORAUD": cv2.CALIB_HAND_EYE_HORAUD,
+    "ANDREFF": cv2.CALIB_HAND_EYE_ANDREFF,
+    "DANIILIDIS": cv2.CALIB_HAND_EYE_DANIILIDIS,
+}
+ROBOT_WORLD_METHODS = {
+    "SHAH": cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH,
+    "LI": cv2.CALIB_ROBOT_WORLD_HAND_EYE_LI,
+}
+#: Every hand-eye method, in report order.
+METHODS = tuple(HAND_EYE_METHODS) + tuple(ROBOT_WORLD_METHODS)
+
+#: Relative rotations below this angle (rad) carry no axis; they are ignored by the
+#: parallel-axis check.
+MIN_MOTION = 1e-9
+#: Default of ``parallel_tol``: the axes of all relative rotations are "parallel" when the
+#: second singular value of their stacked unit vectors is below this fraction of the first
+#: (about the RMS angle between the axes, rad).
+PARALLEL_TOL = 1e-3
+#: Default RMS flag: RMS above ``RMS_FACTOR`` times the RMS expected from the injected
+#: noise (``sqrt(2) sigma``) plus ``RMS_FLOOR_PX``.
+RMS_FACTOR = 2.0
+RMS_FLOOR_PX = 0.02
+#: Default largest relative deviation of the calibrated focal lengths from the datasheet.
+MAX_F_DEVIATION = 0.2
+
+_CV_FROM_PAPER_H = np.eye(4)
+_CV_FROM_PAPER_H[:3, :3] = PAPER_CAM_FROM_CV
+
+
+def paper_from_cv_pose(T_cv) -> np.ndarray:
+    """Pose of the paper camera frame from that of the OpenCV camera frame.
+
+    Parameters
+    ----------
+    T_cv : array-like, shape (..., 4, 4)
+        ``cam2X`` of the OpenCV camera frame (z optical axis), e.g. ``cam2flange_cv``.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``cam2X`` of the paper camera frame (+Y optical axis): ``T_cv @ H^T``.
+    """
+    return np.asarray(T_cv, dtype=float) @ _CV_FROM_PAPER_H.T
+
+
+def cv_from_paper_pose(T_paper) -> np.ndarray:
+    """The inverse of :func:`paper_from_cv_pose`: ``T_paper @ H``, shape (..., 4, 4)."""
+    return np.asarray(T_paper, dtype=float) @ _CV_FROM_PAPER_H
+
+
+def pose_error(T_est, T_true) -> tuple[float, float]:
+    """Rotation (rad) and translation (mm) error of an estimated rigid transform.
+
+    Parameters
+    ----------
+    T_est, T_true : array-like, shape (4, 4)
+
+    Returns
+    -------
+    rot : float, rad
+        Angle of ``R_true^T R_est``.
+    trans : float, mm
+        ``|t_est - t_true|``.
+    """
+    T_est = np.asarray(T_est, dtype=float)
+    T_true = np.asarray(T_true, dtype=float)
+    rot = Rotation.from_matrix(T_true[:3, :3].T @ T_est[:3, :3]).magnitude()
+    return float(rot), float(np.linalg.norm(T_est[:3, 3] - T_true[:3, 3]))
+
+
+def rms_flagged(
+    rms: float, sigma_px: float, factor: float = RMS_FACTOR, floor_px: float = RMS_FLOOR_PX
+) -> bool:
+    """Whether a reprojection RMS is far above what the injected pixel noise explains.
+
+    With independent Gaussian noise ``sigma_px`` per coordinate the RMS Euclidean residual
+    is at most ``sqrt(2) sigma_px``; the flag is ``rms > factor sqrt(2) sigma_px + floor_px``.
+
+    Parameters
+    ----------
+    rms : float, px
+    sigma_px : float, px
+    factor : float
+    floor_px : float, px
+
+    Returns
+    -------
+    bool
+        True also for a non-finite RMS.
+    """
+    if not np.isfinite(rms):
+        return True
+    return bool(rms > factor * np.sqrt(2.0) * float(sigma_px) + floor_px)
+
+
+@dataclass(frozen=True, eq=False)
+class CameraCalibration:
+    """Intrinsic calibration from the chessboard views.
+
+    Attributes
+    ----------
+    result : eyebench.baselines.CalibrationResult
+        ``K`` (3, 3) px, ``dist`` (5,), ``rms`` px, per-view errors, ...
+    board2cam_cv : ndarray, shape (V, 4, 4), mm
+        Board pose in the OpenCV camera frame per view (``target2cam`` of OpenCV).
+    """
+
+    result: CalibrationResult
+    board2cam_cv: np.ndarray
+
+    @property
+    def K(self) -> np.ndarray:
+        return self.result.K
+
+    @property
+    def dist(self) -> np.ndarray:
+        return self.result.dist
+
+
+def calibrate_camera_views(
+    corners,
+    uv_views,
+    image_size: tuple[int, int],
+    sigma_px: float,
+    distortion: str = "k1k2",
+    rms_factor: float = RMS_FACTOR,
+    rms_floor_px: float = RMS_FLOOR_PX,
+    K_nominal=None,
+    max_f_deviation: float = MAX_F_DEVIATION,
+) -> CameraCalibration:
+    """Calibrate the intrinsics from chessboard views and flag a suspicious result.
+
+    Two flags: the reprojection RMS far above the injected noise (:func:`rms_flagged`), and,
+    when the datasheet camera matrix ``K_nominal`` is given, focal lengths ``fx``, ``fy`` more
+    than ``max_f_deviation`` (relative) away from it. The second catches views too alike to
+    determine the intrinsics (e.g. rotations of a degree between them): OpenCV then converges
+    to a focal length off by a factor, with a small RMS and a small reported standard
+    deviation, so neither the RMS nor OpenCV's uncertainty shows it.
+
+    Parameters
+    ----------
+    corners : array-like, shape (M, 3), mm
+        Board corners in the board frame (z = 0).
+    uv_views : array-like, shape (V, M, 2), pixels
+        Their observed pixels per view.
+    image_size : (int, int)
+        (width, height), px.
+    sigma_px : float, px
+        The pixel noise the views were made with (for the RMS flag), >= 0.
+    distortion : "none" | "k1k2" | "k1k2p1p2k3"
+        Distortion terms estimated by OpenCV.
+    rms_factor, rms_floor_px : float
+        See :func:`rms_flagged`.
+    K_nominal : array-like, shape (3, 3), px, or None
+        Datasheet camera matrix (lens focal length over pixel pitch); None: no check.
+    max_f_deviation : float
+        Largest accepted ``|fx / fx_nominal - 1|`` (and the same for fy).
+
+    Returns
+    -------
+    CameraCalibration
+
+    Raises
+    ------
+    RuntimeError
+        OpenCV failed or did not converge, or a flag was raised (the message gives the values).
+    """
+    corners = check_array(corners, "corners", (-1, 3))
+    uv_views = check_array(uv_views, "uv_views", (-1, corners.shape[0], 2))
+    sigma_px = check_scalar(sigma_px, "sigma_px")
+    objs = [corners] * uv_views.shape[0]
+    res = calibrate_opencv(objs, list(uv_views), image_size, distortion)
+    if rms_flagged(res.rms, sigma_px, rms_factor, rms_floor_px):
+        raise RuntimeError(
+            f"calibration flagged: reprojection RMS {res.rms:.3g} px is far above the "
+            f"{np.sqrt(2.0) * sigma_px:.3g} px expected from the injected noise "
+            f"({sigma_px:g} px per coordinate)"
+        )
+    if K_nominal is not None:
+        K0 = check_array(K_nominal, "K_nominal", (3, 3))
+        dev = np.abs(np.array([res.K[0, 0] / K0[0, 0], res.K[1, 1] / K0[1, 1]]) - 1.0)
+        if np.max(dev) > max_f_deviation:
+            raise RuntimeError(
+                f"calibration flagged: focal lengths fx = {res.K[0, 0]:.4g}, "
+                f"fy = {res.K[1, 1]:.4g} px are {100 * np.max(dev):.3g} % from the datasheet "
+                f"values (limit "
+                f"{100 * max_f_deviation:g} %): the views do not determine the intrinsics"
+            )
+    R = np.array([cv2.Rodrigues(r)[0] for r in res.rvecs])
+    T = np.tile(np.eye(4), (len(R), 1, 1))
+    T[:, :3, :3] = R
+    T[:, :3, 3] = res.tvecs
+    return CameraCalibration(res, T)
+
+
+def check_motion_set(flange2base, parallel_tol: float = PARALLEL_TOL) -> None:
+    """Raise if a set of robot poses cannot determine the hand-eye transform.
+
+    Parameters
+    ----------
+    flange2base : array-like, shape (V, 4, 4), mm
+        Reported robot poses.
+    parallel_tol : float
+        Tolerance of the parallel-axis test (see :data:`PARALLEL_TOL`).
+
+    Raises
+    ------
+    DegenerateGeometryError
+        Fewer than 3 poses, fewer than 2 relative motions with a rotation, or the rotation
+        axes of all relative motions (in the flange frame) parallel.
+    """
+    T = check_array(flange2base, "flange2base", (-1, 4, 4))
+    if T.shape[0] < 3:
+        raise DegenerateGeometryError(
+            f"hand-eye calibration needs at least 3 poses (2 motions), got {T.shape[0]}"
+        )
+    i, j = np.triu_indices(T.shape[0], k=1)
+    rel = np.swapaxes(T[i, :3, :3], -1, -2) @ T[j, :3, :3]
+    rotvec = Rotation.from_matrix(rel).as_rotvec()
+    angle = np.linalg.norm(rotvec, axis=1)
+    moving = angle > MIN_MOTION
+    if np.count_nonzero(moving) < 2:
+        raise DegenerateGeometryError(
+            f"hand-eye calibration needs at least 2 motions with a rotation, got "
+            f"{np.count_nonzero(moving)} (the poses differ only by translations)"
+        )
+    axes = rotvec[moving] / angle[moving, None]
+    s = np.linalg.svd(axes, compute_uv=False)
+    if s[1] <= parallel_tol * s[0]:
+        raise DegenerateGeometryError(
+            "hand-eye calibration: all relative rotations are about parallel axes "
+            f"(axis spread {s[1] / s[0]:.2e} <= {parallel_tol:g}); the mount is then not "
+            "determined (rotate the wrist about at least two different axes)"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class HandEyeEstimate:
+    """A hand-eye calibration result.
+
+    Attributes
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    cam2flange : ndarray, shape (4, 4), mm
+        Estimated mount of the **paper** camera frame on the flange.
+    board2base : ndarray, shape (4, 4), mm, or None
+        Estimated board pose in base (robot-world methods SHAH, LI only).
+    """
+
+    method: str
+    cam2flange: np.ndarray
+    board2base: np.ndarray | None = None
+
+
+def _silent_call(fn, *args, **kwargs):
+    # TSAI reports its failure only through OpenCV's logger; the failure is detected from the
+    # result instead, so the log line would only flood the job logs.
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+    try:
+        return fn(*args, **kwargs)
+    finally:
+        cv2.utils.logging.setLogLevel(level)
+
+
+def _rigid(R, t, method: str, what: str) -> np.ndarray:
+    R = np.asarray(R, dtype=float)
+    t = np.asarray(t, dtype=float).reshape(3)
+    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
+        raise RuntimeError(f"{method}: OpenCV returned non-finite {what}")
+    if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0:
+        raise RuntimeError(f"{method}: OpenCV returned a {what} rotation that is not a rotation")
+    if np.allclose(R, np.eye(3), rtol=0.0, atol=1e-12) and np.allclose(
+        t, 0.0, rtol=0.0, atol=1e-12
+    ):
+        raise RuntimeError(
+            f"{method}: OpenCV returned R = I, t = 0 for the {what} (its silent failure: "
+            "not enough informative motions, the rotations between poses are too small)"
+        )
+    # re-orthonormalise: OpenCV's solutions are orthonormal only to ~1e-12
+    R = Rotation.from_matrix(R).as_matrix()
+    return pt.transform_from(R, t)
+
+
+def calibrate_hand_eye(
+    flange2base, board2cam_cv, method: str, parallel_tol: float = PARALLEL_TOL
+) -> HandEyeEstimate:
+    """Estimate the hand-camera mount from robot poses and board poses.
+
+    Parameters
+    ----------
+    flange2base : array-like, shape (V, 4, 4), mm
+        Reported robot poses (forward kinematics of the measured joints), OpenCV's
+        ``gripper2base``.
+    board2cam_cv : array-like, shape (V, 4, 4), mm
+        Board pose in the OpenCV camera frame per view, OpenCV's ``target2cam``.
+    method : str
+        One of :data:`METHODS`.
+    parallel_tol : float
+        See :func:`check_motion_set`.
+
+    Returns
+    -------
+    HandEyeEstimate
+
+    Raises
+    ------
+    DegenerateGeometryError
+        Degenerate motion set (:func:`check_motion_set`).
+    RuntimeError
+        OpenCV raised, returned non-finite output, or returned its silent ``R = I, t = 0``.
+    """
+    check_choice(method, "method", METHODS)
+    G = check_array(flange2base, "flange2base", (-1, 4, 4))
+    B = check_array(board2cam_cv, "board2cam_cv", (G.shape[0], 4, 4))
+    check_motion_set(G, parallel_tol)
+    try:
+        if method in HAND_EYE_METHODS:
+            R, t = _silent_call(
+                cv2.calibrateHandEye,
+                list(G[:, :3, :3]),
+                list(G[:, :3, 3:]),
+                list(B[:, :3, :3]),
+                list(B[:, :3, 3:]),
+                method=HAND_EYE_METHODS[method],
+            )
+            cam2flange_cv = _rigid(R, t, method, "cam2gripper")
+            return HandEyeEstimate(method, paper_from_cv_pose(cam2flange_cv))
+        base2flange = np.linalg.inv(G)
+        R_bw, t_bw, R_gc, t_gc = _silent_call(
+            cv2.calibrateRobotWorldHandEye,
+            list(B[:, :3, :3]),
+            list(B[:, :3, 3:]),
+            list(base2flange[:, :3, :3]),
+            list(base2flange[:, :3, 3:]),
+            method=ROBOT_WORLD_METHODS[method],
+        )
+    except cv2.error as exc:
+        raise RuntimeError(f"{method}: OpenCV raised: {str(exc).strip().splitlines()[-1]}") from exc
+    base2board = _rigid(R_bw, t_bw, method, "base2world")
+    flange2cam_cv = _rigid(R_gc, t_gc, method, "gripper2cam")
+    cam2flange_cv = pt.invert_transform(flange2cam_cv)
+    return HandEyeEstimate(
+        method, paper_from_cv_pose(cam2flange_cv), pt.invert_transform(base2board)
+    )

@@ -1,0 +1,111 @@
+"""Tests of the handeye report products: method summary, findings, budget files, figures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from eyebench.handeye import METHODS
+from eyebench.handeye import study as he_study
+from eyebench.handeye.report import (
+    findings_lines,
+    method_summary,
+    write_budget,
+    write_findings,
+    write_method_figures,
+)
+from eyebench.study.seeds import job_seed
+from eyebench.study.tidy import write_tidy
+
+SECTION = {
+    "trials": 3,
+    "chunks": 1,
+    "board_rows": 8,
+    "board_cols": 11,
+    "square_mm": 8.0,
+    "board_center_mm": [450.0, -150.0, -200.0],
+    "view_distance_mm": 450.0,
+    "n_meas_poses": 1,
+    "n_points": 8,
+    "distortion": "k1k2",
+    "rms_factor": 2.0,
+    "max_f_deviation": 0.2,
+    "nominal": {
+        "calib_sigma_px": 0.2,
+        "meas_sigma_px": 0.5,
+        "joint_sigma_deg": 0.01,
+        "n_poses": 8.0,
+        "rot_spread_deg": 30.0,
+        "jitter_mm": 30.0,
+        "known_error_mm": 0.2,
+        "psi_deg": 5.0,
+    },
+    "sweeps": {
+        "rot_spread_deg": [5.0, 30.0],
+        "jitter_mm": [0.0],
+        "n_poses": [3.0, 10.0],
+        "budget": [0.0],
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def tidy() -> pd.DataFrame:
+    frames = []
+    for sweep, values in SECTION["sweeps"].items():
+        for x in values:
+            rng = np.random.default_rng(job_seed(1, "handeye", sweep, x, 0))
+            frames.append(he_study.run_chunk(SECTION, sweep, x, 0, SECTION["trials"], rng))
+    return pd.concat(frames, ignore_index=True)
+
+
+def test_method_summary_counts_failures_and_takes_medians(tidy):
+    s = method_summary(tidy)
+    assert set(s["method"]) == set(METHODS)
+    assert (s["n"] == SECTION["trials"]).all()
+    tsai = s[(s["sweep"] == "rot_spread_deg") & (s["method"] == "TSAI")].set_index("x")
+    # 5 degrees of rotation spread: TSAI's identity in every trial, detected
+    assert tsai.loc[5.0, "failure_rate"] == 1.0
+    assert "R = I, t = 0" in tsai.loc[5.0, "top_reason"]
+    assert np.isnan(tsai.loc[5.0, "he_rot_deg"])
+    park = tidy[
+        (tidy["sweep"] == "rot_spread_deg")
+        & (tidy["x"] == 30.0)
+        & (tidy["method"] == "PARK")
+        & (tidy["metric"] == "he_rot_deg")
+    ]
+    row = s[(s["sweep"] == "rot_spread_deg") & (s["x"] == 30.0) & (s["method"] == "PARK")]
+    assert row["he_rot_deg"].iloc[0] == pytest.approx(park["value"].median(), rel=1e-12)
+    # the budget sweep has a seam error too (its all-noise corrected configuration)
+    assert np.isfinite(s.loc[s["sweep"] == "budget", "seam_mm"]).all()
+
+
+def test_findings_name_the_methods_and_numbers(tidy):
+    lines = findings_lines(tidy, SECTION["nominal"])
+    text = "\n".join(lines)
+    for method in METHODS:
+        assert method in text
+    assert "R = I, t = 0" in text
+    assert "Error budget (PARK" in text and "Which method" in text
+    assert not any("nan" in line for line in lines)
+
+
+def test_report_files(tidy, tmp_path):
+    path = tmp_path / "handeye.parquet"
+    write_tidy(tidy, path, sidecar=False)
+    table = write_budget(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
+    assert set(table["budget"]) == {"paper", "noise", "psi0"}
+    back = pd.read_csv(tmp_path / "b.csv")
+    assert len(back) == len(table)
+    assert "<table" in (tmp_path / "b.html").read_text()
+    assert (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"
+    written = write_method_figures(path, tmp_path / "figs")
+    assert sorted(p.rsplit("/", 1)[-1] for p in written) == [
+        "jitter_mm.png",
+        "n_poses.png",
+        "rot_spread_deg.png",
+    ]
+    text = write_findings(path, tmp_path / "f.rst", SECTION["nominal"])
+    assert text.startswith("Eye-in-hand end to end")
+    assert (tmp_path / "f.rst").read_text() == text
