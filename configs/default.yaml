@@ -11,6 +11,7 @@ eye_in_hand:
   trials: 1000
   chunks: 2
   n_points: 20
+  scene_seed: 560
   nominal:
     sigma_px: 0.5
     psi_deg: 5.0
@@ -24,7 +25,7 @@ eye_in_hand:
     lens_distance_mm: [0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 2000.0]
     known_error_mm: [0.0, 0.1, 0.3, 1.0, 3.0, 10.0]
     joint_sigma_deg: [0.0, 0.01, 0.03, 0.1, 0.3]
-    k1: [-0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2]
+    k1: [-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0]
   headline:
     sweep: sigma_px
     x: 0.5
@@ -79,7 +80,7 @@ triangulation:
   sweeps:
     sigma_px: [0.0, 0.25, 0.5, 1.0, 2.0]
     convergence_deg: [2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 90.0, 120.0]
-    distance_mm: [500.0, 1000.0, 2000.0, 4000.0]
+    distance_mm: [750.0, 1000.0, 1500.0, 2000.0, 3000.0, 4000.0]
   headline:
     sweep: sigma_px
     x: 0.5

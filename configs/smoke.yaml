@@ -1,18 +1,19 @@
-# Smoke test: the same DAG as configs/default.yaml (every study and sweep), 2 points per sweep
-# and 20 trials, finishing in well under a minute. Merged over configs/default.yaml.
+# Smoke test: the same DAG as configs/default.yaml (every study, sweep and rule), 2 points per
+# sweep and 20 trials, one chunk per sweep point (two for triangulation, so that merging chunks
+# is exercised), finishing in under a minute. Merged over configs/default.yaml.
 bootstrap:
   n_resamples: 200
 
 eye_in_hand:
   trials: 20
-  chunks: 2
+  chunks: 1
   sweeps:
     sigma_px: [0.0, 0.5]
     psi_deg: [0.0, 10.0]
     lens_distance_mm: [0.0, 1000.0]
     known_error_mm: [0.0, 1.0]
     joint_sigma_deg: [0.0, 0.1]
-    k1: [0.0, 0.1]
+    k1: [0.0, 0.5]
 
 psi_map:
   grid_u: 16
@@ -20,7 +21,7 @@ psi_map:
 
 dlt:
   trials: 20
-  chunks: 2
+  chunks: 1
   sweeps:
     n_points: [8.0, 20.0]
     sigma_px: [0.0, 0.5]
@@ -29,7 +30,7 @@ dlt:
 
 locate:
   trials: 20
-  chunks: 2
+  chunks: 1
   sweeps:
     sigma_px: [0.0, 0.5]
     known_error_mm: [0.0, 1.0]

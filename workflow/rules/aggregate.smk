@@ -25,7 +25,7 @@ rule study_table:
         html=report(
             "results/tables/{study}.html",
             caption="../../report/study_table.rst",
-            category="Tables",
+            category="4 Tables",
             subcategory="{study}",
             labels={"study": "{study}", "type": "summary table"},
         ),
@@ -45,7 +45,7 @@ rule headline:
         html=report(
             "results/tables/headline.html",
             caption="../../report/headline.rst",
-            category="Headline",
+            category="2 Headline",
             labels={"table": "headline"},
         ),
     log:
@@ -62,7 +62,7 @@ rule zhang:
         html=report(
             "results/tables/zhang.html",
             caption="../../report/zhang.rst",
-            category="Tables",
+            category="4 Tables",
             subcategory="zhang (real data)",
             labels={"study": "zhang", "type": "real-data table"},
         ),

@@ -4,7 +4,6 @@ from snakemake.utils import validate
 
 from eyebench.study import plan
 
-
 validate(config, "../schemas/config.schema.yaml")
 
 
@@ -38,21 +37,25 @@ def job_of(wildcards):
 
 
 def job_seed(wildcards):
+    """The job's seed: a hash of (base_seed, study, sweep, x, chunk)."""
     return job_of(wildcards).seed
 
 
-def job_first_trial(wildcards):
-    return job_of(wildcards).first_trial
-
-
 def job_n_trials(wildcards):
+    """Trials in this chunk (the last chunk may be shorter)."""
     return job_of(wildcards).n_trials
 
 
 def study_section(wildcards):
+    """The study's config section, passed whole to its run_chunk."""
     return config[wildcards.study]
 
 
 def headline_conditions():
     """The representative condition of each study, for the headline table."""
     return {name: config[name]["headline"] for name in plan.MC_STUDIES}
+
+
+def study_sweeps(wildcards):
+    """The sweeps of one study, one figure each."""
+    return list(config[wildcards.study]["sweeps"])

@@ -51,6 +51,7 @@ properties:
     - headline
     - n_points
     - nominal
+    - scene_seed
     - sweeps
     - trials
     properties:
@@ -72,6 +73,12 @@ properties:
         default: 20
         minimum: 2
         maximum: 10000
+      scene_seed:
+        type: integer
+        description: Seed of the robot poses shared by all sweep points (common random numbers)
+        default: 560
+        minimum: 0
+        maximum: 9223372036854775807
       nominal:
         type: object
         description: 'Nominal condition: every sweep holds the other parameters here'
@@ -227,13 +234,13 @@ properties:
             type: array
             description: Unmodelled radial distortion sweep
             default:
+            - -1.0
+            - -0.5
             - -0.2
-            - -0.1
-            - -0.05
             - 0.0
-            - 0.05
-            - 0.1
             - 0.2
+            - 0.5
+            - 1.0
             items:
               type: number
               minimum: -1
@@ -363,7 +370,7 @@ properties:
             maximum: 100000
           unit_scale:
             type: number
-            description: 'World length unit in mm (1: mm, 0.001: m)'
+            description: 'World units per mm (1: mm, 0.001: m)'
             default: 1.0
             exclusiveMinimum: 0
             maximum: 1000
@@ -703,9 +710,11 @@ properties:
             type: array
             description: Working distance sweep, mm
             default:
-            - 500.0
+            - 750.0
             - 1000.0
+            - 1500.0
             - 2000.0
+            - 3000.0
             - 4000.0
             items:
               type: number

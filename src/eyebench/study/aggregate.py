@@ -89,9 +89,7 @@ def merge_chunks(
     return df
 
 
-def summarize_tidy(
-    df: pd.DataFrame, n_boot: int, level: float, base_seed: int
-) -> pd.DataFrame:
+def summarize_tidy(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd.DataFrame:
     """Summary statistics of every (study, sweep, x, method, variant, metric) group.
 
     Parameters
@@ -121,9 +119,9 @@ def summarize_tidy(
     summary = pd.DataFrame(out)
     summary["crlb_rmse"] = np.nan
     summary["efficiency"] = np.nan
-    bound = summary[summary["method"] == BOUND_METHOD].set_index(
-        ["study", "sweep", "x", "metric"]
-    )["rmse"]
+    bound = summary[summary["method"] == BOUND_METHOD].set_index(["study", "sweep", "x", "metric"])[
+        "rmse"
+    ]
     for i, row in summary.iterrows():
         key = (row["study"], row["sweep"], row["x"], row["metric"])
         if row["method"] == BOUND_METHOD or key not in bound.index:
@@ -188,7 +186,8 @@ def to_html(df: pd.DataFrame, title: str, note: str = "") -> str:
 
 TABLE_NOTE = (
     "Statistics over the trials that did not fail, with 95 % percentile-bootstrap intervals "
-    "in brackets; 'failed' is the share of failed trials; efficiency = rmse / CRLB rmse (1 = efficient)."
+    "in brackets; 'failed' is the share of failed trials; "
+    "efficiency = rmse / CRLB rmse (1 = efficient)."
 )
 
 
@@ -216,7 +215,9 @@ def study_tables(
     """
     df = read_tidy(tidy)
     boot = config["bootstrap"]
-    summary = summarize_tidy(df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"]))
+    summary = summarize_tidy(
+        df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"])
+    )
     write_csv(summary, csv)
     write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", provenance(config))
     study = str(df["study"].iloc[0])
@@ -248,7 +249,7 @@ def headline(
     picked = []
     for path in tables:
         s = pd.read_csv(path, keep_default_na=False, na_values=[""])
-        s["variant"] = s["variant"].fillna("").astype(str)
+        s["variant"] = s["variant"].astype("string").fillna("").astype(str)
         study = str(s["study"].iloc[0])
         h = config[study]["headline"]
         sel = s[(s["sweep"] == h["sweep"]) & np.isclose(s["x"], float(h["x"]), rtol=1e-12, atol=0)]
@@ -259,7 +260,12 @@ def headline(
     write_csv(out, csv)
     shown = readable(out)
     shown.insert(0, "study", out["study"].to_numpy())
-    write_text(to_html(shown, "Headline: every method at each study's representative condition", TABLE_NOTE), html_path)
+    write_text(
+        to_html(
+            shown, "Headline: every method at each study's representative condition", TABLE_NOTE
+        ),
+        html_path,
+    )
     return out
 
 

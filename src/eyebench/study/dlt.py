@@ -53,7 +53,9 @@ def camera() -> paper.PaperCamera:
     return scenes.fixed_camera(EYE, (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
 
 
-def world_frame(cam: paper.PaperCamera, depth: float, scale: float) -> tuple[np.ndarray, np.ndarray]:
+def world_frame(
+    cam: paper.PaperCamera, depth: float, scale: float
+) -> tuple[np.ndarray, np.ndarray]:
     """``(origin, world_from_base)``: the world origin in base, mm, and the 4x4 map of points.
 
     ``X_world = scale (X_base - origin)``, ``origin = lens + depth * optical axis``.
@@ -161,7 +163,9 @@ def crlb_rows(
     for t in range(T):
         try:
             rep[t] = bounds.crlb_dlt_reprojection(P, Xcal[t], Xtest[t], sigma)
-            C = bounds.crlb_dlt_location(P, Xcal[t], Xtest[t], "z", sigma, include_pixel_noise=False)
+            C = bounds.crlb_dlt_location(
+                P, Xcal[t], Xtest[t], "z", sigma, include_pixel_noise=False
+            )
             loc[t] = np.sqrt(np.mean(np.trace(C, axis1=1, axis2=2)))
         except (DegenerateGeometryError, np.linalg.LinAlgError) as exc:
             reasons[t] = failure_reason(exc)

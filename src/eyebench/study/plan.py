@@ -104,12 +104,8 @@ def find_job(config: Mapping, study: str, sweep: str, x: str | float, chunk: int
 
 
 def sweep_figures(config: Mapping) -> list[str]:
-    """One figure per (study, sweep): ``results/figures/<study>_<sweep>.png``."""
-    return [
-        f"results/figures/{name}_{sweep}.png"
-        for name in MC_STUDIES
-        for sweep in config[name]["sweeps"]
-    ]
+    """One figure directory per study: ``results/figures/<study>/<sweep>.png`` per sweep."""
+    return [f"results/figures/{name}" for name in MC_STUDIES]
 
 
 def final_targets(config: Mapping) -> list[str]:

@@ -100,6 +100,12 @@ def run_job_to_file(
     n_failed = int(df["failed"].sum())
     log.info(
         "%s/%s/%s/chunk%d: %d trials, %d rows (%d failed) in %.2f s",
-        study, sweep, canonical_x(x), chunk, n_trials, len(df), n_failed,
+        study,
+        sweep,
+        canonical_x(x),
+        chunk,
+        n_trials,
+        len(df),
+        n_failed,
         time.perf_counter() - start,
     )

@@ -169,7 +169,12 @@ def check_frame(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Call ``write(tmp)`` on a temporary file next to ``path``, then ``os.replace`` it.
+
+    The temporary file is in the destination directory so that the replace is atomic (same
+    file system); it is removed if ``write`` raises.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -198,7 +203,7 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike, prov: Mapping | Non
         meta = dict(table.schema.metadata or {})
         meta[PROVENANCE_KEY] = json.dumps(prov, sort_keys=True).encode("utf-8")
         table = table.replace_schema_metadata(meta)
-    _atomic(Path(path), lambda tmp: pq.write_table(table, tmp))
+    atomic_write(Path(path), lambda tmp: pq.write_table(table, tmp))
 
 
 def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> None:
@@ -209,12 +214,12 @@ def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> None:
     df : pandas.DataFrame
     path : path-like
     """
-    _atomic(Path(path), lambda tmp: df.to_csv(tmp, index=False, float_format="%.17g"))
+    atomic_write(Path(path), lambda tmp: df.to_csv(tmp, index=False, float_format="%.17g"))
 
 
 def write_text(text: str, path: str | os.PathLike) -> None:
     """Write a text file atomically (UTF-8)."""
-    _atomic(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    atomic_write(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def write_json(obj: object, path: str | os.PathLike) -> None:

@@ -1,0 +1,228 @@
+"""Eye-in-hand study: the paper's back-projection with one known coordinate (eqs. 2-1..2-8).
+
+Scene (sweeps other than ``lens_distance_mm``): the PUMA 560 carries the hand camera
+(:data:`eyebench.scenes.CAM2FLANGE_DEFAULT`, :data:`eyebench.scenes.HAND_INTRINSICS`) above a
+table. :data:`N_POSES` robot poses (inverse kinematics for a camera 350-550 mm from a seam centre,
+tilted 10-30 degrees from straight down, rolled by the condition's psi) are drawn from generators
+seeded by the config's ``scene_seed`` and the pose index, so that every sweep point and chunk
+sees the same poses (common random numbers: the sweep curves show the swept parameter, not
+pose-to-pose variation); trial ``t`` (global index) uses pose ``t mod N_POSES`` and draws a
+planar seam of ``n_points`` points at a known height (:func:`eyebench.scenes.eye_in_hand_scene`)
+and a spatial seam around it (:func:`eyebench.scenes.seam_spatial`, each point's z known). The
+robot's joint angles are known up to ``joint_sigma_deg`` (the camera pose used by the methods
+is the forward kinematics of the noisy joints), the known coordinate up to ``known_error_mm``;
+the pixels carry unmodelled radial distortion ``k1`` and Gaussian noise ``sigma_px``.
+
+Scene of the ``lens_distance_mm`` sweep: a free camera (no robot: the PUMA cannot put its hand
+camera at its own base origin) whose lens lies at distance ``x`` from the base origin along
+:data:`LENS_DIRECTION`, looking down at a seam 450 mm away along a fixed axis, so that only the
+offset of the base origin changes. The paper's printed line ``lambda (x0, y0, z0)`` passes
+through the base origin, so printed and corrected agree iff the lens is at the origin.
+
+Methods (``method/variant``): ``paper/printed`` (eqs. 2-2..2-8 as printed), ``paper/corrected``
+(the ray from the lens), ``paper/corrected_psi0`` (corrected ray but the psi = 0 matrix of eq.
+2-1), ``opencv`` (cv2.undistortPoints with the true distortion, ray from the OpenCV pose,
+:func:`eyebench.baselines.backproject_opencv`) and ``crlb`` (the pixel-noise bound
+:func:`eyebench.bounds.crlb_backprojection`). Metrics: ``err3d_mm`` (planar seam) and
+``err3d_spatial_mm`` (spatial seam): per trial, the RMS over the seam of the 3D error, mm.
+
+Scenes are drawn trial by trial in Python (about 1 ms each); the methods run vectorised over all
+the trials that share a camera.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
+from eyebench.study._common import Rows, deg, first_trial, trial_rms
+
+#: Robot poses shared by all jobs of the study.
+N_POSES = 8
+#: Direction of the lens from the base origin in the lens-distance sweep (unit vector).
+LENS_DIRECTION = np.array([0.6, 0.48, 0.64])
+#: Optical axis of the free camera of the lens-distance sweep: 20 degrees from straight down.
+FREE_AXIS = np.array([np.sin(np.deg2rad(20.0)), 0.0, -np.cos(np.deg2rad(20.0))])
+FREE_DISTANCE = 450.0
+VARIANTS = (
+    ("paper", "printed", {"variant": "printed"}),
+    ("paper", "corrected", {"variant": "corrected"}),
+    ("paper", "corrected_psi0", {"variant": "corrected", "psi_zero": True}),
+)
+METRICS = ("err3d_mm", "err3d_spatial_mm")
+
+
+def condition(section: Mapping, sweep: str, x: float) -> dict:
+    """The nominal condition with the swept parameter set to ``x``."""
+    cond = dict(section["nominal"])
+    cond[sweep] = float(x)
+    return cond
+
+
+def robot_pose(rng: np.random.Generator, psi: float, max_tries: int = 200) -> np.ndarray:
+    """Joint angles putting the hand camera over the table with paper roll ``psi`` (rad)."""
+    for _ in range(max_tries):
+        h = rng.uniform(-200.0, 100.0)
+        rho, az = rng.uniform(350.0, 600.0), rng.uniform(-np.pi / 2, np.pi / 2)
+        target = np.array([rho * np.cos(az), rho * np.sin(az), h])
+        dist = rng.uniform(350.0, 550.0)
+        tilt, tdir = deg(rng.uniform(10.0, 30.0)), rng.uniform(-np.pi, np.pi)
+        back = np.array([np.sin(tilt) * np.cos(tdir), np.sin(tilt) * np.sin(tdir), np.cos(tilt)])
+        # look_at's roll is an active turn about the optical axis, the paper's psi = -roll
+        cam2base = scenes.look_at(target + dist * back, target, roll=-psi)
+        try:
+            q = scenes.place_hand_camera(
+                scenes.PUMA560,
+                cam2base,
+                scenes.CAM2FLANGE_DEFAULT,
+                scenes.PUMA560_Q_DOWN,
+                restarts=0,
+                max_nfev=50,
+            )
+        except RuntimeError:
+            continue
+        q = scenes.PUMA560.wrap_to_limits(q)
+        if scenes.PUMA560.within_limits(q):
+            return q
+    raise DegenerateGeometryError(f"robot_pose: no reachable camera pose in {max_tries} draws")
+
+
+def free_camera(lens_distance: float, psi: float) -> paper.PaperCamera:
+    """The free camera of the lens-distance sweep."""
+    eye = lens_distance * LENS_DIRECTION / np.linalg.norm(LENS_DIRECTION)
+    return scenes.camera_from_pose(
+        scenes.look_at(eye, eye + FREE_DISTANCE * FREE_AXIS, roll=-psi), scenes.HAND_INTRINSICS
+    )
+
+
+def fov_side(intr: scenes.Intrinsics) -> float:
+    """Smaller side of the field of view per unit distance."""
+    return min(intr.width / abs(intr.Ku), intr.height / abs(intr.Kv)) / intr.f
+
+
+def free_seam(rng: np.random.Generator, cam: paper.PaperCamera, n: int) -> np.ndarray:
+    """A random planar seam around the free camera's axis point, fully in view."""
+    intr = scenes.HAND_INTRINSICS
+    target = cam.lens_array + FREE_DISTANCE * scenes.optical_axis(cam)
+    for _ in range(100):
+        size = rng.uniform(0.3, 0.6) * fov_side(intr) * FREE_DISTANCE
+        pts = scenes.random_planar_seam(rng, target[:2], size, float(target[2]), n)
+        if np.all(scenes.in_view(cam, pts, intr, margin=5.0)):
+            return pts
+    raise DegenerateGeometryError("free_seam: no seam fully in view in 100 draws")
+
+
+def spatial_seam(
+    rng: np.random.Generator, cam: paper.PaperCamera, planar: np.ndarray, n: int
+) -> np.ndarray:
+    """A spatial seam around the planar seam's centre, fully in view."""
+    center = planar.mean(axis=0)
+    span = float(np.ptp(planar[:, :2], axis=0).max())
+    for shrink in (0.8, 0.6, 0.4, 0.3, 0.2, 0.1):
+        pts = scenes.seam_spatial(max(n, 4), rng, center, max(shrink * span, 5.0), 30.0)
+        if np.all(scenes.in_view(cam, pts, scenes.HAND_INTRINSICS, margin=5.0)):
+            return pts[:n] if n >= 4 else pts
+    raise DegenerateGeometryError("spatial_seam: no spatial seam fully in view")
+
+
+def measure(
+    cam: paper.PaperCamera, X: np.ndarray, k1: float, sigma: float, rng: np.random.Generator
+) -> np.ndarray:
+    """Measured pixels of base points: exact, then radially distorted, then noisy."""
+    uv = scenes.true_pixels(cam, X)
+    if k1 != 0.0:
+        uv = scenes.distort_radial(cam, uv, k1)
+    return scenes.add_pixel_noise(uv, sigma, rng)
+
+
+def estimate(
+    cam_est: paper.PaperCamera, uv: np.ndarray, z: np.ndarray, k1: float
+) -> dict[tuple[str, str], np.ndarray]:
+    """Every method's estimate of the seam, shape (N, 3) each, NaN where failed."""
+    out = {}
+    for method, variant, kw in VARIANTS:
+        out[method, variant] = paper.backproject(cam_est, uv, "z", z, errors="mask", **kw)[0]
+    K, cam2base_cv = paper.opencv_from_paper(cam_est)
+    dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
+    out["opencv", ""] = baselines.backproject_opencv(
+        K, dist, cam2base_cv, uv, "z", z, errors="mask"
+    )[0]
+    return out
+
+
+def crlb_rms(cam: paper.PaperCamera, X: np.ndarray, sigma: float, n: int) -> np.ndarray:
+    """Per-trial RMS of ``sqrt(trace CRLB)`` over groups of ``n`` points, mm; NaN if undefined."""
+    if sigma == 0.0:
+        return np.zeros(X.shape[0] // n)
+    cov, ok = bounds.crlb_backprojection(paper.projection_matrix(cam), X, "z", sigma, errors="mask")
+    value, _ = trial_rms(np.sqrt(np.trace(cov, axis1=1, axis2=2)).reshape(-1, n), ok.reshape(-1, n))
+    return value
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """Run ``n_trials`` eye-in-hand trials at one sweep point (the study contract).
+
+    Scenes are drawn trial by trial; the methods then run once per camera (all trials of one
+    robot pose together), or once per trial when joint noise gives every trial its own camera.
+    """
+    cond = condition(config, sweep, x)
+    n = int(config["n_points"])
+    psi, sigma, k1 = deg(cond["psi_deg"]), float(cond["sigma_px"]), float(cond["k1"])
+    joint_sigma, known_sigma = deg(cond["joint_sigma_deg"]), float(cond["known_error_mm"])
+    free = sweep == "lens_distance_mm"
+    first = first_trial(config, chunk)
+    if free:
+        cam_free = free_camera(float(cond["lens_distance_mm"]), psi)
+    else:
+        seed = int(config["scene_seed"])
+        poses = [robot_pose(np.random.default_rng([seed, k]), psi) for k in range(N_POSES)]
+
+    # draw the scenes: (group key, true camera, camera the methods use, planar, spatial)
+    groups: dict[object, list[int]] = {}
+    cams: dict[object, tuple[paper.PaperCamera, paper.PaperCamera]] = {}
+    seams = {metric: np.empty((n_trials, n, 3)) for metric in METRICS}
+    for t in range(n_trials):
+        if free:
+            key, cam, cam_est = "free", cam_free, cam_free
+            planar = free_seam(rng, cam, n)
+        else:
+            k = (first + t) % N_POSES
+            scene = scenes.eye_in_hand_scene(rng, n=n, q=poses[k])
+            cam, planar = scene.camera, np.asarray(scene.points)
+            key, cam_est = k, cam
+            if joint_sigma > 0.0:
+                key = ("trial", t)
+                cam_est = scenes.hand_camera(
+                    scenes.PUMA560, scenes.joint_noise(poses[k], joint_sigma, rng)
+                )
+        groups.setdefault(key, []).append(t)
+        cams[key] = (cam, cam_est)
+        seams["err3d_mm"][t] = planar
+        seams["err3d_spatial_mm"][t] = spatial_seam(rng, cam, planar, n)
+
+    keys = [(m, v) for m, v, _ in VARIANTS] + [("opencv", "")]
+    err = {(k, metric): np.full((n_trials, n), np.nan) for k in keys for metric in METRICS}
+    bound = {metric: np.full(n_trials, np.nan) for metric in METRICS}
+    for key, ts in groups.items():
+        cam, cam_est = cams[key]
+        for metric in METRICS:
+            X = seams[metric][ts].reshape(-1, 3)
+            uv = measure(cam, X, k1, sigma, rng)
+            z = scenes.perturb(X[:, 2], known_sigma, rng)
+            for mk, Xh in estimate(cam_est, uv, z, k1).items():
+                err[mk, metric][ts] = np.linalg.norm(Xh - X, axis=1).reshape(len(ts), n)
+            bound[metric][ts] = crlb_rms(cam, X, sigma, n)
+
+    rows = Rows("eye_in_hand", sweep, x, chunk, first)
+    for (method, variant), metric in err:
+        value, failed = trial_rms(err[(method, variant), metric])
+        reason = f"{method}/{variant}: degenerate point (ray parallel to or behind the plane)"
+        rows.add(method, variant, metric, value, failed, reason)
+    for metric in METRICS:
+        rows.add("crlb", "", metric, bound[metric], None, "crlb: ray parallel to the plane")
+    return rows.frame()

@@ -1,0 +1,66 @@
+"""The error of the psi = 0 simplification (eq. 2-1) over the image: a deterministic map.
+
+For each roll ``psi`` of ``psi_deg``, the free camera of the eye-in-hand lens-distance scene
+(:func:`eyebench.study.eye_in_hand.free_camera`, lens 800 mm from the base origin, looking down
+20 degrees off vertical at a table 450 mm away) images the plane ``z = h`` of the point on its
+optical axis. For a ``grid_u`` x ``grid_v`` grid of pixels over the whole image, the true point
+is the corrected back-projection with the true camera and the estimate the same with eq. (2-1)
+(``psi_zero=True``); the table holds the 3D distance between them, mm. No noise: the map shows
+the bias of the simplification alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench import paper, scenes
+from eyebench.study.eye_in_hand import FREE_DISTANCE, free_camera
+from eyebench.study.tidy import provenance, sidecar_path, write_csv, write_json, write_parquet
+
+LENS_DISTANCE = 800.0
+
+
+def error_map(section: Mapping) -> pd.DataFrame:
+    """The psi = 0 error over a pixel grid for every psi of the section.
+
+    Parameters
+    ----------
+    section : mapping
+        ``grid_u``, ``grid_v`` (grid size), ``psi_deg`` (list of rolls, degrees).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``psi_deg``, ``u`` (px), ``v`` (px), ``err_mm``; one row per grid pixel and psi.
+    """
+    intr = scenes.HAND_INTRINSICS
+    u = np.linspace(0.0, intr.width - 1.0, int(section["grid_u"]))
+    v = np.linspace(0.0, intr.height - 1.0, int(section["grid_v"]))
+    uu, vv = np.meshgrid(u, v)
+    uv = np.column_stack([uu.ravel(), vv.ravel()])
+    frames = []
+    for psi_deg in section["psi_deg"]:
+        cam = free_camera(LENS_DISTANCE, float(np.deg2rad(psi_deg)))
+        h = float((cam.lens_array + FREE_DISTANCE * scenes.optical_axis(cam))[2])
+        truth, ok1 = paper.backproject(cam, uv, "z", h, "corrected", errors="mask")
+        est, ok2 = paper.backproject(cam, uv, "z", h, "corrected", psi_zero=True, errors="mask")
+        err = np.linalg.norm(est - truth, axis=1)
+        err[~(ok1 & ok2)] = np.nan
+        frames.append(
+            pd.DataFrame({"psi_deg": float(psi_deg), "u": uv[:, 0], "v": uv[:, 1], "err_mm": err})
+        )
+    return pd.concat(frames, ignore_index=True)
+
+
+def write_error_map(
+    section: Mapping, parquet: str, csv: str, config: Mapping | None = None
+) -> None:
+    """Compute :func:`error_map` and write it (parquet + CSV + provenance sidecar)."""
+    df = error_map(section)
+    prov = provenance(config)
+    write_parquet(df, parquet, prov)
+    write_csv(df, csv)
+    write_json(prov, sidecar_path(parquet))

@@ -1,0 +1,183 @@
+"""End to end: the smoke config through Snakemake, checked against committed numbers.
+
+The smoke run (configs/smoke.yaml: every study, sweep and rule of the default DAG, 2 points per
+sweep, 20 trials) runs in a temporary copy of the workflow. Its headline numbers are compared
+with ``tests/expected/smoke_headline.json``, produced by this module's ``__main__`` from a smoke
+run (``python tests/test_pipeline.py <results dir>``). Seeds are fixed, so the numbers are
+deterministic on one platform; the tolerance rtol = 1e-6 only absorbs cross-platform floating
+point (BLAS, libm) in the iterative calibrations and the IK, which is far below the Monte-Carlo
+error the bootstrap intervals describe (several per cent with 20 trials). Noise-free rows of
+the exact methods must be exact to 1e-9 (mm, or px for reprojection).
+"""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXPECTED = ROOT / "tests" / "expected" / "smoke_headline.json"
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+SNAKEFMT = str(Path(sys.executable).with_name("snakefmt"))
+RTOL = 1e-6
+EXACT_TOL = 1e-9
+HEADLINE_STATS = [
+    "rmse",
+    "rmse_lo",
+    "rmse_hi",
+    "median",
+    "p95",
+    "max",
+    "failure_rate",
+    "efficiency",
+]
+KEY = ["study", "sweep", "x", "method", "variant", "metric"]
+# biased by construction even without noise: the printed line through the base origin, psi = 0
+NOT_EXACT = {("paper", "printed"), ("paper", "corrected_psi0")}
+
+pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
+
+
+def _copy_workflow(dst: Path) -> None:
+    for name in ("Snakefile", "workflow", "configs", "report"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dst / name)
+        else:
+            shutil.copy2(src, dst / name)
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    work = tmp_path_factory.mktemp("smoke")
+    _copy_workflow(work)
+    cmd = [
+        SNAKEMAKE,
+        "--configfile",
+        "configs/smoke.yaml",
+        "--cores",
+        "2",
+        "--scheduler",
+        "greedy",
+        "-q",
+    ]
+    run = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return work
+
+
+def headline_records(results: Path) -> list[dict]:
+    """The headline rows as JSON-ready records (key columns + statistics)."""
+    h = pd.read_csv(results / "tables" / "headline.csv", keep_default_na=False, na_values=[""])
+    h["variant"] = h["variant"].astype("string").fillna("").astype(str)
+    out = []
+    for _, r in h.iterrows():
+        rec = {k: (float(r[k]) if k == "x" else str(r[k])) for k in KEY}
+        rec.update({s: (None if pd.isna(r[s]) else float(r[s])) for s in HEADLINE_STATS})
+        out.append(rec)
+    return out
+
+
+def test_headline_matches_expected(smoke):
+    got = {tuple(r[k] for k in KEY): r for r in headline_records(smoke / "results")}
+    want = {tuple(r[k] for k in KEY): r for r in json.loads(EXPECTED.read_text())["headline"]}
+    assert got.keys() == want.keys()
+    for key, w in want.items():
+        for s in HEADLINE_STATS:
+            if w[s] is None:
+                assert got[key][s] is None, (key, s)
+            else:
+                assert got[key][s] == pytest.approx(w[s], rel=RTOL, abs=1e-12), (key, s)
+
+
+def test_noise_free_rows_are_exact(smoke):
+    checked = 0
+    for study in ("eye_in_hand", "dlt", "locate", "triangulation"):
+        s = pd.read_csv(
+            smoke / "results" / "tables" / f"{study}.csv", keep_default_na=False, na_values=[""]
+        )
+        s["variant"] = s["variant"].astype("string").fillna("").astype(str)
+        zero = s[(s["sweep"] == "sigma_px") & (s["x"] == 0.0)]
+        for _, r in zero.iterrows():
+            if (r["method"], r["variant"]) in NOT_EXACT:
+                assert r["rmse"] > 1e-3, r.to_dict()  # the biased variants really are biased
+                continue
+            assert r["failure_rate"] == 0.0, r.to_dict()
+            assert r["max"] <= EXACT_TOL, r.to_dict()
+            checked += 1
+    assert checked >= 15
+
+
+def test_tidy_tables_keep_the_contract(smoke):
+    from eyebench.study.tidy import read_provenance, read_tidy
+
+    for study in ("eye_in_hand", "dlt", "locate", "triangulation"):
+        path = smoke / "results" / "tidy" / f"{study}.parquet"
+        df = read_tidy(path)
+        section = __import__("yaml").safe_load((smoke / "configs" / "smoke.yaml").read_text())[
+            study
+        ]
+        n_sweep_points = sum(len(v) for v in section["sweeps"].values())
+        per_method_metric = df.groupby(["method", "variant", "metric"]).size()
+        assert (per_method_metric == n_sweep_points * section["trials"]).all()
+        assert read_provenance(path)["config_sha256"]
+
+
+def test_figures_and_report_inputs_exist(smoke):
+    res = smoke / "results"
+    pngs = sorted(p.name for p in (res / "figures").rglob("*.png"))
+    assert {"psi_map.png", "printed_vs_corrected.png", "scene3d.png", "sigma_px.png"} <= set(pngs)
+    text = (res / "findings.rst").read_text()
+    assert "Findings" in text and "mm" in text
+
+
+def test_report_builds(smoke):
+    cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "--report", "results/report.html", "-q"]
+    run = subprocess.run(cmd, cwd=smoke, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert (smoke / "results" / "report.html").stat().st_size > 100_000
+
+
+def test_lint_is_clean_but_for_the_conda_notice():
+    run = subprocess.run(
+        [SNAKEMAKE, "--lint", "--configfile", "configs/smoke.yaml"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    items = [
+        ln.strip() for ln in (run.stdout + run.stderr).splitlines() if ln.strip().startswith("* ")
+    ]
+    assert items, "expected at least the conda/container notice"
+    assert all(i.startswith("* Specify a conda environment or container") for i in items), items
+
+
+def test_snakefmt_check_passes():
+    run = subprocess.run(
+        [SNAKEFMT, "--check", "Snakefile", "workflow/rules"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
+def _write_expected(results: Path) -> None:
+    EXPECTED.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "source": "headline table of a smoke run (snakemake --configfile configs/smoke.yaml)",
+        "rtol": RTOL,
+        "headline": headline_records(results),
+    }
+    EXPECTED.write_text(json.dumps(payload, indent=1, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    _write_expected(Path(sys.argv[1]))
+    print(f"wrote {EXPECTED}")

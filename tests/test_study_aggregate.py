@@ -1,0 +1,57 @@
+"""Summaries of tidy tables: grouping, failures, efficiency against the bound pseudo-method."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from eyebench.study._common import Rows
+from eyebench.study.aggregate import SUMMARY_COLUMNS, merge_chunks, readable, summarize_tidy
+from eyebench.study.tidy import write_tidy
+
+
+def _tidy(x, chunk, first, values_paper, values_bound):
+    rows = Rows("triangulation", "sigma_px", x, chunk, first)
+    v = np.asarray(values_paper, float)
+    rows.add("paper", "", "err3d_mm", v, ~np.isfinite(v), "parallel rays")
+    rows.add("crlb", "", "err3d_mm", values_bound)
+    return rows.frame()
+
+
+def test_efficiency_and_failures():
+    df = _tidy(0.5, 0, 0, [2.0, 2.0, np.nan, 2.0], [1.0, 1.0, 1.0, 1.0])
+    s = summarize_tidy(df, n_boot=50, level=0.95, base_seed=1)
+    assert list(s.columns) == SUMMARY_COLUMNS
+    paper = s[s["method"] == "paper"].iloc[0]
+    assert paper["rmse"] == pytest.approx(2.0, rel=1e-15)
+    assert paper["failure_rate"] == 0.25 and paper["top_reason"] == "parallel rays"
+    assert paper["crlb_rmse"] == pytest.approx(1.0, rel=1e-15)
+    assert paper["efficiency"] == pytest.approx(2.0, rel=1e-15)
+    assert np.isnan(s[s["method"] == "crlb"].iloc[0]["efficiency"])
+    assert len(readable(s)) == 2
+
+
+def test_summary_is_deterministic():
+    rng = np.random.default_rng(0)
+    df = _tidy(0.5, 0, 0, rng.random(30), np.ones(30))
+    a = summarize_tidy(df, 100, 0.95, 3)
+    b = summarize_tidy(df, 100, 0.95, 3)
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_merge_chunks_concatenates_and_rejects_duplicates(tmp_path):
+    a = _tidy(0.5, 0, 0, [1.0, 2.0], [1.0, 1.0])
+    b = _tidy(0.5, 1, 2, [3.0, 4.0], [1.0, 1.0])
+    write_tidy(a, tmp_path / "a.parquet", sidecar=False)
+    write_tidy(b, tmp_path / "b.parquet", sidecar=False)
+    merged = merge_chunks(
+        [tmp_path / "b.parquet", tmp_path / "a.parquet"], tmp_path / "m.parquet", tmp_path / "m.csv"
+    )
+    paper = merged[merged["method"] == "paper"]
+    assert paper["trial"].tolist() == [0, 1, 2, 3]
+    assert (tmp_path / "m.provenance.json").exists()
+    with pytest.raises(ValueError, match="duplicated"):
+        merge_chunks(
+            [tmp_path / "a.parquet", tmp_path / "a.parquet"],
+            tmp_path / "d.parquet",
+            tmp_path / "d.csv",
+        )

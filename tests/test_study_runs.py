@@ -1,0 +1,124 @@
+"""Each study's run_chunk keeps the tidy contract and reproduces the known exact cases."""
+
+import copy
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from eyebench.study import dlt, eye_in_hand, locate, plan, triangulation
+from eyebench.study.psi_map import error_map
+from eyebench.study.runner import run_job, run_job_to_file
+from eyebench.study.tidy import COLUMNS, read_provenance, read_tidy
+
+CONFIG = yaml.safe_load(open("configs/default.yaml"))
+MODULES = {"eye_in_hand": eye_in_hand, "dlt": dlt, "locate": locate, "triangulation": triangulation}
+
+
+def _section(study, **nominal):
+    s = copy.deepcopy(CONFIG[study])
+    s["nominal"].update(nominal)
+    return s
+
+
+def _rmse(df, method, variant="", metric="err3d_mm"):
+    g = df[(df["method"] == method) & (df["variant"] == variant) & (df["metric"] == metric)]
+    assert len(g) > 0 and not g["failed"].any()
+    return float(np.sqrt(np.mean(g["value"] ** 2)))
+
+
+@pytest.mark.parametrize("study", list(MODULES))
+def test_contract_and_determinism(study):
+    section = CONFIG[study]
+    sweep = next(iter(section["sweeps"]))
+    x = section["sweeps"][sweep][1]
+    a = run_job(study, sweep, x, 1, 3, np.random.default_rng(4), section)
+    b = run_job(study, sweep, x, 1, 3, np.random.default_rng(4), section)
+    pd.testing.assert_frame_equal(a, b)
+    assert list(a.columns) == list(COLUMNS)
+    first = plan.trials_per_chunk(section)
+    assert sorted(a["trial"].unique()) == [first, first + 1, first + 2]
+    # one row per (method, variant, metric, trial)
+    assert not a.duplicated(["method", "variant", "metric", "trial"]).any()
+
+
+def test_runner_writes_the_chunk_with_provenance(tmp_path):
+    out = tmp_path / "chunk0.parquet"
+    section = CONFIG["triangulation"]
+    run_job_to_file("triangulation", "sigma_px", 0.5, 0, 4, 123, section, CONFIG, str(out))
+    df = read_tidy(out)
+    assert set(df["method"]) == {"paper", "opencv", "midpoint", "optimal", "crlb"}
+    assert read_provenance(out)["config_sha256"]
+
+
+def test_runner_rejects_unknown_sweep():
+    with pytest.raises(ValueError, match="sweep"):
+        run_job("dlt", "nope", 1.0, 0, 2, np.random.default_rng(0), CONFIG["dlt"])
+
+
+def test_eye_in_hand_noise_free_is_exact_and_biases_show():
+    df = eye_in_hand.run_chunk(
+        _section("eye_in_hand"), "sigma_px", 0.0, 0, 4, np.random.default_rng(1)
+    )
+    for metric in eye_in_hand.METRICS:
+        assert _rmse(df, "paper", "corrected", metric) < 1e-9
+        assert _rmse(df, "opencv", "", metric) < 1e-9
+        assert _rmse(df, "paper", "printed", metric) > 1.0  # lens far from the base origin
+        assert _rmse(df, "paper", "corrected_psi0", metric) > 1e-3  # nominal psi = 5 deg
+
+
+def test_eye_in_hand_printed_is_exact_with_the_lens_at_the_base_origin():
+    section = _section("eye_in_hand", sigma_px=0.0, psi_deg=0.0)
+    df = eye_in_hand.run_chunk(section, "lens_distance_mm", 0.0, 0, 3, np.random.default_rng(2))
+    assert _rmse(df, "paper", "printed") < 1e-9
+    assert _rmse(df, "paper", "corrected_psi0") < 1e-9  # psi = 0: eq. (2-1) is the full chain
+    far = eye_in_hand.run_chunk(section, "lens_distance_mm", 300.0, 0, 3, np.random.default_rng(2))
+    assert _rmse(far, "paper", "printed") > 1.0
+
+
+def test_eye_in_hand_camera_roll_is_the_papers_psi():
+    from eyebench import paper, scenes
+
+    rng = np.random.default_rng(5)
+    q = eye_in_hand.robot_pose(rng, np.deg2rad(10.0))
+    cam = scenes.hand_camera(scenes.PUMA560, q)
+    assert paper.paper_angles_from_matrix(cam.R)[2] == pytest.approx(np.deg2rad(10.0), abs=1e-7)
+
+
+def test_triangulation_noise_free_is_exact():
+    section = _section("triangulation", sigma_px=0.0)
+    df = triangulation.run_chunk(section, "convergence_deg", 5.0, 0, 3, np.random.default_rng(3))
+    for m in triangulation.METHODS:
+        assert _rmse(df, m) < 1e-9
+
+
+def test_dlt_noise_free_is_exact_and_origin_on_principal_plane_hurts_the_paper():
+    section = _section("dlt", sigma_px=0.0)
+    df = dlt.run_chunk(section, "n_points", 12.0, 0, 3, np.random.default_rng(4))
+    for m in dlt.METHODS:
+        assert _rmse(df, m, metric="reproj_px") < 1e-9
+        assert _rmse(df, m, metric="err3d_mm") < 1e-9
+    noisy = _section("dlt")
+    bad = dlt.run_chunk(noisy, "origin_depth_mm", 0.0, 0, 5, np.random.default_rng(4))
+    good = dlt.run_chunk(noisy, "origin_depth_mm", 1000.0, 0, 5, np.random.default_rng(4))
+    paper_bad = bad[(bad["method"] == "paper") & (bad["metric"] == "reproj_px")]
+    norm_bad = _rmse(bad, "normalized", metric="reproj_px")
+    assert paper_bad["failed"].any() or np.sqrt(np.nanmean(paper_bad["value"] ** 2)) > 10 * norm_bad
+    assert _rmse(good, "paper", metric="reproj_px") < 2 * _rmse(
+        good, "normalized", metric="reproj_px"
+    )
+
+
+def test_locate_with_exact_p_and_no_noise_is_exact():
+    section = _section("locate", sigma_px=0.0)
+    df = locate.run_chunk(section, "known_error_mm", 0.0, 0, 3, np.random.default_rng(6))
+    for m in locate.METHODS:
+        assert _rmse(df, m) < 1e-9
+
+
+def test_psi_map_is_zero_at_psi_zero_and_grows_with_psi():
+    m = error_map({"grid_u": 5, "grid_v": 4, "psi_deg": [0.0, 5.0, 10.0]})
+    g = m.groupby("psi_deg")["err_mm"].max()
+    assert g[0.0] < 1e-9
+    assert 0 < g[5.0] < g[10.0]

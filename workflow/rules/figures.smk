@@ -1,0 +1,78 @@
+# Figures, drawn from the summary tables.
+
+
+rule sweep_figures:
+    input:
+        "results/tables/{study}.csv",
+    output:
+        report(
+            directory("results/figures/{study}"),
+            patterns=["{sweep}.png"],
+            caption="../../report/sweep_figure.rst",
+            category="3 Figures",
+            subcategory="{study}",
+            labels={"study": "{study}", "sweep": "{sweep}"},
+        ),
+    log:
+        "logs/figures/{study}.log",
+    params:
+        sweeps=study_sweeps,
+    script:
+        "../scripts/sweep_figures.py"
+
+
+rule printed_vs_corrected:
+    input:
+        "results/tables/eye_in_hand.csv",
+    output:
+        report(
+            "results/figures/printed_vs_corrected.png",
+            caption="../../report/printed_vs_corrected.rst",
+            category="3 Figures",
+            subcategory="eye_in_hand",
+            labels={
+                "study": "eye_in_hand",
+                "sweep": "lens_distance_mm (printed/corrected)",
+            },
+        ),
+    log:
+        "logs/figures/printed_vs_corrected.log",
+    params:
+        sweep="lens_distance_mm",
+    script:
+        "../scripts/printed_vs_corrected.py"
+
+
+rule psi_map_figure:
+    input:
+        "results/tidy/psi_map.parquet",
+    output:
+        report(
+            "results/figures/psi_map.png",
+            caption="../../report/psi_map.rst",
+            category="3 Figures",
+            subcategory="eye_in_hand",
+            labels={"study": "eye_in_hand", "sweep": "psi map over the image"},
+        ),
+    log:
+        "logs/figures/psi_map.log",
+    params:
+        psi_deg=config["psi_map"]["psi_deg"],
+    script:
+        "../scripts/psi_map_figure.py"
+
+
+rule scene_figure:
+    output:
+        report(
+            "results/figures/scene3d.png",
+            caption="../../report/scene3d.rst",
+            category="5 Scenes",
+            labels={"figure": "3D scene"},
+        ),
+    log:
+        "logs/figures/scene3d.log",
+    params:
+        seed=config["base_seed"],
+    script:
+        "../scripts/scene_figure.py"
