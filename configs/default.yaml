@@ -84,3 +84,40 @@ triangulation:
   headline:
     sweep: sigma_px
     x: 0.5
+
+# Eye-in-hand end to end (issue 5): calibrate the hand camera (intrinsics + OpenCV hand-eye
+# methods) from chessboard views at IK-chosen PUMA 560 poses, then measure weld seams with the
+# estimated parameters. 40 trials per sweep point keep the study near 2 minutes on 2 cores
+# (a trial is a full calibration, 0.1-0.2 s); sweep "budget" (x unused) is the error budget.
+handeye:
+  trials: 40
+  chunks: 1
+  board_rows: 8
+  board_cols: 11
+  square_mm: 8.0
+  board_center_mm: [450.0, -150.0, -200.0]
+  view_distance_mm: 450.0
+  n_meas_poses: 2
+  n_points: 20
+  distortion: k1k2
+  rms_factor: 2.0
+  max_f_deviation: 0.2
+  nominal:
+    calib_sigma_px: 0.2
+    meas_sigma_px: 0.5
+    joint_sigma_deg: 0.01
+    n_poses: 10.0
+    rot_spread_deg: 30.0
+    jitter_mm: 30.0
+    known_error_mm: 0.2
+    psi_deg: 5.0
+  sweeps:
+    calib_sigma_px: [0.0, 0.1, 0.2, 0.5, 1.0]
+    joint_sigma_deg: [0.0, 0.003, 0.01, 0.03, 0.1]
+    n_poses: [3.0, 5.0, 10.0, 20.0]
+    rot_spread_deg: [0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 45.0]
+    jitter_mm: [0.0, 30.0]
+    budget: [0.0]
+  headline:
+    sweep: calib_sigma_px
+    x: 0.2

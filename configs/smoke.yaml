@@ -42,3 +42,15 @@ triangulation:
     sigma_px: [0.0, 0.5]
     convergence_deg: [10.0, 30.0]
     distance_mm: [1000.0, 2000.0]
+
+handeye:
+  trials: 4
+  chunks: 1
+  n_points: 10
+  sweeps:
+    calib_sigma_px: [0.0, 0.2]
+    joint_sigma_deg: [0.0, 0.01]
+    n_poses: [3.0, 10.0]
+    rot_spread_deg: [5.0, 30.0]
+    jitter_mm: [0.0, 30.0]
+    budget: [0.0]

@@ -6,6 +6,7 @@ rule findings:
         tables=study_tables(),
         headline="results/tables/headline.csv",
         psi_map="results/tidy/psi_map.parquet",
+        handeye="results/handeye_findings.rst",
     output:
         rst="results/findings.rst",
         html=report(

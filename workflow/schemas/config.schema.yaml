@@ -13,6 +13,7 @@ required:
 - dlt
 - locate
 - triangulation
+- handeye
 properties:
   base_seed:
     type: integer
@@ -744,3 +745,258 @@ properties:
             type: number
             description: Sweep value of the headline condition (must be one of the sweep's values)
             default: 0.5
+  handeye:
+    type: object
+    description: 'Eye-in-hand end to end: hand-camera calibration (intrinsics, OpenCV hand-eye methods) and the seam error with the estimated parameters'
+    default: {}
+    additionalProperties: false
+    required:
+    - board_center_mm
+    - board_cols
+    - board_rows
+    - chunks
+    - distortion
+    - headline
+    - max_f_deviation
+    - n_meas_poses
+    - n_points
+    - nominal
+    - rms_factor
+    - square_mm
+    - sweeps
+    - trials
+    - view_distance_mm
+    properties:
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (each a full calibration, 0.1-0.2 s)
+        default: 40
+        minimum: 1
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 1
+        minimum: 1
+        maximum: 1000
+      board_rows:
+        type: integer
+        description: Inner corners per chessboard column
+        default: 8
+        minimum: 2
+        maximum: 50
+      board_cols:
+        type: integer
+        description: Inner corners per chessboard row
+        default: 11
+        minimum: 2
+        maximum: 50
+      square_mm:
+        type: number
+        description: Chessboard square edge, mm
+        default: 8.0
+        exclusiveMinimum: 0
+        maximum: 200
+      board_center_mm:
+        type: array
+        description: Centre of the chessboard (lying flat on the table) in the robot base frame, mm
+        default: [450.0, -150.0, -200.0]
+        items:
+          type: number
+          minimum: -2000
+          maximum: 2000
+        minItems: 3
+        maxItems: 3
+      view_distance_mm:
+        type: number
+        description: Lens to board-centre distance of the reference calibration view (straight down), mm
+        default: 450.0
+        exclusiveMinimum: 0
+        maximum: 2000
+      n_meas_poses:
+        type: integer
+        description: Measurement poses per trial (one seam each)
+        default: 2
+        minimum: 1
+        maximum: 100
+      n_points:
+        type: integer
+        description: Seam points per measurement pose
+        default: 20
+        minimum: 2
+        maximum: 10000
+      distortion:
+        type: string
+        description: Distortion terms estimated by the intrinsic calibration (the true lens has none)
+        default: k1k2
+        enum: [none, k1k2, k1k2p1p2k3]
+      rms_factor:
+        type: number
+        description: A calibration is flagged when its RMS exceeds rms_factor * sqrt(2) * calib_sigma_px + 0.02 px
+        default: 2.0
+        exclusiveMinimum: 1
+        maximum: 100
+      max_f_deviation:
+        type: number
+        description: A calibration is flagged when fx or fy is further than this (relative) from the datasheet value
+        default: 0.2
+        exclusiveMinimum: 0
+        maximum: 10
+      nominal:
+        type: object
+        description: 'Nominal condition: every sweep holds the other parameters here'
+        default: {}
+        additionalProperties: false
+        required:
+        - calib_sigma_px
+        - jitter_mm
+        - joint_sigma_deg
+        - known_error_mm
+        - meas_sigma_px
+        - n_poses
+        - psi_deg
+        - rot_spread_deg
+        properties:
+          calib_sigma_px:
+            type: number
+            description: Pixel noise of the chessboard corners, px
+            default: 0.2
+            minimum: 0
+            maximum: 10
+          meas_sigma_px:
+            type: number
+            description: Pixel noise of the seam points, px
+            default: 0.5
+            minimum: 0
+            maximum: 10
+          joint_sigma_deg:
+            type: number
+            description: Standard deviation of the reported joint angles (calibration and measurement), degrees
+            default: 0.01
+            minimum: 0
+            maximum: 5
+          n_poses:
+            type: number
+            description: Calibration poses (a whole number >= 1; hand-eye needs >= 3)
+            default: 10.0
+            minimum: 1
+            maximum: 200
+            multipleOf: 1
+          rot_spread_deg:
+            type: number
+            description: Largest rotation of a calibration pose from the reference view, about a random axis through the board centre, degrees
+            default: 30.0
+            minimum: 0
+            maximum: 60
+          jitter_mm:
+            type: number
+            description: Largest shift of a calibration pose along each base axis, mm
+            default: 30.0
+            minimum: 0
+            maximum: 100
+          known_error_mm:
+            type: number
+            description: Standard deviation of the per-trial error of the known seam height, mm
+            default: 0.2
+            minimum: 0
+            maximum: 100
+          psi_deg:
+            type: number
+            description: Measurement camera's paper angle psi drawn uniformly in +-psi_deg, degrees
+            default: 5.0
+            minimum: 0
+            maximum: 45
+      sweeps:
+        type: object
+        description: 'Swept parameters: name -> list of values; "budget" (x unused, [0.0]) is the error budget at the nominal condition'
+        default: {}
+        additionalProperties: false
+        properties:
+          calib_sigma_px:
+            type: array
+            description: Chessboard corner noise sweep, px
+            default: [0.0, 0.1, 0.2, 0.5, 1.0]
+            items: {type: number, minimum: 0, maximum: 10}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          meas_sigma_px:
+            type: array
+            description: Seam pixel noise sweep, px
+            default: [0.0, 0.5, 1.0]
+            items: {type: number, minimum: 0, maximum: 10}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          joint_sigma_deg:
+            type: array
+            description: Joint-angle noise sweep, degrees
+            default: [0.0, 0.003, 0.01, 0.03, 0.1]
+            items: {type: number, minimum: 0, maximum: 5}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          n_poses:
+            type: array
+            description: Number of calibration poses sweep
+            default: [3.0, 5.0, 10.0, 20.0]
+            items: {type: number, minimum: 1, maximum: 200, multipleOf: 1}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          rot_spread_deg:
+            type: array
+            description: Rotation spread sweep (where TSAI fails silently), degrees
+            default: [0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 45.0]
+            items: {type: number, minimum: 0, maximum: 60}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          jitter_mm:
+            type: array
+            description: Calibration pose shift sweep (0 defeats ANDREFF and LI), mm
+            default: [0.0, 30.0]
+            items: {type: number, minimum: 0, maximum: 100}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          known_error_mm:
+            type: array
+            description: Known-height error sweep, mm
+            default: [0.0, 0.2, 1.0]
+            items: {type: number, minimum: 0, maximum: 100}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          psi_deg:
+            type: array
+            description: psi range sweep, degrees
+            default: [0.0, 5.0, 20.0]
+            items: {type: number, minimum: 0, maximum: 45}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          budget:
+            type: array
+            description: The error budget (one point, x unused)
+            default: [0.0]
+            items: {type: number, const: 0.0}
+            minItems: 1
+            maxItems: 1
+      headline:
+        type: object
+        description: The representative condition of the headline table
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the headline condition
+            default: calib_sigma_px
+          x:
+            type: number
+            description: Sweep value of the headline condition
+            default: 0.2

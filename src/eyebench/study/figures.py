@@ -96,6 +96,7 @@ STUDY_TITLE = {
     "dlt": "Fixed camera: calibration",
     "locate": "Fixed camera: one image, z known",
     "triangulation": "Two-camera triangulation",
+    "handeye": "Eye-in-hand after hand-eye calibration",
 }
 
 #: values below this are exact up to rounding; on a log axis they are drawn at the floor

@@ -327,9 +327,16 @@ TITLES = {
 
 
 def findings_rst(
-    tables: Sequence[str | os.PathLike], psi_map: str | os.PathLike | None, config: Mapping
+    tables: Sequence[str | os.PathLike],
+    psi_map: str | os.PathLike | None,
+    config: Mapping,
+    sections: Sequence[str | os.PathLike] = (),
 ) -> str:
-    """The findings as reStructuredText, one section per study, one bullet per finding."""
+    """The findings as reStructuredText, one section per study, one bullet per finding.
+
+    ``sections`` are ready-made RST sections (e.g. the handeye study's) appended at the end;
+    summary tables of studies without a builder here are skipped (their section comes that way).
+    """
     lines = [
         "Findings",
         "========",
@@ -340,6 +347,8 @@ def findings_rst(
     pm = pd.read_parquet(psi_map) if psi_map is not None else None
     for path in tables:
         t = Table(read_summary(path))
+        if t.study not in BUILDERS:
+            continue
         builder = BUILDERS[t.study]
         args = (t, config[t.study]["headline"]) + ((pm,) if t.study == "eye_in_hand" else ())
         title = TITLES[t.study]
@@ -347,6 +356,9 @@ def findings_rst(
         for f in builder(*args):
             lines.append(f"- {f}")
         lines.append("")
+    for path in sections:
+        with open(path, encoding="utf-8") as fh:
+            lines += [fh.read().rstrip("\n"), ""]
     return "\n".join(lines) + "\n"
 
 
@@ -356,11 +368,12 @@ def write_findings(
     rst: str | os.PathLike,
     html_path: str | os.PathLike,
     config: Mapping,
+    sections: Sequence[str | os.PathLike] = (),
 ) -> str:
     """Write the findings as RST and as a self-contained HTML page; returns the RST."""
     from docutils.core import publish_string
 
-    text = findings_rst(tables, psi_map, config)
+    text = findings_rst(tables, psi_map, config, sections)
     write_text(text, rst)
     page = publish_string(
         text, writer_name="html5", settings_overrides={"embed_stylesheet": True, "report_level": 4}

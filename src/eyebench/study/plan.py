@@ -14,7 +14,9 @@ from dataclasses import dataclass
 from eyebench.study.seeds import canonical_x, job_seed
 
 #: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
-MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation")
+MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
+#: Studies drawn by the generic sweep figures (handeye has figures of its own).
+GENERIC_FIGURE_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation")
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ def find_job(config: Mapping, study: str, sweep: str, x: str | float, chunk: int
 
 def sweep_figures(config: Mapping) -> list[str]:
     """One figure directory per study: ``results/figures/<study>/<sweep>.png`` per sweep."""
-    return [f"results/figures/{name}" for name in MC_STUDIES]
+    return [f"results/figures/{name}" for name in GENERIC_FIGURE_STUDIES]
 
 
 def final_targets(config: Mapping) -> list[str]:
@@ -128,6 +130,11 @@ def final_targets(config: Mapping) -> list[str]:
         "results/figures/scene3d.png",
         "results/findings.rst",
         "results/findings.html",
+        "results/tables/handeye_budget.csv",
+        "results/tables/handeye_budget.html",
+        "results/figures/handeye_budget.png",
+        "results/figures/handeye_methods",
+        "results/handeye_findings.rst",
     ]
     targets += sweep_figures(config)
     return targets
