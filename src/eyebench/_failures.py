@@ -7,6 +7,7 @@ geometric check failed is a failure ("result not finite"), never silent garbage.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 
 import numpy as np
 
@@ -27,7 +28,7 @@ def quiet_numerics(func):
 
 
 def finish(result: np.ndarray, errors: str, checks: list[tuple[np.ndarray, str]]):
-    """Apply the failure policy to a (N, ...) result.
+    """Apply the failure policy to a (N, ...) result (raise, or mask the failed rows).
 
     Parameters
     ----------
@@ -39,13 +40,19 @@ def finish(result: np.ndarray, errors: str, checks: list[tuple[np.ndarray, str]]
     Returns
     -------
     result, or (result, ok) with failed rows NaN when ``errors == "mask"``.
+
+    The finiteness of the rows is checked column by column, which numpy does several times
+    faster than ``np.all(np.isfinite(flat), axis=1)`` along a short axis.
     """
     n = result.shape[0]
     failed = np.zeros(n, bool)
     for bad, _ in checks:
         failed |= bad
-    flat = result.reshape(n, -1)
-    overflow = ~failed & ~np.all(np.isfinite(flat), axis=1)
+    flat = result.reshape(n, int(np.prod(result.shape[1:])))
+    finite = np.ones(n, bool)
+    for j in range(flat.shape[1]):
+        finite &= np.isfinite(flat[:, j])
+    overflow = ~failed & ~finite
     checks = [*checks, (overflow, "result not finite (coordinates too large or too small)")]
     failed |= overflow
     if errors == "raise":
@@ -59,3 +66,18 @@ def finish(result: np.ndarray, errors: str, checks: list[tuple[np.ndarray, str]]
     result = result.copy()
     result[failed] = np.nan
     return result, ~failed
+
+
+def finish_lazy(result: np.ndarray, errors: str, failed: np.ndarray, checks: Callable[[], list]):
+    """:func:`finish` given the union of the failures; the per-cause masks only when needed.
+
+    The row-wise finiteness check is skipped when every entry is finite (one flat pass).
+    """
+    if np.isfinite(result).all():
+        if errors == "raise" and not failed.any():
+            return result
+        if errors == "mask":
+            result = result.copy()
+            result[failed] = np.nan
+            return result, ~failed
+    return finish(result, errors, checks())

@@ -25,12 +25,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from eyebench._checks import check_axis, check_choice, check_matrix, check_points, check_scalar
+from eyebench._checks import (
+    _as_float_array,
+    check_axis,
+    check_choice,
+    check_finite,
+    check_points,
+    check_scalar,
+)
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS
+from eyebench.baselines._common import check_projection
 
 # reciprocal condition number of a Fisher matrix below which the unknowns are not determined
 RCOND_TOL = 1e-12
+MIN_DLT_POINTS = 6
 
 
 def _homogeneous(points: np.ndarray) -> np.ndarray:
@@ -38,11 +47,30 @@ def _homogeneous(points: np.ndarray) -> np.ndarray:
 
 
 def _project(P: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    x = _homogeneous(points) @ P.T
-    w = x[:, 2]
-    if not np.all(np.abs(w) > 1e-12 * np.linalg.norm(P) * (1.0 + np.linalg.norm(points, axis=1))):
+    with np.errstate(all="ignore"):  # overflow is checked below
+        x = _homogeneous(points) @ P.T
+        w = x[:, 2]
+        scale = np.linalg.norm(P) * (1.0 + np.linalg.norm(points, axis=1))
+        uv = x[:, :2] / w[:, None]
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(scale)):
+        raise DegenerateGeometryError(
+            "points: coordinates too large to project in float64 (result not finite)"
+        )
+    if not np.all(np.abs(w) > 1e-12 * scale):
         raise DegenerateGeometryError("a point lies on the camera's principal plane (w = 0)")
-    return x[:, :2] / w[:, None], w
+    return uv, w
+
+
+def _scaled_bound(C: np.ndarray, sigma: float, what: str) -> np.ndarray:
+    """``sigma^2 C`` for C the inverse of ``J^T J``; refuses a bound float64 cannot hold."""
+    with np.errstate(all="ignore"):
+        out = C * np.float64(sigma) ** 2
+    if not np.all(np.isfinite(out[np.all(np.isfinite(C), axis=(-2, -1))])):
+        raise DegenerateGeometryError(
+            f"{what}: the bound is not representable in float64 (sigma = {sigma:g} px is too "
+            "large or too small for this geometry)"
+        )
+    return out
 
 
 def jacobian_point(P, points) -> np.ndarray:
@@ -59,7 +87,7 @@ def jacobian_point(P, points) -> np.ndarray:
     -------
     ndarray, shape (N, 2, 3), px/mm
     """
-    P = check_matrix(P, "P", (3, 4))
+    P = check_projection(P, "P")
     points = check_points(points)
     uv, w = _project(P, points)
     return (P[None, :2, :3] - uv[:, :, None] * P[None, 2:3, :3]) / w[:, None, None]
@@ -88,7 +116,7 @@ def jacobian_dlt(P, points) -> np.ndarray:
     ndarray, shape (N, 2, 11)
         Columns in the order ``(a11, a12, a13, a14, a21, a22, a23, a24, a31, a32, a33)``.
     """
-    P = _dlt_scaled(check_matrix(P, "P", (3, 4)))
+    P = _dlt_scaled(check_projection(P, "P"))
     points = check_points(points)
     uv, w = _project(P, points)
     Xh = _homogeneous(points) / w[:, None]
@@ -100,12 +128,28 @@ def jacobian_dlt(P, points) -> np.ndarray:
 
 
 def _inverse_fisher(F: np.ndarray, errors: str, what: str):
-    """Batched inverse of Fisher matrices (..., k, k); singular ones fail."""
-    s = np.linalg.svd(F, compute_uv=False)
-    ok = s[..., -1] > RCOND_TOL * s[..., 0]
-    safe = np.where(ok[..., None, None], F, np.eye(F.shape[-1]))
-    C = np.linalg.inv(safe)
-    C = 0.5 * (C + np.swapaxes(C, -1, -2))
+    """Batched inverse of Fisher matrices (..., k, k); singular ones fail.
+
+    The matrix is equilibrated (unit diagonal) before the singularity test and the inversion:
+    the unknowns have different units (the DLT's a14 in px, a31 in 1/mm), so the raw condition
+    number measures the choice of units and the distance of the points from the origin, not
+    whether the unknowns are determined.
+    """
+    eye = np.eye(F.shape[-1])
+    with np.errstate(all="ignore"):  # tiny or huge information: checked below
+        diag = np.diagonal(F, axis1=-2, axis2=-1)
+        d = np.where(diag > 0, 1.0 / np.sqrt(np.where(diag > 0, diag, 1.0)), 0.0)
+        Fe = F * d[..., :, None] * d[..., None, :]
+        ok = np.all(diag > 0, axis=-1) & np.all(np.isfinite(Fe), axis=(-2, -1))
+        s = np.linalg.svd(np.where(ok[..., None, None], Fe, eye), compute_uv=False)
+        ok &= s[..., -1] > RCOND_TOL * s[..., 0]
+        C = (
+            np.linalg.inv(np.where(ok[..., None, None], Fe, eye))
+            * d[..., :, None]
+            * d[..., None, :]
+        )
+        C = 0.5 * (C + np.swapaxes(C, -1, -2))
+    ok &= np.all(np.isfinite(C), axis=(-2, -1))
     if errors == "raise":
         if not np.all(ok):
             idx = np.flatnonzero(~ok)
@@ -142,8 +186,12 @@ def crlb_triangulation(
     check_choice(errors, "errors", ERRORS)
     sigma = check_scalar(sigma, "sigma", positive=True)
     J1, J2 = jacobian_point(P1, X), jacobian_point(P2, X)
-    F = (np.einsum("nki,nkj->nij", J1, J1) + np.einsum("nki,nkj->nij", J2, J2)) / sigma**2
-    return _inverse_fisher(F, errors, "crlb_triangulation")
+    # the information without sigma^2, which only scales the bound (and could overflow)
+    F = np.einsum("nki,nkj->nij", J1, J1) + np.einsum("nki,nkj->nij", J2, J2)
+    res = _inverse_fisher(F, errors, "crlb_triangulation")
+    if errors == "raise":
+        return _scaled_bound(res, sigma, "crlb_triangulation")
+    return _scaled_bound(res[0], sigma, "crlb_triangulation"), res[1]
 
 
 def _unknown_axes(k: int) -> list[int]:
@@ -191,11 +239,10 @@ def crlb_backprojection(
     sigma = check_scalar(sigma, "sigma", positive=True)
     k = check_axis(axis)
     J = jacobian_point(P, X)[:, :, _unknown_axes(k)]
-    F = np.einsum("nki,nkj->nij", J, J) / sigma**2
-    res = _inverse_fisher(F, errors, "crlb_backprojection")
+    res = _inverse_fisher(np.einsum("nki,nkj->nij", J, J), errors, "crlb_backprojection")
     if errors == "raise":
-        return _embed(res, k)
-    return _embed(res[0], k), res[1]
+        return _embed(_scaled_bound(res, sigma, "crlb_backprojection"), k)
+    return _embed(_scaled_bound(res[0], sigma, "crlb_backprojection"), k), res[1]
 
 
 def crlb_dlt(P, points, sigma: float) -> np.ndarray:
@@ -220,8 +267,14 @@ def crlb_dlt(P, points, sigma: float) -> np.ndarray:
         Singular Fisher information (e.g. coplanar points) or a34 = 0.
     """
     sigma = check_scalar(sigma, "sigma", positive=True)
+    points = check_points(points, "points")
+    if points.shape[0] < MIN_DLT_POINTS:
+        raise DegenerateGeometryError(
+            f"crlb_dlt: the 11 DLT parameters need at least {MIN_DLT_POINTS} calibration points, "
+            f"got {points.shape[0]}"
+        )
     J = jacobian_dlt(P, points).reshape(-1, 11)
-    return _inverse_fisher(J.T @ J / sigma**2, "raise", "crlb_dlt")
+    return _scaled_bound(_inverse_fisher(J.T @ J, "raise", "crlb_dlt"), sigma, "crlb_dlt")
 
 
 def crlb_dlt_reprojection(
@@ -250,12 +303,21 @@ def crlb_dlt_reprojection(
     -------
     float, pixels
     """
-    C = crlb_dlt(P, points_cal, sigma)
+    sigma = check_scalar(sigma, "sigma", positive=True)
+    # the bound is linear in sigma: computed at 1 px and scaled, so that no tiny or huge
+    # sigma^2 loses the arithmetic to underflow or overflow
+    C = crlb_dlt(P, points_cal, 1.0)
+    points_test = check_points(points_test, "points_test", min_rows=1)
     G = jacobian_dlt(P, points_test)
-    tr = np.einsum("nki,ij,nkj->n", G, C, G)
+    tr = np.maximum(np.einsum("nki,ij,nkj->n", G, C, G), 0.0)  # >= 0 up to rounding
     if include_test_noise:
-        tr = tr + 2.0 * sigma**2
-    return float(np.sqrt(tr.mean()))
+        tr = tr + 2.0
+    out = sigma * float(np.sqrt(tr.mean()))
+    if not np.isfinite(out):
+        raise DegenerateGeometryError(
+            f"crlb_dlt_reprojection: the bound is not representable in float64 (sigma = {sigma:g})"
+        )
+    return out
 
 
 def crlb_dlt_location(
@@ -288,19 +350,21 @@ def crlb_dlt_location(
     ndarray, shape (M, 3, 3), mm^2
     """
     k = check_axis(axis)
-    C = crlb_dlt(P, points_cal, sigma)
+    sigma = check_scalar(sigma, "sigma", positive=True)
+    C = crlb_dlt(P, points_cal, 1.0)  # at 1 px, scaled by sigma^2 at the end
     Ja = jacobian_dlt(P, points_test)
     JX = jacobian_point(P, points_test)[:, :, _unknown_axes(k)]
     S = np.einsum("nki,ij,nlj->nkl", Ja, C, Ja)
     if include_pixel_noise:
-        S = S + sigma**2 * np.eye(2)
+        S = S + np.eye(2)
     det = np.linalg.det(JX)
     if not np.all(np.abs(det) > RCOND_TOL * np.linalg.norm(JX, axis=(1, 2)) ** 2):
         raise DegenerateGeometryError(
             "crlb_dlt_location: a test point's ray is parallel to the known plane"
         )
     Ji = np.linalg.inv(JX)
-    return _embed(np.einsum("nik,nkl,njl->nij", Ji, S, Ji), k)
+    cov = _scaled_bound(np.einsum("nik,nkl,njl->nij", Ji, S, Ji), sigma, "crlb_dlt_location")
+    return _embed(cov, k)
 
 
 def efficiency(rmse, crlb_cov) -> np.ndarray | float:
@@ -321,16 +385,23 @@ def efficiency(rmse, crlb_cov) -> np.ndarray | float:
         trials, ``sqrt(mean over points and trials of |error|^2)``, whose bound is
         ``sqrt(mean_i trace C_i)``: the traces are averaged over points before the square root.
     """
-    C = np.asarray(crlb_cov, dtype=np.float64)
-    if C.ndim not in (2, 3) or C.shape[-1] != C.shape[-2]:
-        raise ValueError(f"crlb_cov: expected shape (k, k) or (N, k, k), got {C.shape}")
-    tr = np.trace(C, axis1=-2, axis2=-1)
-    r = np.asarray(rmse, dtype=np.float64)
-    if r.ndim == 0:
-        return float(r / np.sqrt(np.mean(tr)))
-    if C.ndim != 3 or r.shape != tr.shape:
+    C = check_finite(_as_float_array(crlb_cov, "crlb_cov"), "crlb_cov")
+    if C.ndim not in (2, 3) or C.shape[-1] != C.shape[-2] or C.size == 0:
+        raise ValueError(f"crlb_cov: expected shape (k, k) or (N, k, k), N, k >= 1, got {C.shape}")
+    with np.errstate(all="ignore"):  # an overflowing trace is rejected below
+        tr = np.trace(C, axis1=-2, axis2=-1)
+    if not np.all((tr > 0) & np.isfinite(tr)):
+        raise ValueError("crlb_cov: a bound has a non-positive or infinite trace")
+    r = check_finite(_as_float_array(rmse, "rmse"), "rmse")
+    if np.any(r < 0):
+        raise ValueError("rmse: expected non-negative values")
+    if r.ndim != 0 and (C.ndim != 3 or r.shape != tr.shape):
         raise ValueError(
             f"rmse and crlb_cov: per-point rmse of shape {r.shape} needs bounds of shape "
             f"({r.shape[0] if r.ndim == 1 else 'N'}, k, k), got {C.shape}"
         )
-    return r / np.sqrt(tr)
+    with np.errstate(all="ignore"):  # checked below
+        out = r / np.sqrt(np.mean(tr)) if r.ndim == 0 else r / np.sqrt(tr)
+    if not np.all(np.isfinite(out)):
+        raise ValueError("rmse and crlb_cov: the ratio is not representable in float64")
+    return float(out) if r.ndim == 0 else out

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from eyebench._checks import check_matrix
 from eyebench._errors import DegenerateGeometryError
 
 
@@ -15,12 +16,36 @@ def scale_projection(P: np.ndarray) -> np.ndarray:
 
     The same rule as :func:`eyebench.paper.projection_matrix`: a34 = 1 is the paper's
     normalisation; it is impossible when the base origin lies on the camera's principal plane.
+
+    Raises
+    ------
+    DegenerateGeometryError
+        P is zero or not finite (no camera).
     """
-    a34 = P[..., 2, 3]
-    norm = np.linalg.norm(P, axis=(-2, -1))
-    finite = np.abs(a34) > 1e-12 * norm
-    scale = np.where(finite, a34, norm)
-    return P / scale[..., None, None]
+    with np.errstate(all="ignore"):  # checked below
+        peak = np.abs(P).max(axis=(-2, -1))
+        Pu = P / peak[..., None, None]  # unit peak first, so that the norm cannot overflow
+        a34 = Pu[..., 2, 3]
+        norm = np.linalg.norm(Pu, axis=(-2, -1))
+        finite = np.abs(a34) > 1e-12 * norm
+        scale = np.where(finite, a34, norm)
+        out = Pu / scale[..., None, None]
+    if not (np.all(peak > 0) and np.all(np.isfinite(out))):
+        raise DegenerateGeometryError("projection matrix: zero or not finite, it is no camera")
+    return out
+
+
+def check_projection(P, name: str = "P") -> np.ndarray:
+    """A finite, non-zero (3, 4) projection matrix, rescaled to unit largest entry.
+
+    Pixels, rays and camera centres do not depend on the scale of P; rescaling keeps the
+    arithmetic on huge or tiny P from overflowing.
+    """
+    P = check_matrix(P, name, (3, 4))
+    peak = np.abs(P).max()
+    if not peak > 0:
+        raise DegenerateGeometryError(f"{name}: the projection matrix is zero, it is no camera")
+    return P / peak
 
 
 def camera_centre(P: np.ndarray) -> np.ndarray:
@@ -32,11 +57,16 @@ def camera_centre(P: np.ndarray) -> np.ndarray:
         M is singular (an affine camera: its centre is at infinity).
     """
     M = P[:, :3]
-    if np.linalg.cond(M) > 1e12:
+    with np.errstate(all="ignore"):  # cond of a zero block is NaN, rejected below
+        cond = np.linalg.cond(M)
+        C = -np.linalg.solve(M, P[:, 3]) if cond <= 1e12 else None
+    if C is None:
         raise DegenerateGeometryError(
             "projection matrix: its left 3x3 block is singular, the camera centre is at infinity"
         )
-    return -np.linalg.solve(M, P[:, 3])
+    if not np.all(np.isfinite(C)):
+        raise DegenerateGeometryError("projection matrix: its camera centre is not representable")
+    return C
 
 
 def homogeneous(points: np.ndarray) -> np.ndarray:

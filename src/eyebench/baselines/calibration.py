@@ -21,6 +21,7 @@ converged. Non-finite output and OpenCV exceptions are failures too.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import cv2
@@ -83,7 +84,39 @@ class CalibrationResult:
     distortion: str
 
 
+def _views(views, name: str) -> list:
+    """``(index, view)`` pairs of a list of per-view arrays; one bare (N, d) array is one view."""
+    if isinstance(views, np.ndarray) and views.ndim == 2:
+        return [(0, views)]
+    if not isinstance(views, list | tuple) and not (
+        isinstance(views, np.ndarray) and views.ndim == 3
+    ):
+        raise ValueError(
+            f"{name}: expected a list of per-view arrays of shape (N_v, d), "
+            f"got {type(views).__name__}"
+        )
+    return list(enumerate(views))
+
+
+def _image_size(image_size) -> tuple[int, int]:
+    """(width, height) as two positive integers that OpenCV's int32 sizes hold."""
+    message = f"image_size: expected (width, height), two positive integers, got {image_size!r}"
+    try:
+        size = tuple(image_size)
+    except TypeError:
+        raise ValueError(message) from None
+    if len(size) != 2 or not all(
+        isinstance(x, numbers.Real) and not isinstance(x, bool) and np.isfinite(x)
+        and x == int(x) and 0 < x < 2**31
+        for x in size
+    ):  # fmt: skip
+        raise ValueError(message)
+    return int(size[0]), int(size[1])
+
+
 def _coplanar(points: np.ndarray) -> bool:
+    if points.shape[0] < 4:  # three points always span a plane
+        return True
     sv = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
     return bool(sv[2] <= COPLANAR_TOL * sv[0])
 
@@ -188,12 +221,10 @@ def calibrate_opencv(
     """
     check_choice(distortion, "distortion", DISTORTION_MODELS)
     check_choice(errors, "errors", ERRORS)
-    if isinstance(object_points, np.ndarray) and object_points.ndim == 2:
-        object_points = [object_points]
-    if isinstance(image_points, np.ndarray) and image_points.ndim == 2:
-        image_points = [image_points]
-    objs = [check_points(o, f"object_points[{i}]") for i, o in enumerate(object_points)]
-    imgs = [check_uv(u, f"image_points[{i}]") for i, u in enumerate(image_points)]
+    objs = [
+        check_points(o, f"object_points[{i}]") for i, o in _views(object_points, "object_points")
+    ]
+    imgs = [check_uv(u, f"image_points[{i}]") for i, u in _views(image_points, "image_points")]
     if len(objs) == 0 or len(objs) != len(imgs):
         raise ValueError(
             f"object_points and image_points: expected the same non-zero number of views, "
@@ -209,9 +240,7 @@ def calibrate_opencv(
             raise DegenerateGeometryError(
                 f"view {i}: needs at least {need} points, got {o.shape[0]}"
             )
-    size = tuple(int(s) for s in image_size)
-    if len(size) != 2 or min(size) <= 0:
-        raise ValueError(f"image_size: expected (width, height) > 0, got {image_size!r}")
+    size = _image_size(image_size)
 
     flags = _FLAGS[distortion]
     K0 = _initial_camera(objs, imgs, size)

@@ -20,9 +20,17 @@ import cv2
 import numpy as np
 from scipy.optimize import least_squares
 
-from eyebench._checks import check_array, check_matrix, check_points, check_uv
+from eyebench._checks import (
+    check_array,
+    check_choice,
+    check_matrix,
+    check_points,
+    check_same_rows,
+    check_uv,
+)
 from eyebench._errors import DegenerateGeometryError
-from eyebench.baselines._common import homogeneous, project, scale_projection
+from eyebench._failures import ERRORS, finish, quiet_numerics
+from eyebench.baselines._common import check_projection, homogeneous, scale_projection
 
 MIN_DLT_POINTS = 6
 # Smallest over largest singular value of the centred (normalised) points below which the
@@ -33,15 +41,27 @@ COPLANAR_TOL = 1e-9
 NULLSPACE_TOL = 1e-10
 
 
-def _similarity(x: np.ndarray) -> np.ndarray:
+def _similarity(x: np.ndarray, name: str) -> np.ndarray:
     """Hartley's normalising similarity of points x, shape (..., N, d): (..., d+1, d+1).
 
     Moves the centroid to the origin and scales the mean distance from it to sqrt(d).
+
+    Raises
+    ------
+    DegenerateGeometryError
+        The points coincide (no scale), or their spread is not representable in float64.
     """
     d = x.shape[-1]
-    c = x.mean(axis=-2)
-    mean_dist = np.linalg.norm(x - c[..., None, :], axis=-1).mean(axis=-1)
-    s = np.sqrt(d) / mean_dist
+    with np.errstate(all="ignore"):  # checked below
+        c = x.mean(axis=-2)
+        mean_dist = np.linalg.norm(x - c[..., None, :], axis=-1).mean(axis=-1)
+        s = np.sqrt(d) / mean_dist
+    if np.any(mean_dist == 0):
+        raise DegenerateGeometryError(f"{name}: all points coincide, they determine no camera")
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(s)) and np.all(s > 0)):
+        raise DegenerateGeometryError(
+            f"{name}: coordinates too large or too small to normalise in float64"
+        )
     T = np.zeros((*x.shape[:-2], d + 1, d + 1))
     idx = np.arange(d)
     T[..., idx, idx] = s[..., None]
@@ -81,8 +101,8 @@ def _check_dlt_input(points, uv) -> tuple[np.ndarray, np.ndarray]:
 
 def _normalised_dlt(points: np.ndarray, uv: np.ndarray):
     """The DLT in normalised coordinates: ``(Pn, TX, Tuv)`` with ``P ~ Tuv^-1 Pn TX``."""
-    TX = _similarity(points)
-    Tuv = _similarity(uv)
+    TX = _similarity(points, "points")
+    Tuv = _similarity(uv, "uv")
     Xn = _apply(TX, points)
     xn = _apply(Tuv, uv)
     sv = np.linalg.svd(Xn, compute_uv=False)
@@ -171,20 +191,26 @@ def _gold_standard_one(points: np.ndarray, uv: np.ndarray, max_nfev: int) -> np.
 
     # residuals in normalised pixels are the pixel residuals times one constant (Tuv is a
     # similarity), so this minimises the reprojection error in pixels
-    sol = least_squares(
-        fun,
-        np.zeros(11),
-        jac=jac,
-        method="lm",
-        xtol=1e-14,
-        ftol=1e-14,
-        gtol=1e-14,
-        max_nfev=max_nfev,
-    )
+    with np.errstate(all="ignore"):  # a trial step may put a point on the principal plane
+        sol = least_squares(
+            fun,
+            np.zeros(11),
+            jac=jac,
+            method="lm",
+            xtol=1e-14,
+            ftol=1e-14,
+            gtol=1e-14,
+            max_nfev=max_nfev,
+        )
     if sol.status <= 0:
         raise RuntimeError(
             f"dlt_gold_standard: Levenberg-Marquardt did not converge ({sol.message}, "
             f"{sol.nfev} evaluations)"
+        )
+    if not (np.all(np.isfinite(sol.x)) and np.all(np.isfinite(sol.fun))):
+        raise RuntimeError(
+            "dlt_gold_standard: Levenberg-Marquardt ended at a camera whose principal plane "
+            "passes through a calibration point (non-finite residuals)"
         )
     Pn = (p0 + B @ sol.x).reshape(3, 4)
     return _denormalise(Pn, TX, Tuv)
@@ -249,10 +275,12 @@ def decompose_projection(P) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     DegenerateGeometryError
         The left 3x3 block of P is singular (no finite camera centre).
     """
-    P = check_matrix(P, "P", (3, 4))
+    P = check_projection(P, "P")
     M = P[:, :3]
-    det = np.linalg.det(M)
-    if not abs(det) > 1e-12 * np.linalg.norm(M) ** 3:
+    with np.errstate(all="ignore"):  # the det of a subnormal block may underflow: singular
+        det = np.linalg.det(M)
+        scale = np.linalg.norm(M) ** 3
+    if not abs(det) > 1e-12 * scale:
         raise DegenerateGeometryError(
             "decompose_projection: the left 3x3 block of P is singular (camera at infinity)"
         )
@@ -283,39 +311,62 @@ def projection_from_calibration(K, rvec, tvec) -> np.ndarray:
     -------
     P : ndarray, shape (3, 4)
         Scaled to ``P[2, 3] = 1`` (unit norm if a34 = 0). Lens distortion is not in P.
+
+    Raises
+    ------
+    DegenerateGeometryError
+        K is singular, or the product is not finite.
     """
     K = check_matrix(K, "K", (3, 3))
     rvec = check_array(np.ravel(rvec), "rvec", (3,))
     tvec = check_array(np.ravel(tvec), "tvec", (3,))
+    with np.errstate(all="ignore"):  # cond of a zero K is NaN, rejected here
+        cond = np.linalg.cond(K)
+    if not cond <= 1e12:
+        raise DegenerateGeometryError("K: the camera matrix is singular")
     R = cv2.Rodrigues(rvec)[0]
-    return scale_projection(K @ np.column_stack([R, tvec]))
+    with np.errstate(all="ignore"):  # an overflow is rejected by scale_projection
+        P = K @ np.column_stack([R, tvec])
+    return scale_projection(P)
 
 
-def reprojection_error(P, points, uv) -> np.ndarray:
+@quiet_numerics
+def reprojection_error(
+    P, points, uv, errors: str = "raise"
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Euclidean reprojection error of each point, pixels.
 
     Parameters
     ----------
     P : array-like, shape (3, 4)
+        Projection matrix (any scale).
     points : array-like, shape (N, 3), mm
     uv : array-like, shape (N, 2), pixels
         Measured pixels.
+    errors : "raise" | "mask"
+        With "mask", return ``(e, ok)``, failed points NaN.
 
     Returns
     -------
     ndarray, shape (N,), pixels
-        ``|pi(P X_i) - uv_i|``; NaN for a point on the camera's principal plane. The RMS over
-        points is ``sqrt(mean(e**2))``, the definition of OpenCV's calibration RMS.
+        ``|pi(P X_i) - uv_i|``. The RMS over points is ``sqrt(mean(e**2))``, the definition of
+        OpenCV's calibration RMS.
+
+    Raises
+    ------
+    DegenerateGeometryError
+        Per point (``errors="raise"``): the point lies on the camera's principal plane (it has
+        no image), or the error is not representable (coordinates too large).
     """
-    P = check_matrix(P, "P", (3, 4))
+    check_choice(errors, "errors", ERRORS)
+    P = check_projection(P, "P")
     points = check_points(points)
     uv = check_uv(uv)
-    if points.shape[0] != uv.shape[0]:
-        raise ValueError(
-            f"points and uv: row counts differ, {points.shape[0]} against {uv.shape[0]}"
-        )
-    with np.errstate(divide="ignore", invalid="ignore"):
-        proj = project(P, points)
-    e = np.linalg.norm(proj - uv, axis=1)
-    e[~np.isfinite(e)] = np.nan
-    return e
+    check_same_rows(points, uv, "points", "uv")
+    x = homogeneous(points) @ P.T
+    scale = np.linalg.norm(P[2]) * (1.0 + np.linalg.norm(points, axis=1))
+    on_plane = ~(np.abs(x[:, 2]) > 1e-15 * scale)
+    e = np.linalg.norm(x[:, :2] / x[:, 2:] - uv, axis=1)
+    return finish(
+        e, errors, [(on_plane, "reprojection_error: point on the camera's principal plane")]
+    )

@@ -20,29 +20,41 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from eyebench._checks import check_choice, check_matrix, check_same_rows, check_uv
+from eyebench._checks import check_choice, check_same_rows, check_uv
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS, finish, quiet_numerics
-from eyebench.baselines._common import camera_centre, homogeneous
+from eyebench.baselines._common import camera_centre, check_projection, homogeneous
 
 MIN_PARALLAX = 1e-7  # rad
 BASELINE_TOL = 1e-9  # baseline over the larger distance of a centre from the origin (or 1 mm)
 
 
-def _setup(P1, P2, uv1, uv2, errors):
-    check_choice(errors, "errors", ERRORS)
-    P1 = check_matrix(P1, "P1", (3, 4))
-    P2 = check_matrix(P2, "P2", (3, 4))
-    uv1 = check_uv(uv1, "uv1")
-    uv2 = check_uv(uv2, "uv2")
-    check_same_rows(uv1, uv2, "uv1", "uv2")
+def _cameras(P1, P2):
+    """Validated (unit-peak) projection matrices of two finite cameras and their centres."""
+    P1 = check_projection(P1, "P1")
+    P2 = check_projection(P2, "P2")
     C1, C2 = camera_centre(P1), camera_centre(P2)
-    baseline = np.linalg.norm(C1 - C2)
-    if baseline <= BASELINE_TOL * max(np.linalg.norm(C1), np.linalg.norm(C2), 1.0):
+    with np.errstate(all="ignore"):  # a norm that overflows is rejected below
+        baseline = np.linalg.norm(C1 - C2)
+        far = max(np.linalg.norm(C1), np.linalg.norm(C2), 1.0)
+    if not np.isfinite(far):
+        raise DegenerateGeometryError(
+            "a camera centre is too far from the base origin to represent its distance in float64"
+        )
+    if not baseline > BASELINE_TOL * far:
         raise DegenerateGeometryError(
             f"the two camera centres coincide (baseline {baseline:.3g} mm): a zero baseline "
             "determines no depth"
         )
+    return P1, P2, C1, C2
+
+
+def _setup(P1, P2, uv1, uv2, errors):
+    check_choice(errors, "errors", ERRORS)
+    P1, P2, C1, C2 = _cameras(P1, P2)
+    uv1 = check_uv(uv1, "uv1")
+    uv2 = check_uv(uv2, "uv2")
+    check_same_rows(uv1, uv2, "uv1", "uv2")
     return P1, P2, uv1, uv2, C1, C2
 
 
@@ -146,13 +158,35 @@ def triangulate_midpoint(
     return finish(X, errors, [(bad, f"triangulate_midpoint: {m}") for bad, m in checks])
 
 
-def fundamental_from_projections(P1: np.ndarray, P2: np.ndarray) -> np.ndarray:
-    """F with ``x2^T F x1 = 0``: ``[e2]_x P2 P1^+`` (H&Z eq. 9.1), unit Frobenius norm."""
-    C1 = np.append(camera_centre(P1), 1.0)
-    e2 = P2 @ C1
-    ex = np.array([[0.0, -e2[2], e2[1]], [e2[2], 0.0, -e2[0]], [-e2[1], e2[0], 0.0]])
-    F = ex @ P2 @ np.linalg.pinv(P1)
-    return F / np.linalg.norm(F)
+def fundamental_from_projections(P1, P2) -> np.ndarray:
+    """F with ``x2^T F x1 = 0``: ``[e2]_x P2 P1^+`` (H&Z eq. 9.1), unit Frobenius norm.
+
+    Parameters
+    ----------
+    P1, P2 : array-like, shape (3, 4)
+        Projection matrices of two finite cameras (any scale).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+
+    Raises
+    ------
+    DegenerateGeometryError
+        A camera at infinity, or a zero baseline (no epipolar geometry).
+    """
+    P1, P2, C1, _ = _cameras(P1, P2)
+    with np.errstate(all="ignore"):  # checked below
+        e2 = P2 @ np.append(C1, 1.0)
+        ex = np.array([[0.0, -e2[2], e2[1]], [e2[2], 0.0, -e2[0]], [-e2[1], e2[0], 0.0]])
+        F = ex @ P2 @ np.linalg.pinv(P1)
+        F = F / np.linalg.norm(F)
+    if not np.all(np.isfinite(F)):
+        raise DegenerateGeometryError(
+            "fundamental_from_projections: F is not representable in float64 (cameras too far "
+            "from the base origin)"
+        )
+    return F
 
 
 def _correct_matches(F, uv1, uv2):

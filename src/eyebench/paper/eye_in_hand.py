@@ -43,7 +43,7 @@ from eyebench._checks import (
     check_uv,
     check_values,
 )
-from eyebench._failures import ERRORS, finish, quiet_numerics
+from eyebench._failures import ERRORS, finish, finish_lazy, quiet_numerics
 
 VARIANTS = ("printed", "corrected")
 
@@ -390,26 +390,49 @@ def backproject(
     k = check_axis(axis)
     check_choice(variant, "variant", VARIANTS)
     check_choice(errors, "errors", ERRORS)
+    if variant == "corrected":
+        return _backproject_corrected(cam, uv, k, axis, value, psi_zero, errors)
     p0 = image_point_in_base(cam, uv, psi_zero)
-    n = p0.shape[0]
+    value = check_values(value, p0.shape[0])
+    return _backproject_printed(p0, k, value, errors)
+
+
+def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, errors: str):
+    """The ray from the lens through the image point, cut by the plane ``axis = value``.
+
+    The ray direction ``p0 - lens`` is affine in (u, v) (the columns of ``mu T1 T2 T3 D``), so
+    all N of them are one BLAS product into a (3, N) array whose rows are contiguous, and the
+    cut works in place on those rows (numpy is several times slower on (N, 3) arrays broadcast
+    against (N, 1) than on contiguous rows; docs/performance.md).
+    """
+    uv = check_uv(uv)
+    n = uv.shape[0]
     value = check_values(value, n)
-    if variant == "printed":
-        return _backproject_printed(p0, k, value, errors)
+    M = pixel_to_base_matrix(cam, psi_zero)
     lens = cam.lens_array
-    d = p0 - lens
-    dk = d[:, k]
-    parallel = np.abs(dk) <= PARALLEL_TOL * np.linalg.norm(d, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        t = (value - lens[k]) / dk
-        out = lens + t[:, None] * d
-    behind = ~parallel & ~(t > 0)
+    D = M[:3, [0, 2]] @ uv.T
+    D += (cam.f * M[:3, 1] + M[:3, 3] - lens)[:, None]
+    dk = D[k]
+    parallel = dk * dk <= PARALLEL_TOL**2 * np.einsum("ij,ij->j", D, D)
+    out = np.empty((n, 3))
     out[:, k] = value
-    return finish(
+    t = value  # check_values returned a fresh array: reuse it for the ray parameter
+    t -= lens[k]
+    t /= dk
+    for j in range(3):
+        if j != k:
+            row = D[j]
+            row *= t
+            row += lens[j]
+            out[:, j] = row
+    failed = parallel | ~(t > 0)
+    return finish_lazy(
         out,
         errors,
-        [
+        failed,
+        lambda: [
             (parallel, f"ray parallel to the known plane {axis} = value"),
-            (behind, f"the plane {axis} = value lies behind the camera along the ray"),
+            (failed & ~parallel, f"the plane {axis} = value lies behind the camera along the ray"),
         ],
     )
 

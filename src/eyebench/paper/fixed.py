@@ -40,20 +40,6 @@ ORIGIN_DEPTH_TOL = 1e-9
 PARALLEL_DET_TOL = 1e-14
 
 
-def _dlt_system(points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The 2N x 11 system of eq. (3-1) with a34 = 1, rows interleaved u, v."""
-    *batch, n, _ = points.shape
-    ones = np.ones((*batch, n, 1))
-    zeros = np.zeros((*batch, n, 4))
-    Xh = np.concatenate([points, ones], axis=-1)
-    u, v = uv[..., :1], uv[..., 1:]
-    row_u = np.concatenate([Xh, zeros, -u * points], axis=-1)
-    row_v = np.concatenate([zeros, Xh, -v * points], axis=-1)
-    A = np.stack([row_u, row_v], axis=-2).reshape(*batch, 2 * n, 11)
-    b = uv.reshape(*batch, 2 * n)
-    return A, b
-
-
 @quiet_numerics
 def dlt_calibrate(points, uv, errors: str = "raise"):
     """Calibrate a fixed camera by the paper's DLT, eq. (3-1), with a34 = 1.
@@ -70,41 +56,51 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
     Returns
     -------
     P : ndarray, shape (..., 3, 4)
-        The projection matrix with ``P[..., 2, 3] = 1``.
+        The ordinary least-squares solution with ``P[..., 2, 3] = 1``.
 
     Raises
     ------
     DegenerateGeometryError
         Fewer than 6 points, coplanar or collinear points, or a world origin on the camera's
         principal plane (a34 = 0, so a34 = 1 cannot be imposed).
+
+    Notes
+    -----
+    Solved by block elimination, every step orthogonal:
+    ``A = [[Xh, 0, -u X], [0, Xh, -v X]]`` (rows regrouped, which changes no least-squares
+    solution). The a1 and a2 blocks share ``Xh = [1, X] = Q1 R1``; projecting the a3 columns and
+    the right-hand side on the orthogonal complement of span(Xh) leaves a (2N, 3) problem in a3,
+    solved by a QR of (2N, 4); then ``a1 = R1^-1 Q1^T (u + u X a3)``, likewise a2. Every step is
+    orthogonal, so the result is the OLS solution to the accuracy of a QR of the whole A (the
+    tests compare the two to 1e-9 relative), at a quarter of the flops. The diagonal of A's R is
+    the blocks' diagonals (used for the same rank test), and ``R1[1:, 1:]`` is the R of the
+    centred points (its singular values give the same coplanarity test without an SVD of the
+    points). Column order inside the a1 block is [1, X], so the rank test's diagonal is that of
+    this order.
+
     """
     check_choice(errors, "errors", ERRORS)
     points = check_points(points, batch=True)
     uv = check_uv(uv, batch=True)
     check_same_rows(points, uv, "points", "uv")
-    n = points.shape[-2]
+    *batch, n, _ = points.shape
     if n < MIN_DLT_POINTS:
         raise DegenerateGeometryError(
             f"dlt_calibrate: the 11 parameters need at least {MIN_DLT_POINTS} points, got {n}"
         )
-    centred = points - points.mean(axis=-2, keepdims=True)
-    sv = np.linalg.svd(centred, compute_uv=False)
-    coplanar = sv[..., 2] <= COPLANAR_TOL * sv[..., 0]
-
-    A, b = _dlt_system(points, uv)
-    Q, Rm = np.linalg.qr(A)
-    rdiag = np.abs(np.diagonal(Rm, axis1=-2, axis2=-1))
-    rank_deficient = rdiag.min(axis=-1) <= 1e-13 * rdiag.max(axis=-1)
+    flat_points = points.reshape(-1, n, 3)
+    flat_uv = uv.reshape(-1, n, 2)
+    # blocks of trials small enough to stay in the caches (the cost per trial grows by ~1.5x
+    # once the (T, 2N, 4) work arrays outgrow them)
+    parts = [
+        _dlt_block(flat_points[i : i + DLT_BLOCK], flat_uv[i : i + DLT_BLOCK])
+        for i in range(0, max(flat_points.shape[0], 1), DLT_BLOCK)
+    ]
+    P = np.concatenate([part[0] for part in parts]).reshape(*batch, 3, 4)
+    coplanar, rank_deficient, origin_on_plane, overflow = (
+        np.concatenate([part[1][j] for part in parts]).reshape(batch) for j in range(4)
+    )
     bad = coplanar | rank_deficient
-    # keep the triangular solve finite for the batch items that will be reported as failed
-    Rm = np.where(bad[..., None, None], np.eye(11), Rm)
-    a = np.linalg.solve(Rm, np.einsum("...ji,...j->...i", Q, b)[..., None])[..., 0]
-    P = np.concatenate([a, np.ones((*a.shape[:-1], 1))], axis=-1).reshape(*a.shape[:-1], 3, 4)
-
-    Xh = np.concatenate([points, np.ones((*points.shape[:-1], 1))], axis=-1)
-    depth = np.abs(np.einsum("...j,...nj->...n", P[..., 2, :], Xh))
-    origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
-    overflow = ~(bad | origin_on_plane) & ~np.all(np.isfinite(P), axis=(-2, -1))
     ok = ~(bad | origin_on_plane | overflow)
     if errors == "raise":
         checks = [
@@ -133,8 +129,51 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
                 )
                 raise DegenerateGeometryError(message + where)
         return P
-    P = np.where(ok[..., None, None], P, np.nan)
-    return P, ok
+    return np.where(ok[..., None, None], P, np.nan), ok
+
+
+#: Trials per block of :func:`dlt_calibrate`.
+DLT_BLOCK = 512
+
+
+def _dlt_block(points: np.ndarray, uv: np.ndarray):
+    """The core of :func:`dlt_calibrate` on (T, N, 3), (T, N, 2): P and the masks."""
+    *batch, n, _ = points.shape
+    Xh = np.concatenate([np.ones((*batch, n, 1)), points], axis=-1)
+    Q1, R1 = np.linalg.qr(Xh)
+    sv = np.linalg.svd(R1[..., 1:, 1:], compute_uv=False)
+    coplanar = sv[..., 2] <= COPLANAR_TOL * sv[..., 0]
+    Z = np.empty((*batch, 2 * n, 4))
+    Zu, Zv = Z[..., :n, :], Z[..., n:, :]
+    np.multiply(-uv[..., :1], points, out=Zu[..., :3])
+    np.multiply(-uv[..., 1:], points, out=Zv[..., :3])
+    Zu[..., 3], Zv[..., 3] = uv[..., 0], uv[..., 1]
+    Q1t = np.swapaxes(Q1, -1, -2)
+    Wu, Wv = Q1t @ Zu, Q1t @ Zv
+    Zu -= Q1 @ Wu
+    Zv -= Q1 @ Wv
+    R2 = np.linalg.qr(Z, mode="r")
+    d1 = np.abs(np.diagonal(R1, axis1=-2, axis2=-1))
+    d2 = np.abs(np.diagonal(R2[..., :3, :3], axis1=-2, axis2=-1))
+    lo = np.minimum(d1.min(axis=-1), d2.min(axis=-1))
+    hi = np.maximum(d1.max(axis=-1), d2.max(axis=-1))
+    rank_deficient = lo <= 1e-13 * hi
+    bad = coplanar | rank_deficient
+    # keep the solves finite for the batch items that will be reported as failed
+    R2t = np.where(bad[..., None, None], np.eye(3), R2[..., :3, :3])
+    R1s = np.where(bad[..., None, None], np.eye(4), R1)
+    a3 = np.linalg.solve(R2t, R2[..., :3, 3:])
+    a1 = np.linalg.solve(R1s, Wu[..., 3:] - Wu[..., :3] @ a3)[..., 0]
+    a2 = np.linalg.solve(R1s, Wv[..., 3:] - Wv[..., :3] @ a3)[..., 0]
+    a3 = a3[..., 0]
+    P = np.empty((*batch, 3, 4))
+    P[..., 0, :3], P[..., 0, 3] = a1[..., 1:], a1[..., 0]
+    P[..., 1, :3], P[..., 1, 3] = a2[..., 1:], a2[..., 0]
+    P[..., 2, :3], P[..., 2, 3] = a3, 1.0
+    depth = np.abs((points @ a3[..., :, None])[..., 0] + 1.0)
+    origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
+    overflow = ~(bad | origin_on_plane) & ~np.all(np.isfinite(P), axis=(-2, -1))
+    return P, (coplanar, rank_deficient, origin_on_plane, overflow)
 
 
 def _image_rows(P: np.ndarray, uv: np.ndarray) -> np.ndarray:
@@ -199,12 +238,15 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     )
 
 
+# The six distinct entries of a symmetric 3x3 matrix and the three of its last column in a 4x4,
+# in the order m00 m01 m02 m11 m12 m22 g03 g13 g23.
+_SYM_ROWS = np.array([0, 0, 0, 1, 1, 2, 0, 1, 2])
+_SYM_COLS = np.array([0, 1, 2, 1, 2, 2, 3, 3, 3])
+
+
 @quiet_numerics
 def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     """Two-image triangulation by the paper's 4x3 linear least squares, eq. (3-2).
-
-    Solved through the 3x3 normal equations of the column-equilibrated system, in closed form
-    for all points at once.
 
     Parameters
     ----------
@@ -221,6 +263,19 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     ------
     DegenerateGeometryError
         The two rays are parallel (including a zero baseline).
+
+    Notes
+    -----
+    The least-squares solution is that of the 3x3 normal equations of the column-equilibrated
+    system, solved in closed form (adjugate) for all points at once.
+    Each point's four rows are ``g = P[r] - w P[2]`` (w its u or v), and its normal matrix
+    ``G = sum g g^T`` (whose upper 3x3 is ``A^T A`` and last column ``-A^T F``) is a quadratic
+    polynomial in the four pixel coordinates: ``G = C + sum_w w S_w + (u^2 + v^2) Q`` per image.
+    So all N systems are one (N, 7) x (7, 9) matrix product, solved by the adjugate of the
+    column-equilibrated matrix exactly as before (same determinant threshold). The pixels are
+    centred first (``P[r] -= c P[2]``, which leaves every row unchanged) so that the expansion
+    loses no more digits than the direct sum.
+
     """
     check_choice(errors, "errors", ERRORS)
     P1 = check_matrix(P1, "P1", (3, 4))
@@ -228,26 +283,37 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     uv1 = check_uv(uv1, "uv1")
     uv2 = check_uv(uv2, "uv2")
     check_same_rows(uv1, uv2, "uv1", "uv2")
-    rows = np.concatenate([_image_rows(P1, uv1), _image_rows(P2, uv2)], axis=1)  # (N, 4, 4)
-    A, F = rows[:, :, :3], -rows[:, :, 3]
-    s = 1.0 / np.linalg.norm(A, axis=1)  # (N, 3) column scales
-    A = A * s[:, None, :]
-    M = np.einsum("nki,nkj->nij", A, A)
-    r = np.einsum("nki,nk->ni", A, F)
-    # adjugate of the symmetric 3x3 normal matrix
-    c00 = M[:, 1, 1] * M[:, 2, 2] - M[:, 1, 2] ** 2
-    c01 = M[:, 0, 2] * M[:, 1, 2] - M[:, 0, 1] * M[:, 2, 2]
-    c02 = M[:, 0, 1] * M[:, 1, 2] - M[:, 0, 2] * M[:, 1, 1]
-    c11 = M[:, 0, 0] * M[:, 2, 2] - M[:, 0, 2] ** 2
-    c12 = M[:, 0, 1] * M[:, 0, 2] - M[:, 0, 0] * M[:, 1, 2]
-    c22 = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] ** 2
-    det = M[:, 0, 0] * c00 + M[:, 0, 1] * c01 + M[:, 0, 2] * c02
+    n = uv1.shape[0]
+    features = [np.ones(n)]
+    C = np.zeros((4, 4))
+    linear = []
+    for P, uv in ((P1, uv1), (P2, uv2)):
+        centre = uv.mean(axis=0) if n else np.zeros(2)
+        Pc = P.copy()
+        Pc[:2] -= centre[:, None] * P[2]
+        q = Pc[2]
+        C += np.outer(Pc[0], Pc[0]) + np.outer(Pc[1], Pc[1])
+        for r in (0, 1):
+            S = np.outer(Pc[r], q)
+            linear.append(-(S + S.T))
+        linear.append(np.outer(q, q))
+        du, dv = uv[:, 0] - centre[0], uv[:, 1] - centre[1]
+        features += [du, dv, du * du + dv * dv]
+    W = np.stack([C] + linear)[:, _SYM_ROWS, _SYM_COLS]  # (7, 9)
+    G = np.column_stack(features) @ W  # (N, 9)
+    m00, m01, m02, m11, m12, m22 = (G[:, i] for i in range(6))
+    s0, s1, s2 = 1.0 / np.sqrt(m00), 1.0 / np.sqrt(m11), 1.0 / np.sqrt(m22)
+    # column-equilibrated system: unit diagonal
+    e01, e02, e12 = m01 * (s0 * s1), m02 * (s0 * s2), m12 * (s1 * s2)
+    r0, r1, r2 = -G[:, 6] * s0, -G[:, 7] * s1, -G[:, 8] * s2
+    c00, c11, c22 = 1.0 - e12 * e12, 1.0 - e02 * e02, 1.0 - e01 * e01
+    c01, c02, c12 = e02 * e12 - e01, e01 * e12 - e02, e01 * e02 - e12
+    det = c00 + e01 * c01 + e02 * c02
     parallel = ~(det > PARALLEL_DET_TOL)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        y0 = (c00 * r[:, 0] + c01 * r[:, 1] + c02 * r[:, 2]) / det
-        y1 = (c01 * r[:, 0] + c11 * r[:, 1] + c12 * r[:, 2]) / det
-        y2 = (c02 * r[:, 0] + c12 * r[:, 1] + c22 * r[:, 2]) / det
-    out = np.column_stack([y0, y1, y2]) * s
+    out = np.empty((n, 3))
+    out[:, 0] = (c00 * r0 + c01 * r1 + c02 * r2) / det * s0
+    out[:, 1] = (c01 * r0 + c11 * r1 + c12 * r2) / det * s1
+    out[:, 2] = (c02 * r0 + c12 * r1 + c22 * r2) / det * s2
     return finish(
         out,
         errors,

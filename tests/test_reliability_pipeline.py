@@ -1,0 +1,518 @@
+"""Reliability of the Snakemake pipeline: bad configs, determinism, resumption, provenance.
+
+Every run is in a temporary copy of the workflow (Snakefile, workflow/, configs/, report/,
+profiles/), never in the user's results/. To stay within a few minutes on two cores the runs use
+the smoke config with :data:`TINY` on top (the triangulation study only, 2 sweep points of
+sigma and one each of the other sweeps, 2 chunks per point, 8 trials) and build only the
+triangulation tables; bad configs are dry runs (``snakemake -n``).
+
+Issue 7 asks for (section "Determinism and resumption"):
+
+- byte-identical tables across two runs and across ``-c1`` and ``-c2``, and unchanged numbers
+  for the existing sweep points when a sweep point is added;
+- a run killed half way (SIGINT, SIGKILL) and started again completes with tables identical to
+  an uninterrupted run; a truncated or corrupt intermediate file is detected and rebuilt, not
+  aggregated;
+- aggregation refuses to mix results of different configs or code versions.
+
+Tests of requirements the pipeline does not meet yet are strict xfails naming what is missing.
+"""
+
+import io
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+import eyebench
+from eyebench.study import tidy
+from eyebench.study.aggregate import merge_chunks
+
+pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+WORKFLOW_FILES = ("Snakefile", "workflow", "configs", "report", "profiles")
+TINY = {
+    "triangulation": {
+        "trials": 8,
+        "chunks": 2,
+        "sweeps": {"sigma_px": [0.0, 0.5], "convergence_deg": [30.0], "distance_mm": [1000.0]},
+    }
+}
+N_CHUNKS = 8  # (2 + 1 + 1) sweep points x 2 chunks
+TARGETS = ["results/tables/triangulation.csv"]
+TABLES = [
+    "results/tidy/triangulation.parquet",
+    "results/tidy/triangulation.csv",
+    "results/tidy/triangulation.provenance.json",
+    "results/tables/triangulation.csv",
+    "results/tables/triangulation.parquet",
+    "results/tables/triangulation.html",
+]
+RUN_TIMEOUT = 300
+
+
+def make_workdir(path: Path, extra: dict | None = None) -> Path:
+    """A copy of the workflow in ``path`` with configs/tiny.yaml (TINY, updated by ``extra``)."""
+    path.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW_FILES:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, path / name)
+        elif src.exists():
+            shutil.copy2(src, path / name)
+    write_tiny(path, extra)
+    return path
+
+
+def write_tiny(work: Path, extra: dict | None = None) -> None:
+    cfg = yaml.safe_load(yaml.safe_dump(TINY))
+    for study, section in (extra or {}).items():
+        cfg.setdefault(study, {}).update(section)
+    (work / "configs" / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+
+
+def snakemake_cmd(*args: str, cores: int = 2) -> list[str]:
+    return [
+        SNAKEMAKE,
+        *TARGETS,
+        "--configfile",
+        "configs/smoke.yaml",
+        "configs/tiny.yaml",
+        "--cores",
+        str(cores),
+        "-q",
+        *args,
+    ]
+
+
+def run(work: Path, *args: str, cores: int = 2) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        snakemake_cmd(*args, cores=cores),
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=RUN_TIMEOUT,
+    )
+
+
+def run_ok(work: Path, *args: str, cores: int = 2) -> None:
+    res = run(work, *args, cores=cores)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+
+
+def table_bytes(work: Path) -> dict[str, bytes]:
+    return {name: (work / name).read_bytes() for name in TABLES}
+
+
+def assert_same_tables(work: Path, reference: dict[str, bytes]) -> None:
+    differ = [name for name, data in table_bytes(work).items() if data != reference[name]]
+    assert not differ, f"tables differ from the uninterrupted run: {differ}"
+
+
+def chunk_files(work: Path) -> list[Path]:
+    return sorted((work / "results" / "raw" / "triangulation").glob("*/*/chunk*.parquet"))
+
+
+@pytest.fixture(scope="module")
+def baseline(tmp_path_factory):
+    """An uninterrupted run with -c2: its directory and the bytes of its tables."""
+    work = make_workdir(tmp_path_factory.mktemp("baseline"))
+    run_ok(work, cores=2)
+    assert len(chunk_files(work)) == N_CHUNKS
+    return work, table_bytes(work)
+
+
+@pytest.fixture(scope="module")
+def second_run(tmp_path_factory):
+    """A second, independent run with -c1."""
+    work = make_workdir(tmp_path_factory.mktemp("second"))
+    run_ok(work, cores=1)
+    return work
+
+
+# ---- determinism -------------------------------------------------------------------------------
+
+
+def test_two_runs_with_one_and_two_cores_give_byte_identical_tables(baseline, second_run):
+    """Two independent runs, -c2 and -c1, write byte-identical tidy and summary tables."""
+    assert_same_tables(second_run, baseline[1])
+    for a, b in zip(chunk_files(baseline[0]), chunk_files(second_run), strict=True):
+        assert a.relative_to(baseline[0]) == b.relative_to(second_run)
+        assert a.read_bytes() == b.read_bytes(), f"chunk {a.name} differs"
+
+
+def test_an_added_sweep_point_changes_no_existing_number(baseline, tmp_path):
+    work = make_workdir(tmp_path / "added")
+    sweeps = {**TINY["triangulation"]["sweeps"], "sigma_px": [0.0, 0.25, 0.5]}
+    write_tiny(work, {"triangulation": {"sweeps": sweeps}})
+    run_ok(work)
+    for name, key in [
+        (
+            "results/tidy/triangulation.parquet",
+            ["sweep", "x", "method", "variant", "metric", "trial"],
+        ),
+        ("results/tables/triangulation.parquet", ["sweep", "x", "method", "variant", "metric"]),
+    ]:
+        old = pd.read_parquet(baseline[0] / name)
+        new = pd.read_parquet(work / name)
+        assert ((new["sweep"] == "sigma_px") & (new["x"] == 0.25)).any(), "the new point is missing"
+        kept = new.merge(old[key], on=key, how="inner")[new.columns]
+        kept = kept.sort_values(key, kind="stable").reset_index(drop=True)
+        old = old.sort_values(key, kind="stable").reset_index(drop=True)
+        pd.testing.assert_frame_equal(kept, old, check_exact=True)
+
+
+def test_failures_are_counted_rows_not_dropped_rows(baseline):
+    """Every (sweep point, method, metric) has all its trials; the summary counts the failed."""
+    work = baseline[0]
+    df = pd.read_parquet(work / TABLES[0])
+    trials = TINY["triangulation"]["trials"]
+    groups = df.groupby(["sweep", "x", "method", "variant", "metric"])
+    assert (groups.size() == trials).all()
+    assert groups["trial"].apply(lambda t: sorted(t) == list(range(trials))).all()
+    assert (
+        df.loc[df["failed"], "value"].isna().all() and df.loc[~df["failed"], "value"].notna().all()
+    )
+    summary = pd.read_parquet(work / TABLES[4])
+    assert (summary["n"] == trials).all()
+    n_failed = groups["failed"].sum().rename("expected").reset_index()
+    merged = summary.merge(n_failed, on=["sweep", "x", "method", "variant", "metric"])
+    assert (merged["n_failed"] == merged["expected"]).all()
+    assert (merged["failure_rate"] == merged["n_failed"] / trials).all()
+    ok = summary["failure_rate"] < 1.0
+    assert summary.loc[ok, "rmse"].notna().all(), "a NaN statistic beside successful trials"
+
+
+# ---- resumption ----------------------------------------------------------------------------------
+
+
+def _interrupt(work: Path, sig: int) -> int:
+    """Start a run, send ``sig`` to its process group once about half the chunks exist."""
+    proc = subprocess.Popen(
+        snakemake_cmd(cores=2),
+        cwd=work,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its own process group, like a terminal's foreground job
+    )
+    deadline = time.monotonic() + RUN_TIMEOUT
+    try:
+        while len(chunk_files(work)) < N_CHUNKS // 2 - 1:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                pytest.fail("the run ended or stalled before it could be interrupted")
+            time.sleep(0.05)
+        os.killpg(proc.pid, sig)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return len(chunk_files(work))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
+def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path, sig):
+    work = make_workdir(tmp_path / "killed")
+    done = _interrupt(work, sig)
+    assert done < N_CHUNKS, "the run finished before the signal; nothing was interrupted"
+    assert not (work / TABLES[0]).exists()
+    for path in chunk_files(work):  # what was written is whole: atomic writes
+        pq.read_table(path)
+    if sig == signal.SIGKILL:
+        # a killed Snakemake cannot release its lock; --unlock is the documented remedy
+        res = subprocess.run(snakemake_cmd("--unlock"), cwd=work, capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr[-2000:]
+    # a chunk written (atomically, so whole) but not yet marked complete when the signal came
+    # makes a plain restart stop with IncompleteFilesException; --rerun-incomplete redoes it
+    # (see test_a_plain_restart_needs_no_flags)
+    run_ok(work, "--rerun-incomplete")
+    assert_same_tables(work, baseline[1])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="missing: profiles/default does not set rerun-incomplete, so a restart after an "
+    "interruption may stop with IncompleteFilesException (see the audit report)",
+)
+def test_a_plain_restart_needs_no_flags():
+    profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
+    assert profile.get("rerun-incomplete") is True
+
+
+def silently_corrupted(data: bytes) -> bytes:
+    """``data`` with one byte flipped such that the file still reads, with other error values.
+
+    Parquet's page checksums are optional and pyarrow neither writes nor verifies them by
+    default, so such a byte exists in the data page of the ``value`` column of almost every file.
+    """
+    ref = pd.read_parquet(io.BytesIO(data))
+    for offset in range(4, len(data) - 8):
+        damaged = bytearray(data)
+        damaged[offset] ^= 0xFF
+        try:
+            df = tidy.check_frame(pd.read_parquet(io.BytesIO(bytes(damaged))))
+        except Exception:  # noqa: BLE001 - any read error is a detected corruption
+            continue
+        others = [c for c in ref.columns if c != "value"]
+        if df[others].equals(tidy.check_frame(ref)[others]) and not df["value"].equals(
+            ref["value"]
+        ):
+            return bytes(damaged)
+    pytest.skip("no silently corrupting byte in this file")
+
+
+def _clone(baseline, dst: Path) -> Path:
+    """A copy of the finished baseline run (results and Snakemake's metadata)."""
+    shutil.copytree(baseline[0], dst, symlinks=True)
+    return dst
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="missing: chunk files are not validated on read (no checksum); Snakemake keeps the "
+    "damaged chunk (its mtime is newer, not its content checked) and the merge fails or "
+    "aggregates it (see the audit report)",
+)
+@pytest.mark.parametrize("damage", ["truncated", "corrupted"])
+def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
+    work = _clone(baseline, tmp_path / "damaged")
+    victim = chunk_files(work)[1]
+    data = victim.read_bytes()
+    if damage == "truncated":
+        victim.write_bytes(data[: len(data) // 2])
+    else:  # the worst case: one flipped byte that parquet reads without complaint
+        victim.write_bytes(silently_corrupted(data))
+    run_ok(work)
+    assert victim.read_bytes() == data, "the damaged chunk was not rebuilt"
+    assert_same_tables(work, baseline[1])
+
+
+# ---- provenance ----------------------------------------------------------------------------------
+
+
+def test_every_table_carries_its_provenance(baseline):
+    work = baseline[0]
+    records = []
+    for path in [*chunk_files(work), work / TABLES[0], work / TABLES[4]]:
+        prov = tidy.read_provenance(path)
+        assert prov is not None, f"{path.name}: no provenance in the parquet metadata"
+        records.append(prov)
+    sidecar = tidy.sidecar_path(work / TABLES[0])
+    assert json.loads(sidecar.read_text()) == records[-2]
+    for prov in records:
+        assert len(prov["config_sha256"]) == 64
+        assert prov["eyebench_version"] == eyebench.__version__
+        assert prov["dependencies"]["numpy"] and prov["dependencies"]["opencv-python-headless"]
+    assert len({p["config_sha256"] for p in records}) == 1, "tables of one run, several configs"
+
+
+def _mixed_chunks(baseline, tmp_path: Path, field: str) -> list[Path]:
+    """The baseline's chunk files, one of them rewritten with a different provenance."""
+    paths = []
+    for i, src in enumerate(chunk_files(baseline[0])):
+        dst = tmp_path / f"chunk{i}.parquet"
+        shutil.copy2(src, dst)
+        paths.append(dst)
+    prov = tidy.read_provenance(paths[0])
+    if field == "config":
+        prov["config_sha256"] = tidy.config_hash({"another": "config"})
+    elif field == "eyebench_version":
+        prov["eyebench_version"] = "0.0.0-other"
+    else:
+        prov["dependencies"]["numpy"] = "1.0.0"
+    tidy.write_parquet(pd.read_parquet(paths[0]), paths[0], prov)
+    return paths
+
+
+def test_merging_chunks_of_one_provenance_works(baseline, tmp_path):
+    paths = [tmp_path / p.name for p in chunk_files(baseline[0])[:2]]
+    for src, dst in zip(chunk_files(baseline[0])[:2], paths, strict=True):
+        shutil.copy2(src, dst)
+    df = merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv")
+    assert len(df) == sum(len(pd.read_parquet(p)) for p in paths)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="missing: merge_chunks / read_tidy do not compare the chunks' provenance records "
+    "(see the audit report)",
+)
+@pytest.mark.parametrize("field", ["config", "eyebench_version", "dependencies"])
+def test_aggregation_refuses_to_mix_provenance(baseline, tmp_path, field):
+    paths = _mixed_chunks(baseline, tmp_path, field)
+    with pytest.raises(ValueError, match="provenance"):
+        merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv")
+
+
+# ---- bad configs ---------------------------------------------------------------------------------
+
+# (id, override merged over configs/smoke.yaml, words the error must contain: the key's path in
+# jsonschema's notation and the allowed values or limit)
+BAD_CONFIGS = [
+    ("unknown-top-level-key", {"methods": ["paper"]}, ["'methods' was unexpected"]),
+    ("unknown-study-key", {"dlt": {"n_pointz": 8}}, ["['dlt']", "'n_pointz' was unexpected"]),
+    (
+        "unknown-method-selection",
+        {"triangulation": {"methods": ["bogus"]}},
+        ["['triangulation']", "'methods' was unexpected"],
+    ),
+    (
+        "unknown-sweep",
+        {"dlt": {"sweeps": {"focal_mm": [8.0]}}},
+        ["['dlt']['sweeps']", "'focal_mm' was unexpected"],
+    ),
+    (
+        "unknown-headline-sweep",
+        {"locate": {"headline": {"sweep": "bogus", "x": 0.5}}},
+        [
+            "['locate']['headline']['sweep']",
+            "'bogus' is not one of",
+            "'known_error_mm'",
+            "'sigma_px'",
+        ],
+    ),
+    (
+        "wrong-type-trials",
+        {"dlt": {"trials": "many"}},
+        ["['dlt']['trials']", "is not of type 'integer'"],
+    ),
+    (
+        "fractional-chunks",
+        {"triangulation": {"chunks": 1.5}},
+        ["['triangulation']['chunks']", "is not of type 'integer'"],
+    ),
+    (
+        "wrong-type-sweep",
+        {"locate": {"sweeps": {"sigma_px": 0.5}}},
+        ["['locate']['sweeps']['sigma_px']", "is not of type 'array'"],
+    ),
+    (
+        "negative-noise",
+        {"dlt": {"nominal": {"sigma_px": -0.5}}},
+        ["['dlt']['nominal']['sigma_px']", "less than the minimum of 0"],
+    ),
+    (
+        "negative-noise-in-sweep",
+        {"triangulation": {"sweeps": {"sigma_px": [0.0, -1.0]}}},
+        ["['triangulation']['sweeps']['sigma_px'][1]", "less than the minimum of 0"],
+    ),
+    (
+        "negative-known-error",
+        {"locate": {"nominal": {"known_error_mm": -1.0}}},
+        ["['locate']['nominal']['known_error_mm']", "less than the minimum of 0"],
+    ),
+    (
+        "five-calibration-points",
+        {"dlt": {"sweeps": {"n_points": [5.0, 8.0]}}},
+        ["['dlt']['sweeps']['n_points'][0]", "less than the minimum of 6"],
+    ),
+    (
+        "five-locate-calibration-points",
+        {"locate": {"n_cal": 5}},
+        ["['locate']['n_cal']", "less than the minimum of 6"],
+    ),
+    (
+        "empty-sweep",
+        {"triangulation": {"sweeps": {"distance_mm": []}}},
+        ["['triangulation']['sweeps']['distance_mm']", "non-empty"],
+    ),
+    (
+        "zero-trials",
+        {"eye_in_hand": {"trials": 0}},
+        ["['eye_in_hand']['trials']", "less than the minimum of 1"],
+    ),
+    (
+        "duplicate-sweep-points",
+        {"dlt": {"sweeps": {"sigma_px": [0.5, 0.5]}}},
+        ["['dlt']['sweeps']['sigma_px']", "non-unique"],
+    ),
+    (
+        "confidence-level-above-one",
+        {"bootstrap": {"level": 1.5}},
+        ["['bootstrap']['level']", "greater than the maximum of 0.999"],
+    ),
+    ("negative-seed", {"base_seed": -1}, ["['base_seed']", "less than the minimum of 0"]),
+    (
+        "infinite-noise",
+        {"triangulation": {"nominal": {"sigma_px": float("inf")}}},
+        ["['triangulation']['nominal']['sigma_px']", "greater than the maximum of 10"],
+    ),
+]
+
+# the same, for constraints the pipeline does not check before running (strict xfails)
+MISSING_CHECKS = [
+    (
+        "nan-in-sweep",
+        {"triangulation": {"sweeps": {"sigma_px": [float("nan"), 0.5]}}},
+        ["triangulation", "sweeps", "sigma_px", "finite"],
+    ),
+    ("more-chunks-than-trials", {"dlt": {"trials": 1, "chunks": 2}}, ["dlt", "chunks", "trials"]),
+    (
+        "headline-point-not-in-sweep",
+        {"dlt": {"headline": {"sweep": "sigma_px", "x": 0.77}}},
+        ["dlt", "headline", "0.77"],
+    ),
+]
+
+
+def _dry_run(work: Path, case) -> tuple[str, subprocess.CompletedProcess]:
+    name, override, _ = case
+    cfg = work / "configs" / f"bad-{name}.yaml"
+    cfg.write_text(yaml.safe_dump(override))
+    cmd = [SNAKEMAKE, "-n", "--configfile", "configs/smoke.yaml", str(cfg.relative_to(work))]
+    return name, subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def dry_runs(tmp_path_factory):
+    """Dry runs of every bad config in one workflow copy, two at a time."""
+    work = make_workdir(tmp_path_factory.mktemp("bad-configs"))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = dict(pool.map(lambda case: _dry_run(work, case), BAD_CONFIGS + MISSING_CHECKS))
+    return work, results
+
+
+def _check_rejected(dry_runs, case) -> None:
+    work, results = dry_runs
+    name, _, words = case
+    res = results[name]
+    out = res.stdout + res.stderr
+    assert res.returncode != 0, f"{name}: the bad config was accepted\n{out[-2000:]}"
+    assert not (work / "results").exists(), "a job ran"
+    missing = [w for w in words if w not in out]
+    assert not missing, f"{name}: the message lacks {missing}:\n{out[-2000:]}"
+
+
+@pytest.mark.parametrize("case", BAD_CONFIGS, ids=[c[0] for c in BAD_CONFIGS])
+def test_a_bad_config_fails_before_any_job_naming_the_key(dry_runs, case):
+    _check_rejected(dry_runs, case)
+
+
+@pytest.mark.xfail(strict=True, reason="missing check before the jobs run (see the audit report)")
+@pytest.mark.parametrize("case", MISSING_CHECKS, ids=[c[0] for c in MISSING_CHECKS])
+def test_a_bad_config_the_schema_cannot_express(dry_runs, case):
+    _check_rejected(dry_runs, case)
+
+
+def test_the_good_config_passes_the_dry_run(dry_runs):
+    work, _ = dry_runs
+    res = subprocess.run(
+        [SNAKEMAKE, "-n", "--configfile", "configs/smoke.yaml"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
