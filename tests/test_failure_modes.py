@@ -184,7 +184,6 @@ def test_triangulate_behind_camera(fn):
     assert_masked(fn(P1, P2, uv1, uv2, errors="mask"), np.array([True, False]))
 
 
-@pytest.mark.xfail(strict=True, reason="paper.triangulate has no cheirality check (see report)")
 def test_triangulate_behind_camera_paper():
     uv1, uv2 = _behind_both()
     with pytest.raises(DegenerateGeometryError, match="behind"):

@@ -1,5 +1,7 @@
 """Intrinsics, look_at, fixed cameras, stereo rigs and visibility (eyebench.scenes.cameras)."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -74,9 +76,10 @@ def test_look_at_straight_down_is_a_valid_rotation():
     R = T[:3, :3]
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     np.testing.assert_allclose(R[:, 1], [0.0, 0.0, -1.0], atol=1e-12)
-    # straight down is the paper angles' gimbal lock (phi = -pi/2): scipy warns, and picks
-    # theta, psi with the same rotation
-    with pytest.warns(UserWarning, match="Gimbal lock"):
+    # straight down is the paper angles' gimbal lock (phi = -pi/2): eyebench silences scipy's
+    # warning, and scipy picks theta, psi with the same rotation
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         cam = camera_from_pose(T, HAND_INTRINSICS)
     np.testing.assert_allclose(cam.cam2base, T, atol=1e-12)
     np.testing.assert_allclose(

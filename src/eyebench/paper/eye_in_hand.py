@@ -28,6 +28,7 @@ the closed form of their difference.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -164,7 +165,11 @@ def paper_angles_from_matrix(R) -> tuple[float, float, float]:
     R = check_matrix(R, "R", (3, 3))
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) <= 0:
         raise ValueError("R: expected a proper rotation matrix (orthonormal, det = +1)")
-    theta, phi, minus_psi = Rotation.from_matrix(R).as_euler("ZXY")
+    with warnings.catch_warnings():
+        # at phi = +-pi/2 scipy warns of gimbal lock; the choice it makes is documented above
+        # and round-trips exactly (tests/test_paper_eye_in_hand.py)
+        warnings.simplefilter("ignore", UserWarning)
+        theta, phi, minus_psi = Rotation.from_matrix(R).as_euler("ZXY")
     return float(theta), float(phi), float(-minus_psi)
 
 

@@ -262,7 +262,8 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     Raises
     ------
     DegenerateGeometryError
-        The two rays are parallel (including a zero baseline).
+        The two rays are parallel (including a zero baseline), or the least-squares point lies
+        behind one of the cameras.
 
     Notes
     -----
@@ -314,8 +315,16 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     out[:, 0] = (c00 * r0 + c01 * r1 + c02 * r2) / det * s0
     out[:, 1] = (c01 * r0 + c11 * r1 + c12 * r2) / det * s1
     out[:, 2] = (c02 * r0 + c12 * r1 + c22 * r2) / det * s2
+    # cheirality, as in locate_with_known: in front iff det(M) * (P[2] . X) > 0, any scale of P
+    front = np.ones(n, bool)
+    for P in (P1, P2):
+        front &= np.sign(np.linalg.det(P[:, :3])) * (out @ P[2, :3] + P[2, 3]) > 0
+    behind = ~parallel & ~front
     return finish(
         out,
         errors,
-        [(parallel, "triangulate: the two rays are parallel (or the baseline is zero)")],
+        [
+            (parallel, "triangulate: the two rays are parallel (or the baseline is zero)"),
+            (behind, "triangulate: the triangulated point lies behind a camera"),
+        ],
     )
