@@ -11,7 +11,7 @@ from datetime import timedelta
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -157,15 +157,6 @@ def call(fn, *args, shape=None, ik=False, **kwargs):
     return out
 
 
-def huge(x) -> bool:
-    """Numbers beyond 1e50 (the overflow defects listed in KNOWN_DEFECTS)."""
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        return False
-    return bool(np.any(np.abs(a[np.isfinite(a)]) > 1e50))
-
-
 def n_rows(a):
     return a.shape[0] if isinstance(a, np.ndarray) and a.ndim == 2 and a.shape[1] == 3 else None
 
@@ -188,14 +179,13 @@ def n_rows(a):
 def test_intrinsics_hostile(vals):
     intr = call(scenes.Intrinsics, *vals)
     if intr is not None:
-        assume(np.all(np.isfinite(intr.K)))  # else KNOWN_DEFECTS "Intrinsics-K-overflows"
+        assert np.all(np.isfinite(intr.K)) and np.linalg.det(intr.K) != 0
         assert intr.width >= 1 and intr.height >= 1
 
 
 @SETTINGS
 @given(eye=vec(3), target=vec(3), roll=scalar(-4.0, 4.0))
 def test_look_at_hostile(eye, target, roll):
-    assume(not (huge(eye) or huge(target)))  # KNOWN_DEFECTS "look_at-huge-eye"
     T = call(scenes.look_at, eye, target, roll, shape=(4, 4))
     if T is not None:
         np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-9)
@@ -210,7 +200,6 @@ def test_camera_from_pose_hostile(T, intr):
 @SETTINGS
 @given(eye=vec(3), target=vec(3), intr=intrinsics, roll=scalar(-4.0, 4.0))
 def test_fixed_camera_hostile(eye, target, intr, roll):
-    assume(not (huge(eye) or huge(target)))  # KNOWN_DEFECTS "look_at-huge-eye"
     call(scenes.fixed_camera, eye, target, intr, roll)
 
 
@@ -240,12 +229,15 @@ def test_camera_points_hostile(cam, X):
     call(scenes.camera_points, cam, X, shape=(n, 3) if n is not None else None)
 
 
-# Distortion vectors of a size OpenCV accepts; other sizes are KNOWN_DEFECTS below.
-dist_vectors = st.one_of(
-    st.none(),
-    st.just(np.zeros(5)),
-    st.just([-0.2, 0.05, 0.0, 0.0]),
-    hnp.arrays(np.float64, st.sampled_from([4, 5, 8]), elements=st.floats(-1.0, 1.0)),
+# Distortion vectors of a size OpenCV accepts (4, 5, 8, 12, 14), or hostile ones.
+dist_vectors = hostile_or(
+    st.one_of(
+        st.none(),
+        st.just(np.zeros(5)),
+        st.just([-0.2, 0.05, 0.0, 0.0]),
+        hnp.arrays(np.float64, st.sampled_from([4, 5, 8, 12, 14]), elements=st.floats(-1.0, 1.0)),
+    ),
+    any_array(),
 )
 
 
@@ -312,7 +304,7 @@ def test_fk_and_friends_hostile(q):
     q=Q_GOOD,
     target=hostile_or(Q_GOOD.map(scenes.PUMA560.fk), any_array()),
     q0=joint_angles,
-    restarts=hostile_or(st.integers(0, 2), st.sampled_from([-1, 9])),  # None: KNOWN_DEFECTS
+    restarts=hostile_or(st.integers(0, 2), st.sampled_from([-1, 9, None, 1.0, "1", True])),
     tol=scalar(1e-9, 1e-6),
 )
 def test_ik_hostile(q, target, q0, restarts, tol):
@@ -397,7 +389,6 @@ def test_seam_spline_hostile(control, n, height):
     kind=st.sampled_from([None, "line", "arc", "spline", "zigzag", 3]),
 )
 def test_random_planar_seam_hostile(rng, center, size, height, n, kind):
-    assume(not huge(size))  # KNOWN_DEFECTS "random_planar_seam-huge-size"
     call(scenes.random_planar_seam, rng, center, size, height, n, kind)
 
 
@@ -411,7 +402,6 @@ def test_random_planar_seam_hostile(rng, center, size, height, n, kind):
     kind=st.sampled_from(["spline", "saddle", "helix", None]),
 )
 def test_seam_spatial_hostile(n, rng, center, size, depth, kind):
-    assume(not huge(size))  # KNOWN_DEFECTS "seam_spatial-huge-size"
     call(scenes.seam_spatial, n, rng, center, size, depth, kind)
 
 
@@ -429,7 +419,6 @@ def test_rig_3d_hostile(rng, n, center, extent):
 @SETTINGS
 @given(rows=count(2, 12), cols=count(2, 12), square=scalar(1.0, 100.0))
 def test_chessboard_hostile(rows, cols, square):
-    assume(not huge(square))  # KNOWN_DEFECTS "chessboard-huge-square"
     call(scenes.chessboard, rows, cols, square)
 
 
@@ -497,7 +486,6 @@ def test_add_pixel_noise_hostile(uv, sigma, rng):
     k2=scalar(-0.5, 0.5),
 )
 def test_distort_radial_hostile(cam_or_K, uv, k1, k2):
-    assume(not (huge(uv) or huge(k1) or huge(k2)))  # KNOWN_DEFECTS "distort_radial-overflow"
     call(
         scenes.distort_radial,
         cam_or_K,
@@ -569,10 +557,9 @@ def test_the_success_paths_are_reachable():
     assert scenes.seam_spatial(10, rng).shape == (10, 3)
 
 
-# Defects found by the tests above whose fix is in eyebench.scenes (not owned by this file's
-# author; the fixes are proposed in the audit report). strict: once fixed, the xfail turns
-# into a failure and the case is to be moved into the passing tests.
-KNOWN_DEFECTS = [
+# Defects found by the tests above (project issue 7), now fixed in eyebench.scenes: each
+# call must raise a ValueError naming the problem.
+FIXED_DEFECTS = [
     pytest.param(
         lambda: scenes.true_pixels(CAM, np.zeros((1, 3)), np.zeros(3)),
         id="true_pixels-dist-of-3-gives-cv2.error",
@@ -608,12 +595,10 @@ KNOWN_DEFECTS = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="defect in eyebench.scenes, fix proposed in the report")
-@pytest.mark.parametrize("call_", KNOWN_DEFECTS)
-def test_known_scene_defects(call_):
-    with pytest.raises(ValueError):
-        out = call_()
-        assert np.all(np.isfinite(out)), "non-finite output for hostile input"  # pragma: no cover
+@pytest.mark.parametrize("call_", FIXED_DEFECTS)
+def test_fixed_scene_defects(call_):
+    with pytest.raises(ValueError, match=r"\w"):
+        call_()
 
 
 def test_absurd_counts_are_refused_not_allocated():

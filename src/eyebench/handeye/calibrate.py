@@ -20,6 +20,9 @@ It is converted to the paper camera frame (optical axis +Y) by
 
 Failure modes, each raised (never returned as a plausible number):
 
+- input poses that are not rigid transforms (rotation part not a proper rotation to
+  :data:`ROTATION_TOL`, last row not ``(0, 0, 0, 1)``, non-finite or beyond 1e9 mm):
+  ``ValueError`` (:func:`check_poses`), before anything is computed from them;
 - fewer than 3 poses, fewer than 2 motions with a rotation, or all relative rotations about
   parallel axes (:func:`check_motion_set`): ``DegenerateGeometryError`` before OpenCV is called
   (``AX = XB`` then leaves a rotation about that axis, or a translation along it, free);
@@ -32,6 +35,7 @@ Failure modes, each raised (never returned as a plausible number):
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import cv2
@@ -43,6 +47,7 @@ from eyebench._checks import check_array, check_choice, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.baselines import CalibrationResult, calibrate_opencv
 from eyebench.paper import PAPER_CAM_FROM_CV
+from eyebench.scenes._validate import check_lengths
 
 __all__ = [
     "HAND_EYE_METHODS",
@@ -53,6 +58,7 @@ __all__ = [
     "calibrate_camera_views",
     "calibrate_hand_eye",
     "check_motion_set",
+    "check_poses",
     "cv_from_paper_pose",
     "paper_from_cv_pose",
     "pose_error",
@@ -90,6 +96,46 @@ MAX_F_DEVIATION = 0.2
 _CV_FROM_PAPER_H = np.eye(4)
 _CV_FROM_PAPER_H[:3, :3] = PAPER_CAM_FROM_CV
 
+#: Largest ``|R^T R - I|`` of an input pose's rotation part. Poses from forward kinematics,
+#: ``cv2.Rodrigues`` or a matrix inverse are orthonormal to ~1e-15; OpenCV's hand-eye solvers
+#: and ``Rotation.from_matrix`` would silently re-orthonormalise anything else.
+ROTATION_TOL = 1e-6
+
+
+def check_poses(T, name: str, n: int = -1) -> np.ndarray:
+    """Rigid transforms of shape (V, 4, 4) (``V = n`` unless -1), float64, or ValueError.
+
+    Each rotation part must be a proper rotation (``|R^T R - I| <= ROTATION_TOL``,
+    ``det R > 0``), each last row ``(0, 0, 0, 1)``, each translation within
+    ``eyebench.scenes``' length bound (1e9 mm).
+    """
+    T = check_array(T, name, (n, 4, 4))
+    if len(T) == 0:
+        return T
+    R = T[:, :3, :3]
+    # huge entries overflow R^T R to inf or NaN: those are no rotations either
+    with np.errstate(over="ignore", invalid="ignore"):
+        err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(1, 2))
+        det = np.linalg.det(R)
+    bad = np.flatnonzero(~(err <= ROTATION_TOL) | ~(det > 0))
+    if bad.size:
+        k = bad[0]
+        raise ValueError(
+            f"{name}: {bad.size} rotation part(s) are not proper rotations (pose {k}: "
+            f"|R^T R - I| = {err[k]:.2e}, det = {det[k]:.6g})"
+        )
+    last = np.abs(T[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
+    if np.any(last > 1e-9):
+        k = int(np.argmax(last))
+        raise ValueError(f"{name}: last row must be (0, 0, 0, 1), pose {k} has {T[k, 3]}")
+    check_lengths(T[:, :3, 3], f"{name} translations")
+    return T
+
+
+def _check_pose(T, name: str) -> np.ndarray:
+    """One rigid transform, shape (4, 4) (see :func:`check_poses`)."""
+    return check_poses(check_array(T, name, (4, 4))[None], name)[0]
+
 
 def paper_from_cv_pose(T_cv) -> np.ndarray:
     """Pose of the paper camera frame from that of the OpenCV camera frame.
@@ -104,12 +150,12 @@ def paper_from_cv_pose(T_cv) -> np.ndarray:
     ndarray, shape (..., 4, 4)
         ``cam2X`` of the paper camera frame (+Y optical axis): ``T_cv @ H^T``.
     """
-    return np.asarray(T_cv, dtype=float) @ _CV_FROM_PAPER_H.T
+    return check_array(T_cv, "T_cv", (4, 4), batch=True) @ _CV_FROM_PAPER_H.T
 
 
 def cv_from_paper_pose(T_paper) -> np.ndarray:
     """The inverse of :func:`paper_from_cv_pose`: ``T_paper @ H``, shape (..., 4, 4)."""
-    return np.asarray(T_paper, dtype=float) @ _CV_FROM_PAPER_H
+    return check_array(T_paper, "T_paper", (4, 4), batch=True) @ _CV_FROM_PAPER_H
 
 
 def pose_error(T_est, T_true) -> tuple[float, float]:
@@ -117,7 +163,8 @@ def pose_error(T_est, T_true) -> tuple[float, float]:
 
     Parameters
     ----------
-    T_est, T_true : array-like, shape (4, 4)
+    T_est, T_true : array-like, shape (4, 4), mm
+        Rigid transforms (:func:`check_poses`).
 
     Returns
     -------
@@ -126,8 +173,8 @@ def pose_error(T_est, T_true) -> tuple[float, float]:
     trans : float, mm
         ``|t_est - t_true|``.
     """
-    T_est = np.asarray(T_est, dtype=float)
-    T_true = np.asarray(T_true, dtype=float)
+    T_est = _check_pose(T_est, "T_est")
+    T_true = _check_pose(T_true, "T_true")
     rot = Rotation.from_matrix(T_true[:3, :3].T @ T_est[:3, :3]).magnitude()
     return float(rot), float(np.linalg.norm(T_est[:3, 3] - T_true[:3, 3]))
 
@@ -152,9 +199,23 @@ def rms_flagged(
     bool
         True also for a non-finite RMS.
     """
+    # rms may be NaN or inf (flagged below), so check_scalar does not apply
+    if (
+        isinstance(rms, bool)
+        or not isinstance(rms, numbers.Real | np.number)
+        or np.iscomplexobj(rms)
+    ):
+        raise ValueError(f"rms: expected a real number, got {type(rms).__name__} {rms!r}")
+    sigma_px = check_scalar(sigma_px, "sigma_px")
+    if sigma_px < 0:
+        raise ValueError(f"sigma_px: expected a standard deviation >= 0, got {sigma_px}")
+    factor = check_scalar(factor, "factor")
+    floor_px = check_scalar(floor_px, "floor_px")
     if not np.isfinite(rms):
         return True
-    return bool(rms > factor * np.sqrt(2.0) * float(sigma_px) + floor_px)
+    # a huge factor or sigma makes the threshold inf: nothing is flagged, which is the answer
+    with np.errstate(over="ignore", invalid="ignore"):
+        return bool(rms > factor * np.sqrt(2.0) * sigma_px + floor_px)
 
 
 @dataclass(frozen=True, eq=False)
@@ -265,15 +326,22 @@ def check_motion_set(flange2base, parallel_tol: float = PARALLEL_TOL) -> None:
     flange2base : array-like, shape (V, 4, 4), mm
         Reported robot poses.
     parallel_tol : float
-        Tolerance of the parallel-axis test (see :data:`PARALLEL_TOL`).
+        Tolerance of the parallel-axis test (see :data:`PARALLEL_TOL`), in [0, 1).
 
     Raises
     ------
     DegenerateGeometryError
         Fewer than 3 poses, fewer than 2 relative motions with a rotation, or the rotation
         axes of all relative motions (in the flange frame) parallel.
+    ValueError
+        ``flange2base`` not a stack of rigid transforms (:func:`check_poses`), or a bad
+        ``parallel_tol``.
     """
-    T = check_array(flange2base, "flange2base", (-1, 4, 4))
+    T = check_poses(flange2base, "flange2base")
+    parallel_tol = check_scalar(parallel_tol, "parallel_tol")
+    # s[1] <= s[0] always: a tolerance of 1 or more would refuse every motion set
+    if not 0.0 <= parallel_tol < 1.0:
+        raise ValueError(f"parallel_tol: expected a tolerance in [0, 1), got {parallel_tol}")
     if T.shape[0] < 3:
         raise DegenerateGeometryError(
             f"hand-eye calibration needs at least 3 poses (2 motions), got {T.shape[0]}"
@@ -372,12 +440,15 @@ def calibrate_hand_eye(
     ------
     DegenerateGeometryError
         Degenerate motion set (:func:`check_motion_set`).
+    ValueError
+        Poses that are not rigid transforms (:func:`check_poses`), mismatched counts, an
+        unknown ``method`` or a bad ``parallel_tol``.
     RuntimeError
         OpenCV raised, returned non-finite output, or returned its silent ``R = I, t = 0``.
     """
     check_choice(method, "method", METHODS)
-    G = check_array(flange2base, "flange2base", (-1, 4, 4))
-    B = check_array(board2cam_cv, "board2cam_cv", (G.shape[0], 4, 4))
+    G = check_poses(flange2base, "flange2base")
+    B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
     check_motion_set(G, parallel_tol)
     try:
         if method in HAND_EYE_METHODS:

@@ -33,6 +33,7 @@ from scipy.spatial.transform import Rotation
 from eyebench import scenes
 from eyebench._checks import check_array, check_matrix, check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
+from eyebench.handeye.calibrate import check_poses
 
 #: Default range of the measurement camera's tilt from straight down, rad.
 MEASUREMENT_TILTS = (float(np.deg2rad(10.0)), float(np.deg2rad(30.0)))
@@ -213,8 +214,14 @@ def rotation_spread(flange2base) -> float:
     -------
     float, rad
         NaN for fewer than 2 poses.
+
+    Raises
+    ------
+    ValueError
+        ``flange2base`` not a stack of rigid transforms
+        (:func:`eyebench.handeye.calibrate.check_poses`).
     """
-    T = np.asarray(flange2base, dtype=float)
+    T = check_poses(flange2base, "flange2base")
     if T.shape[0] < 2:
         return float("nan")
     i, j = np.triu_indices(T.shape[0], k=1)

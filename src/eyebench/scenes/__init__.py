@@ -10,7 +10,10 @@ eye_in_hand  the weld-seam eye-in-hand scene drawn per trial
 
 All lengths are mm, angles rad, pixels px; frames and camera axes follow docs/conventions.md
 (paper camera optical axis +Y, ``cam2base = [[R, lens], [0, 1]]``). Every generator takes an
-explicit ``numpy.random.Generator`` named ``rng``.
+explicit ``numpy.random.Generator`` named ``rng``. Scene lengths (coordinates, sizes, radii,
+distances) are refused beyond 1e9 mm and counts beyond 1e7 (``_validate.MAX_LENGTH``,
+``MAX_COUNT``): far beyond any robot cell, and where squares and products of them would
+overflow or the arrays not fit in memory.
 """
 
 from eyebench.scenes.cameras import (

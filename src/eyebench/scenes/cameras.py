@@ -29,10 +29,16 @@ import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 from numpy.typing import ArrayLike
 
-from eyebench._checks import check_points, check_scalar
+from eyebench._checks import check_array, check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera, image_distance, paper_camera_from_cam2base
-from eyebench.scenes._validate import check_camera, check_transform, vector3
+from eyebench.scenes._validate import (
+    check_camera,
+    check_count,
+    check_length,
+    check_transform,
+    vector3,
+)
 
 __all__ = [
     "FIXED_INTRINSICS",
@@ -52,6 +58,9 @@ __all__ = [
 #: cv y = -paper Z, cv z = paper Y), docs/conventions.md.
 _PAPER_CAM_FROM_CV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 _PAPER_CAM_FROM_CV.setflags(write=False)
+
+# Smallest focal length in pixels (|Ku f|, |Kv f|) an Intrinsics accepts.
+_MIN_FOCAL_PX = 1e-9
 
 
 @dataclass(frozen=True)
@@ -80,16 +89,24 @@ class Intrinsics:
     height: int
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "f", check_scalar(self.f, "f", positive=True))
-        object.__setattr__(self, "Ku", check_scalar(self.Ku, "Ku", nonzero=True))
-        object.__setattr__(self, "Kv", check_scalar(self.Kv, "Kv", nonzero=True))
-        object.__setattr__(self, "u0", check_scalar(self.u0, "u0"))
-        object.__setattr__(self, "v0", check_scalar(self.v0, "v0"))
+        # Bounded so that K = [[Ku f, 0, u0], [0, -Kv f, v0], [0, 0, 1]] stays finite.
+        object.__setattr__(self, "f", check_length(self.f, "f", positive=True))
+        for name, unit in (("Ku", "px/mm"), ("Kv", "px/mm"), ("u0", "px"), ("v0", "px")):
+            value = check_length(getattr(self, name), name, unit=unit)
+            object.__setattr__(self, name, value)
+        for name in ("Ku", "Kv"):
+            # The focal length in pixels; far below one pixel (or underflowing to zero) K is
+            # singular in float64.
+            if not abs(getattr(self, name) * self.f) >= _MIN_FOCAL_PX:
+                raise ValueError(
+                    f"{name}: expected |{name} f| >= {_MIN_FOCAL_PX:g} px, got "
+                    f"{name} = {getattr(self, name)}, f = {self.f}"
+                )
         for name in ("width", "height"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
                 raise ValueError(f"{name}: expected a positive integer, got {value!r}")
-            object.__setattr__(self, name, int(value))
+            object.__setattr__(self, name, check_count(value, name, 1))
 
     @property
     def K(self) -> np.ndarray:
@@ -263,8 +280,8 @@ def stereo_rig(
     -------
     cam1, cam2 : PaperCamera
     """
-    baseline = check_scalar(baseline, "baseline", positive=True)
-    distance = check_scalar(distance, "distance", positive=True)
+    baseline = check_length(baseline, "baseline", positive=True)
+    distance = check_length(distance, "distance", positive=True)
     intr = check_intrinsics(intr)
     center = vector3(center, "center")
     fwd = vector3(direction, "direction")
@@ -312,6 +329,27 @@ def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rvec, base2cam_cv[:3, 3].copy(), K
 
 
+#: Lengths of a distortion vector that ``cv2.projectPoints`` accepts.
+DIST_COEFF_SIZES = (4, 5, 8, 12, 14)
+
+
+def check_dist_coeffs(dist_coeffs) -> np.ndarray:
+    """OpenCV distortion coefficients, shape (4,), (5,), (8,), (12,) or (14,); None: zeros (5,)."""
+    if dist_coeffs is None:
+        return np.zeros(5)
+    try:
+        flat = np.ravel(dist_coeffs)
+    except (TypeError, ValueError) as exc:  # ragged lists and the like
+        raise ValueError(f"dist_coeffs: cannot be read as a numeric array ({exc})") from exc
+    dist = check_array(flat, "dist_coeffs", (-1,))
+    if dist.size not in DIST_COEFF_SIZES:
+        raise ValueError(
+            f"dist_coeffs: expected {', '.join(map(str, DIST_COEFF_SIZES))} coefficients, "
+            f"got {dist.size}"
+        )
+    return dist
+
+
 def true_pixels(
     cam: PaperCamera, points: ArrayLike, dist_coeffs: ArrayLike | None = None
 ) -> np.ndarray:
@@ -326,21 +364,32 @@ def true_pixels(
     cam : PaperCamera
     points : array-like, shape (N, 3), mm
         Base coordinates.
-    dist_coeffs : array-like, shape (4,), (5,), ... or None
+    dist_coeffs : array-like, shape (4,), (5,), (8,), (12,), (14,) or None
         OpenCV distortion coefficients ``(k1, k2, p1, p2[, k3, ...])``; None: no distortion.
 
     Returns
     -------
     uv : ndarray, shape (N, 2), pixels
+
+    Raises
+    ------
+    DegenerateGeometryError
+        If a pixel comes out non-finite (coordinates or distortion too large).
     """
     cam = check_camera(cam)
     points = check_points(points)
     if len(points) == 0:
         return np.zeros((0, 2))
     rvec, tvec, K = _cv_pose(cam)
-    dist = np.zeros(5) if dist_coeffs is None else np.asarray(dist_coeffs, dtype=float).ravel()
+    dist = check_dist_coeffs(dist_coeffs)
     uv, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, tvec, K, dist)
-    return uv.reshape(-1, 2).astype(np.float64)
+    uv = uv.reshape(-1, 2).astype(np.float64)
+    if not np.all(np.isfinite(uv)):
+        raise DegenerateGeometryError(
+            f"true_pixels: {int(np.sum(~np.isfinite(uv).all(axis=1)))} point(s) project to "
+            "non-finite pixels (coordinates or distortion too large)"
+        )
+    return uv
 
 
 def in_view(

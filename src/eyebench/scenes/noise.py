@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from eyebench._checks import check_array, check_matrix, check_scalar, check_uv
+from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera
 from eyebench.scenes._validate import check_rng
 from eyebench.scenes.cameras import Intrinsics, _K_from
@@ -81,16 +82,30 @@ def distort_radial(
     Returns
     -------
     uv_distorted : ndarray, same shape as ``uv``, pixels
+
+    Raises
+    ------
+    DegenerateGeometryError
+        If a distorted pixel overflows to a non-finite value.
     """
     K = _camera_matrix(cam_or_K)
     uv = check_uv(uv, batch=True)
     k1 = check_scalar(k1, "k1")
     k2 = check_scalar(k2, "k2")
     homog = np.concatenate([uv, np.ones(uv.shape[:-1] + (1,))], axis=-1)
-    xy = (homog @ np.linalg.inv(K).T)[..., :2]
-    r2 = np.sum(xy**2, axis=-1, keepdims=True)
-    xy_d = xy * (1.0 + k1 * r2 + k2 * r2**2)
-    return xy_d @ K[:2, :2].T + K[:2, 2]
+    # Huge pixels or coefficients overflow r^2 or r^4; that is reported below, not warned.
+    with np.errstate(over="ignore", invalid="ignore"):
+        xy = (homog @ np.linalg.inv(K).T)[..., :2]
+        r2 = np.sum(xy**2, axis=-1, keepdims=True)
+        xy_d = xy * (1.0 + k1 * r2 + k2 * r2**2)
+        uv_d = xy_d @ K[:2, :2].T + K[:2, 2]
+    if not np.all(np.isfinite(uv_d)):
+        bad = int(np.sum(~np.isfinite(uv_d).all(axis=-1)))
+        raise DegenerateGeometryError(
+            f"distort_radial: {bad} pixel(s) distort to non-finite values "
+            f"(pixels or k1 = {k1:g}, k2 = {k2:g} too large)"
+        )
+    return uv_d
 
 
 def perturb(value: float | ArrayLike, sigma: float, rng: np.random.Generator) -> float | np.ndarray:

@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from eyebench._checks import check_array, check_scalar
 from eyebench.paper import PaperCamera
-from eyebench.scenes._validate import check_transform
+from eyebench.scenes._validate import check_count, check_transform
 from eyebench.scenes.cameras import HAND_INTRINSICS, Intrinsics, camera_from_pose
 
 __all__ = [
@@ -239,9 +239,9 @@ class DHRobot:
         q0 = check_array(q0, "q0", (self.n,))
         tol = check_scalar(tol, "tol", positive=True)
         restart_step = check_scalar(restart_step, "restart_step")
-        if not 0 <= int(restarts) <= len(_RESTART_SIGNS):
-            raise ValueError(f"restarts: expected 0..{len(_RESTART_SIGNS)}, got {restarts}")
-        signs = np.resize(_RESTART_SIGNS, (len(_RESTART_SIGNS), self.n))[: int(restarts)]
+        restarts = check_count(restarts, "restarts", 0, len(_RESTART_SIGNS))
+        max_nfev = check_count(max_nfev, "max_nfev", 1)
+        signs = np.resize(_RESTART_SIGNS, (len(_RESTART_SIGNS), self.n))[:restarts]
         seeds = [q0] + [q0 + restart_step * s for s in signs]
         p_t, R_t = target[:3, 3], target[:3, :3]
 
@@ -263,7 +263,7 @@ class DHRobot:
                 xtol=1e-15,
                 ftol=1e-15,
                 gtol=1e-15,
-                max_nfev=int(max_nfev),
+                max_nfev=max_nfev,
             )
             T = self.fk(sol.x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))

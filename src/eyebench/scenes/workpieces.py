@@ -23,7 +23,15 @@ from scipy.interpolate import make_interp_spline
 from eyebench._checks import check_array, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera
-from eyebench.scenes._validate import check_camera, check_count, check_rng, vector3
+from eyebench.scenes._validate import (
+    MAX_COUNT,
+    check_camera,
+    check_count,
+    check_length,
+    check_lengths,
+    check_rng,
+    vector3,
+)
 from eyebench.scenes.cameras import (
     FIXED_INTRINSICS,
     HAND_INTRINSICS,
@@ -54,7 +62,7 @@ _TILT_RANGE = (np.deg2rad(20.0), np.deg2rad(45.0))
 def _vector2(x, name: str) -> np.ndarray:
     if np.ndim(x) != 1 or np.shape(x)[0] != 2:
         raise ValueError(f"{name}: expected shape (2,), got {np.shape(x)}")
-    return check_array(x, name, (2,))
+    return check_lengths(check_array(x, name, (2,)), name)
 
 
 def _at_height(xy: np.ndarray, height: float) -> np.ndarray:
@@ -109,11 +117,11 @@ def seam_arc(
     points : ndarray, shape (n, 3), mm
     """
     center = _vector2(center, "center")
-    radius = check_scalar(radius, "radius", positive=True)
+    radius = check_length(radius, "radius", positive=True)
     start_angle = check_scalar(start_angle, "start_angle")
     stop_angle = check_scalar(stop_angle, "stop_angle")
     n = check_count(n, "n", 2)
-    height = check_scalar(height, "height")
+    height = check_length(height, "height")
     if start_angle == stop_angle:
         raise ValueError("start_angle, stop_angle: the arc has zero length")
     a = np.linspace(start_angle, stop_angle, n)
@@ -155,9 +163,11 @@ def seam_spline(control_xy: ArrayLike, n: int, height: float) -> np.ndarray:
     -------
     points : ndarray, shape (n, 3), mm
     """
-    control_xy = check_array(control_xy, "control_xy", (-1, 2), min_rows=2)
+    control_xy = check_lengths(
+        check_array(control_xy, "control_xy", (-1, 2), min_rows=2), "control_xy"
+    )
     n = check_count(n, "n", 2)
-    height = check_scalar(height, "height")
+    height = check_length(height, "height")
     return _at_height(_spline_through(control_xy, n, "control_xy"), height)
 
 
@@ -199,8 +209,8 @@ def random_planar_seam(
     """
     rng = check_rng(rng)
     center = _vector2(center, "center")
-    size = check_scalar(size, "size", positive=True)
-    height = check_scalar(height, "height")
+    size = check_length(size, "size", positive=True)
+    height = check_length(height, "height")
     n = check_count(n, "n", 2)
     if kind is None:
         kind = SEAM_KINDS[rng.integers(len(SEAM_KINDS))]
@@ -262,8 +272,8 @@ def seam_spatial(
     n = check_count(n, "n", 4)
     rng = check_rng(rng)
     center = vector3(center, "center")
-    size = check_scalar(size, "size", positive=True)
-    depth = check_scalar(depth, "depth", positive=True)
+    size = check_length(size, "size", positive=True)
+    depth = check_length(depth, "depth", positive=True)
     if kind not in ("spline", "saddle"):
         raise ValueError(f"kind: expected 'spline' or 'saddle', got {kind!r}")
     direction = rng.uniform(-np.pi, np.pi)
@@ -308,7 +318,7 @@ def rig_3d(rng: np.random.Generator, n: int, center: ArrayLike, extent: ArrayLik
     n = check_count(n, "n", 6)
     center = vector3(center, "center")
     if np.ndim(extent) == 0:
-        extent = np.full(3, check_scalar(extent, "extent"))
+        extent = np.full(3, check_length(extent, "extent"))
     extent = vector3(extent, "extent")
     if np.any(extent <= 0):
         raise ValueError(f"extent: expected positive edge lengths, got {extent}")
@@ -337,7 +347,9 @@ def chessboard(rows: int, cols: int, square: float) -> np.ndarray:
     """
     rows = check_count(rows, "rows", 2)
     cols = check_count(cols, "cols", 2)
-    square = check_scalar(square, "square", positive=True)
+    square = check_length(square, "square", positive=True)
+    if rows * cols > MAX_COUNT:
+        raise ValueError(f"rows, cols: {rows} x {cols} corners exceed the maximum of {MAX_COUNT}")
     j, i = np.meshgrid(np.arange(cols), np.arange(rows))
     return np.column_stack([j.ravel() * square, i.ravel() * square, np.zeros(rows * cols)])
 
