@@ -15,7 +15,10 @@ Issue 7 asks for (section "Determinism and resumption"):
   aggregated;
 - aggregation refuses to mix results of different configs or code versions.
 
-Tests of requirements the pipeline does not meet yet are strict xfails naming what is missing.
+Every intermediate parquet file has a checksum file (``<file>.sha256``): the workflow deletes
+(and so rebuilds) a damaged one before it builds its DAG, and every read verifies it. Tests of
+requirements the pipeline does not meet yet would be strict xfails naming what is missing;
+there are none left.
 """
 
 import io
@@ -33,6 +36,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 import yaml
+from snakemake.utils import update_config, validate
 
 import eyebench
 from eyebench.study import tidy
@@ -81,6 +85,15 @@ def write_tiny(work: Path, extra: dict | None = None) -> None:
     for study, section in (extra or {}).items():
         cfg.setdefault(study, {}).update(section)
     (work / "configs" / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+
+
+def tiny_config() -> dict:
+    """The config the TINY runs see: default + smoke + TINY merged, schema defaults set."""
+    cfg = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
+    update_config(cfg, yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
+    update_config(cfg, yaml.safe_load(yaml.safe_dump(TINY)))
+    validate(cfg, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))
+    return cfg
 
 
 def snakemake_cmd(*args: str, cores: int = 2) -> list[str]:
@@ -235,17 +248,12 @@ def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path, s
         res = subprocess.run(snakemake_cmd("--unlock"), cwd=work, capture_output=True, text=True)
         assert res.returncode == 0, res.stderr[-2000:]
     # a chunk written (atomically, so whole) but not yet marked complete when the signal came
-    # makes a plain restart stop with IncompleteFilesException; --rerun-incomplete redoes it
-    # (see test_a_plain_restart_needs_no_flags)
-    run_ok(work, "--rerun-incomplete")
+    # would make a restart stop with IncompleteFilesException; the workflow profile sets
+    # rerun-incomplete, so a plain restart redoes it (see test_a_plain_restart_needs_no_flags)
+    run_ok(work)
     assert_same_tables(work, baseline[1])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="missing: profiles/default does not set rerun-incomplete, so a restart after an "
-    "interruption may stop with IncompleteFilesException (see the audit report)",
-)
 def test_a_plain_restart_needs_no_flags():
     profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
     assert profile.get("rerun-incomplete") is True
@@ -279,23 +287,25 @@ def _clone(baseline, dst: Path) -> Path:
     return dst
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="missing: chunk files are not validated on read (no checksum); Snakemake keeps the "
-    "damaged chunk (its mtime is newer, not its content checked) and the merge fails or "
-    "aggregates it (see the audit report)",
+@pytest.mark.parametrize(
+    "damage", ["truncated", "corrupted", "no-checksum", "truncated-tidy-table"]
 )
-@pytest.mark.parametrize("damage", ["truncated", "corrupted"])
 def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
+    """A damaged chunk (or tidy table) is deleted at DAG time, with a warning, and rebuilt."""
     work = _clone(baseline, tmp_path / "damaged")
-    victim = chunk_files(work)[1]
+    victim = work / TABLES[0] if damage == "truncated-tidy-table" else chunk_files(work)[1]
     data = victim.read_bytes()
-    if damage == "truncated":
+    if damage.startswith("truncated"):
         victim.write_bytes(data[: len(data) // 2])
-    else:  # the worst case: one flipped byte that parquet reads without complaint
+    elif damage == "corrupted":  # the worst case: one flipped byte that parquet reads silently
         victim.write_bytes(silently_corrupted(data))
-    run_ok(work)
-    assert victim.read_bytes() == data, "the damaged chunk was not rebuilt"
+    else:  # killed between the chunk and its checksum file
+        tidy.checksum_path(victim).unlink()
+    res = run(work)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert f"{victim.relative_to(work)}: " in res.stderr and "rebuilt" in res.stderr
+    assert victim.read_bytes() == data, "the damaged file was not rebuilt"
+    assert tidy.checksum_problem(victim) is None
     assert_same_tables(work, baseline[1])
 
 
@@ -303,6 +313,7 @@ def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
 
 
 def test_every_table_carries_its_provenance(baseline):
+    """Chunks and tidy table: the hash of the study's config scope; summary: with bootstrap."""
     work = baseline[0]
     records = []
     for path in [*chunk_files(work), work / TABLES[0], work / TABLES[4]]:
@@ -315,45 +326,93 @@ def test_every_table_carries_its_provenance(baseline):
         assert len(prov["config_sha256"]) == 64
         assert prov["eyebench_version"] == eyebench.__version__
         assert prov["dependencies"]["numpy"] and prov["dependencies"]["opencv-python-headless"]
-    assert len({p["config_sha256"] for p in records}) == 1, "tables of one run, several configs"
+    cfg = tiny_config()
+    data_hash = tidy.config_hash(tidy.config_scope(cfg, "triangulation"))
+    assert {p["config_sha256"] for p in records[:-1]} == {data_hash}, "one run, several configs"
+    assert records[-1]["config_sha256"] == tidy.config_hash(
+        tidy.config_scope(cfg, "triangulation", bootstrap=True)
+    )
+    assert records[-1]["config_keys"] == ["base_seed", "bootstrap", "triangulation"]
+
+
+def test_editing_another_study_keeps_the_chunks_mergeable(baseline, tmp_path):
+    """Snakemake does not rerun the chunks of an unedited study; they merge with a rebuilt one.
+
+    After an edit of the dlt section, one triangulation chunk is rebuilt (here: it is damaged)
+    and the others are kept: their provenance must still agree, so it may not hash the whole
+    config.
+    """
+    work = _clone(baseline, tmp_path / "edited")
+    lost, *kept = chunk_files(work)
+    lost.write_bytes(lost.read_bytes()[:100])
+    before = {p: p.stat().st_mtime_ns for p in kept}
+    write_tiny(work, {"dlt": {"trials": 7}})
+    run_ok(work)
+    assert {p: p.stat().st_mtime_ns for p in kept} == before, "unedited chunks were rerun"
+    assert_same_tables(work, baseline[1])
+
+
+def _copy_chunks(baseline, tmp_path: Path, n: int | None = None) -> list[Path]:
+    """Copies of the baseline's chunk files (with their checksum files)."""
+    paths = []
+    for i, src in enumerate(chunk_files(baseline[0])[:n]):
+        dst = tmp_path / f"chunk{i}.parquet"
+        shutil.copy2(src, dst)
+        shutil.copy2(tidy.checksum_path(src), tidy.checksum_path(dst))
+        paths.append(dst)
+    return paths
 
 
 def _mixed_chunks(baseline, tmp_path: Path, field: str) -> list[Path]:
     """The baseline's chunk files, one of them rewritten with a different provenance."""
-    paths = []
-    for i, src in enumerate(chunk_files(baseline[0])):
-        dst = tmp_path / f"chunk{i}.parquet"
-        shutil.copy2(src, dst)
-        paths.append(dst)
-    prov = tidy.read_provenance(paths[0])
+    paths = _copy_chunks(baseline, tmp_path)
+    victim = paths[3]
+    prov = tidy.read_provenance(victim)
     if field == "config":
         prov["config_sha256"] = tidy.config_hash({"another": "config"})
     elif field == "eyebench_version":
         prov["eyebench_version"] = "0.0.0-other"
-    else:
+    elif field == "dependencies":
         prov["dependencies"]["numpy"] = "1.0.0"
-    tidy.write_parquet(pd.read_parquet(paths[0]), paths[0], prov)
+    else:
+        prov = None
+    tidy.write_parquet(pd.read_parquet(victim), victim, prov)
+    tidy.write_checksum(victim)  # a whole file: only its provenance is different
     return paths
 
 
 def test_merging_chunks_of_one_provenance_works(baseline, tmp_path):
-    paths = [tmp_path / p.name for p in chunk_files(baseline[0])[:2]]
-    for src, dst in zip(chunk_files(baseline[0])[:2], paths, strict=True):
-        shutil.copy2(src, dst)
+    paths = _copy_chunks(baseline, tmp_path, 2)
     df = merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv")
     assert len(df) == sum(len(pd.read_parquet(p)) for p in paths)
+    assert tidy.read_provenance(tmp_path / "t.parquet") == tidy.read_provenance(paths[0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="missing: merge_chunks / read_tidy do not compare the chunks' provenance records "
-    "(see the audit report)",
+@pytest.mark.parametrize(
+    ("field", "named"),
+    [
+        ("config", "config_sha256"),
+        ("eyebench_version", "eyebench_version"),
+        ("dependencies", "dependencies.numpy"),
+        ("missing", "no provenance record"),
+    ],
 )
-@pytest.mark.parametrize("field", ["config", "eyebench_version", "dependencies"])
-def test_aggregation_refuses_to_mix_provenance(baseline, tmp_path, field):
+def test_aggregation_refuses_to_mix_provenance(baseline, tmp_path, field, named):
     paths = _mixed_chunks(baseline, tmp_path, field)
-    with pytest.raises(ValueError, match="provenance"):
+    with pytest.raises(ValueError, match="provenance") as err:
         merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv")
+    assert "chunk3.parquet" in str(err.value) and named in str(err.value)
+    assert not (tmp_path / "t.parquet").exists()
+
+
+def test_aggregation_refuses_chunks_of_another_config(baseline, tmp_path):
+    """Chunks that agree with each other but not with the config given to the merge."""
+    paths = _copy_chunks(baseline, tmp_path, 2)
+    cfg = tiny_config()
+    merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv", config=cfg)
+    cfg["triangulation"]["n_points"] += 1
+    with pytest.raises(ValueError, match="config_sha256.*another config"):
+        merge_chunks(paths, tmp_path / "u.parquet", tmp_path / "u.csv", config=cfg)
 
 
 # ---- bad configs ---------------------------------------------------------------------------------
@@ -362,7 +421,15 @@ def test_aggregation_refuses_to_mix_provenance(baseline, tmp_path, field):
 # jsonschema's notation and the allowed values or limit)
 BAD_CONFIGS = [
     ("unknown-top-level-key", {"methods": ["paper"]}, ["'methods' was unexpected"]),
-    ("unknown-study-key", {"dlt": {"n_pointz": 8}}, ["['dlt']", "'n_pointz' was unexpected"]),
+    (
+        "unknown-study-key",
+        {"dlt": {"n_pointz": 8}},
+        [
+            "['dlt']",
+            "'n_pointz' was unexpected",
+            "allowed keys: chunks, headline, n_test, nominal, sweeps, trials",
+        ],
+    ),
     (
         "unknown-method-selection",
         {"triangulation": {"methods": ["bogus"]}},
@@ -419,6 +486,21 @@ BAD_CONFIGS = [
         ["['dlt']['sweeps']['n_points'][0]", "less than the minimum of 6"],
     ),
     (
+        "fractional-calibration-points",
+        {"dlt": {"sweeps": {"n_points": [8.0, 7.5]}}},
+        ["['dlt']['sweeps']['n_points'][1]", "is not of type 'integer'"],
+    ),
+    (
+        "fractional-nominal-calibration-points",
+        {"dlt": {"nominal": {"n_points": 7.5}}},
+        ["['dlt']['nominal']['n_points']", "is not of type 'integer'"],
+    ),
+    (
+        "fractional-poses",
+        {"handeye": {"sweeps": {"n_poses": [3.0, 4.5]}}},
+        ["['handeye']['sweeps']['n_poses'][1]", "is not of type 'integer'"],
+    ),
+    (
         "five-locate-calibration-points",
         {"locate": {"n_cal": 5}},
         ["['locate']['n_cal']", "less than the minimum of 6"],
@@ -451,18 +533,27 @@ BAD_CONFIGS = [
     ),
 ]
 
-# the same, for constraints the pipeline does not check before running (strict xfails)
+# the same, for constraints JSON schema cannot express (eyebench.study.plan.check_config)
 MISSING_CHECKS = [
     (
         "nan-in-sweep",
         {"triangulation": {"sweeps": {"sigma_px": [float("nan"), 0.5]}}},
-        ["triangulation", "sweeps", "sigma_px", "finite"],
+        ["config['triangulation']['sweeps']['sigma_px'][0]", "not finite"],
     ),
-    ("more-chunks-than-trials", {"dlt": {"trials": 1, "chunks": 2}}, ["dlt", "chunks", "trials"]),
+    (
+        "nan-nominal",
+        {"locate": {"nominal": {"sigma_px": float("nan")}}},
+        ["config['locate']['nominal']['sigma_px']", "not finite"],
+    ),
+    (
+        "more-chunks-than-trials",
+        {"dlt": {"trials": 1, "chunks": 2}},
+        ["config['dlt']['chunks']", "config['dlt']['trials']", "between 1 and 1"],
+    ),
     (
         "headline-point-not-in-sweep",
         {"dlt": {"headline": {"sweep": "sigma_px", "x": 0.77}}},
-        ["dlt", "headline", "0.77"],
+        ["config['dlt']['headline']['x']", "0.77", "[0.0, 0.5]"],
     ),
 ]
 
@@ -500,7 +591,6 @@ def test_a_bad_config_fails_before_any_job_naming_the_key(dry_runs, case):
     _check_rejected(dry_runs, case)
 
 
-@pytest.mark.xfail(strict=True, reason="missing check before the jobs run (see the audit report)")
 @pytest.mark.parametrize("case", MISSING_CHECKS, ids=[c[0] for c in MISSING_CHECKS])
 def test_a_bad_config_the_schema_cannot_express(dry_runs, case):
     _check_rejected(dry_runs, case)

@@ -5,8 +5,20 @@ import pandas as pd
 import pytest
 
 from eyebench.study._common import Rows
-from eyebench.study.aggregate import SUMMARY_COLUMNS, merge_chunks, readable, summarize_tidy
-from eyebench.study.tidy import write_tidy
+from eyebench.study.aggregate import (
+    SUMMARY_COLUMNS,
+    merge_chunks,
+    readable,
+    study_tables,
+    summarize_tidy,
+)
+from eyebench.study.tidy import (
+    checksum_problem,
+    config_hash,
+    config_scope,
+    read_provenance,
+    write_tidy,
+)
 
 
 def _tidy(x, chunk, first, values_paper, values_bound):
@@ -55,3 +67,50 @@ def test_merge_chunks_concatenates_and_rejects_duplicates(tmp_path):
             tmp_path / "d.parquet",
             tmp_path / "d.csv",
         )
+
+
+def _chunks(tmp_path, config=None):
+    a = _tidy(0.5, 0, 0, [1.0, 2.0], [1.0, 1.0])
+    b = _tidy(0.5, 1, 2, [3.0, 4.0], [1.0, 1.0])
+    paths = [tmp_path / "a.parquet", tmp_path / "b.parquet"]
+    scope = None if config is None else config_scope(config, "triangulation")
+    for df, path in zip([a, b], paths, strict=True):
+        write_tidy(df, path, config=scope, sidecar=False)
+    return paths
+
+
+@pytest.mark.parametrize("damage", ["truncated", "flipped"])
+def test_merge_refuses_a_damaged_chunk_naming_it(tmp_path, damage):
+    paths = _chunks(tmp_path)
+    data = bytearray(paths[1].read_bytes())
+    if damage == "truncated":
+        data = data[: len(data) // 2]
+    else:
+        data[len(data) // 2] ^= 0x01
+    paths[1].write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="b.parquet: checksum mismatch"):
+        merge_chunks(paths, tmp_path / "m.parquet", tmp_path / "m.csv")
+    assert not (tmp_path / "m.parquet").exists()
+
+
+def test_merge_checks_the_config_and_keeps_the_chunks_provenance(tmp_path):
+    config = {"base_seed": 1, "bootstrap": {"n_resamples": 10, "level": 0.9}}
+    config["triangulation"] = {"trials": 4, "chunks": 2}
+    paths = _chunks(tmp_path, config)
+    out = tmp_path / "m.parquet"
+    merge_chunks(paths, out, tmp_path / "m.csv", config=config)
+    assert read_provenance(out) == read_provenance(paths[0])
+    assert checksum_problem(out) is None
+    # another study's edit is not another config for these chunks
+    merge_chunks(paths, out, tmp_path / "m.csv", config={**config, "dlt": {"trials": 9}})
+    edited = {**config, "triangulation": {"trials": 4, "chunks": 1}}
+    with pytest.raises(ValueError, match="a.parquet: provenance field config_sha256"):
+        merge_chunks(paths, tmp_path / "n.parquet", tmp_path / "n.csv", config=edited)
+    # the summary refuses a tidy table of another config and hashes the scope with bootstrap
+    with pytest.raises(ValueError, match="m.parquet: provenance field config_sha256"):
+        study_tables(out, tmp_path / "s.csv", tmp_path / "s.html", edited)
+    study_tables(out, tmp_path / "s.csv", tmp_path / "s.html", config)
+    prov = read_provenance(tmp_path / "s.parquet")
+    assert prov["config_sha256"] == config_hash(
+        config_scope(config, "triangulation", bootstrap=True)
+    )

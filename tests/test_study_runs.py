@@ -10,7 +10,7 @@ import yaml
 from eyebench.study import dlt, eye_in_hand, locate, plan, triangulation
 from eyebench.study.psi_map import error_map
 from eyebench.study.runner import run_job, run_job_to_file
-from eyebench.study.tidy import COLUMNS, read_provenance, read_tidy
+from eyebench.study.tidy import COLUMNS, config_hash, config_scope, read_provenance, read_tidy
 
 CONFIG = yaml.safe_load(open("configs/default.yaml"))
 MODULES = {"eye_in_hand": eye_in_hand, "dlt": dlt, "locate": locate, "triangulation": triangulation}
@@ -45,11 +45,12 @@ def test_contract_and_determinism(study):
 
 def test_runner_writes_the_chunk_with_provenance(tmp_path):
     out = tmp_path / "chunk0.parquet"
-    section = CONFIG["triangulation"]
-    run_job_to_file("triangulation", "sigma_px", 0.5, 0, 4, 123, section, CONFIG, str(out))
+    study = "triangulation"
+    run_job_to_file(study, "sigma_px", 0.5, 0, 4, 123, CONFIG[study], CONFIG, str(out))
     df = read_tidy(out)
     assert set(df["method"]) == {"paper", "opencv", "midpoint", "optimal", "crlb"}
-    assert read_provenance(out)["config_sha256"]
+    # the hash of what determines the chunk: base_seed and the study's section
+    assert read_provenance(out)["config_sha256"] == config_hash(config_scope(CONFIG, study))
 
 
 def test_runner_rejects_unknown_sweep():

@@ -108,5 +108,7 @@ def test_group_seed_depends_on_parts():
 
 
 def test_default_config_has_1000_trials_per_sweep_point():
+    # handeye is the documented exception (configs/default.yaml: a trial is a full calibration,
+    # 0.1-0.2 s, so 40 trials per sweep point keep the study near 2 minutes on 2 cores)
     for name in plan.MC_STUDIES:
-        assert CONFIG[name]["trials"] >= 1000
+        assert CONFIG[name]["trials"] >= (40 if name == "handeye" else 1000), name

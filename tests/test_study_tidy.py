@@ -11,9 +11,16 @@ from eyebench.study.tidy import (
     COLUMNS,
     atomic_write,
     check_frame,
+    checksum_path,
+    checksum_problem,
+    config_hash,
+    config_scope,
     read_provenance,
     read_tidy,
     sidecar_path,
+    verify_checksum,
+    write_checksum,
+    write_parquet,
     write_tidy,
 )
 
@@ -94,3 +101,104 @@ def test_trial_rms_fails_a_trial_if_any_point_failed():
     value, failed = trial_rms(err)
     assert value[0] == pytest.approx(np.sqrt(12.5), rel=1e-15)
     assert failed.tolist() == [False, True] and np.isnan(value[1])
+
+
+# ---- checksums and provenance on read ----------------------------------------------------------
+
+
+def test_checksum_file_is_sha256sum_format(tmp_path):
+    import hashlib
+
+    path = tmp_path / "t.parquet"
+    write_tidy(_frame(), path, sidecar=False)
+    digest, name = checksum_path(path).read_text().split()
+    assert name == "t.parquet" and digest == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert checksum_problem(path) is None
+
+
+def _damage(path, how):
+    data = bytearray(path.read_bytes())
+    if how == "truncated":
+        path.write_bytes(bytes(data[: len(data) // 2]))
+    elif how == "flipped":
+        data[len(data) // 2] ^= 0x01
+        path.write_bytes(bytes(data))
+    elif how == "no-checksum":
+        checksum_path(path).unlink()
+    else:
+        checksum_path(path).write_text("garbage\n")
+
+
+@pytest.mark.parametrize(
+    ("how", "match"),
+    [
+        ("truncated", "checksum mismatch"),
+        ("flipped", "checksum mismatch"),
+        ("no-checksum", "no checksum file"),
+        ("bad-checksum-file", "unreadable checksum file"),
+    ],
+)
+def test_read_tidy_refuses_a_damaged_file_naming_it(tmp_path, how, match):
+    good, bad = tmp_path / "good.parquet", tmp_path / "bad.parquet"
+    for path in (good, bad):
+        write_tidy(_frame(), path, config=CONFIG, sidecar=False)
+    _damage(bad, how)
+    with pytest.raises(ValueError, match=match) as err:
+        read_tidy([good, bad])
+    assert "bad.parquet" in str(err.value)
+    with pytest.raises(ValueError, match=match):
+        verify_checksum(bad)
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (lambda p: p.update(config_sha256="0" * 64), "config_sha256"),
+        (lambda p: p.update(eyebench_version="9.9.9"), "eyebench_version"),
+        (lambda p: p.update(python="2.7.18"), "python"),
+        (lambda p: p["dependencies"].update(scipy="0.1"), "dependencies.scipy"),
+        (lambda p: p["dependencies"].pop("pyarrow"), "dependencies.pyarrow"),
+    ],
+)
+def test_read_tidy_refuses_mixed_provenance_naming_the_file_and_field(tmp_path, edit, field):
+    paths = [tmp_path / f"c{i}.parquet" for i in range(3)]
+    for path in paths:
+        write_tidy(_frame(), path, config=CONFIG, sidecar=False)
+    prov = read_provenance(paths[2])
+    edit(prov)
+    write_parquet(read_tidy(paths[2]), paths[2], prov)
+    write_checksum(paths[2])
+    assert len(read_tidy(paths[:2])) == 2 * len(_frame())
+    with pytest.raises(ValueError, match="provenance differs") as err:
+        read_tidy(paths)
+    assert "c2.parquet" in str(err.value) and field in str(err.value)
+
+
+def test_read_tidy_refuses_a_file_without_provenance(tmp_path):
+    path = tmp_path / "bare.parquet"
+    write_parquet(_frame(), path, None)
+    write_checksum(path)
+    with pytest.raises(ValueError, match="bare.parquet: no provenance record"):
+        read_tidy(path)
+
+
+def test_read_tidy_checks_the_expected_config_hash(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_tidy(_frame(), path, config=CONFIG, sidecar=False)
+    assert len(read_tidy(path, expect_config_sha256=config_hash(CONFIG))) == len(_frame())
+    with pytest.raises(ValueError, match="t.parquet: provenance field config_sha256"):
+        read_tidy(path, expect_config_sha256=config_hash({**CONFIG, "base_seed": 2}))
+
+
+def test_config_scope_ignores_the_other_studies():
+    cfg = {"base_seed": 1, "bootstrap": {"level": 0.95}, "dlt": {"trials": 3}, "locate": {"a": 1}}
+    scope = config_scope(cfg, "dlt")
+    assert scope == {"base_seed": 1, "dlt": {"trials": 3}}
+    other = {**cfg, "locate": {"a": 2}, "bootstrap": {"level": 0.9}}
+    assert config_hash(config_scope(other, "dlt")) == config_hash(scope)
+    assert config_hash(config_scope({**cfg, "base_seed": 2}, "dlt")) != config_hash(scope)
+    assert config_hash(config_scope(other, "dlt", bootstrap=True)) != config_hash(
+        config_scope(cfg, "dlt", bootstrap=True)
+    )
+    with pytest.raises(ValueError, match="study"):
+        config_scope(cfg, "triangulation")

@@ -4,8 +4,10 @@
 rule merge:
     input:
         chunk_files,
+        chunk_checksums,
     output:
         parquet="results/tidy/{study}.parquet",
+        sha256="results/tidy/{study}.parquet.sha256",
         csv="results/tidy/{study}.csv",
         provenance="results/tidy/{study}.provenance.json",
     log:
@@ -19,6 +21,7 @@ rule merge:
 rule study_table:
     input:
         "results/tidy/{study}.parquet",
+        "results/tidy/{study}.parquet.sha256",
     output:
         csv="results/tables/{study}.csv",
         parquet="results/tables/{study}.parquet",

@@ -1,10 +1,59 @@
-# Config validation, sweep targets and per-job seeds. The logic lives in
+# Config validation, damaged-file repair, sweep targets and per-job seeds. The logic lives in
 # eyebench.study.plan (tested); these are the named helpers the rules call.
+import sys
+from pathlib import Path
+
+import yaml
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from eyebench.study import plan
 
-validate(config, "../schemas/config.schema.yaml")
+SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def validate_config():
+    """Reject a bad config before any job: the JSON schema, then what it cannot express."""
+    try:
+        validate(config, str(SCHEMA))
+    except WorkflowError as err:
+        # jsonschema names an unexpected key but not the keys that would have been accepted
+        hints = plan.unknown_keys(config, yaml.safe_load(SCHEMA.read_text()))
+        if not hints:
+            raise
+        raise WorkflowError(str(err) + "\n" + "\n".join(hints)) from None
+    try:
+        plan.check_config(config)
+    except ValueError as err:
+        raise WorkflowError(str(err)) from None
+
+
+def discard_damaged_files():
+    """Delete truncated or corrupt chunk and tidy files (checksum mismatch) so they are rebuilt.
+
+    Runs in the main Snakemake process only (not in the per-job processes of a cluster
+    executor), and not while another Snakemake holds this directory's lock: a running job may
+    be between writing a file and its checksum.
+    """
+    if not workflow.is_main_process:
+        return
+    locks = Path(".snakemake/locks")
+    if locks.is_dir() and any(locks.iterdir()):
+        print(
+            "eyebench: another Snakemake holds the lock (or a killed one left it: run "
+            "snakemake --unlock); not checking the intermediate files",
+            file=sys.stderr,
+        )
+        return
+    for path, problem in plan.discard_damaged_intermediates(config):
+        print(
+            f"eyebench: WARNING {path}: {problem}; deleted, it will be rebuilt",
+            file=sys.stderr,
+        )
+
+
+validate_config()
+discard_damaged_files()
 
 
 wildcard_constraints:
@@ -22,6 +71,12 @@ def all_targets():
 def chunk_files(wildcards):
     """The chunk files of one study, merged into its tidy table."""
     return [job.path for job in plan.jobs(config, wildcards.study)]
+
+
+def chunk_checksums(wildcards):
+    """Their checksum files: discard_damaged_files rewrites the one of a deleted chunk, which
+    makes the merge rerun and so rebuild the chunk (a missing input alone would not)."""
+    return [f"{path}.sha256" for path in chunk_files(wildcards)]
 
 
 def study_tables():

@@ -1,9 +1,11 @@
-# The Monte-Carlo chunk jobs: one (study, sweep, x, chunk) each.
+# The Monte-Carlo chunk jobs: one (study, sweep, x, chunk) each. A chunk's checksum file is
+# written after it; common.smk deletes a chunk that fails it, so that it is rebuilt.
 
 
 rule mc_chunk:
     output:
         "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet",
+        "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet.sha256",
     log:
         "logs/raw/{study}/{sweep}/{x}/chunk{chunk}.log",
     params:

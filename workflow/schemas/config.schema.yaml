@@ -271,7 +271,10 @@ properties:
             - sigma_px
           x:
             type: number
-            description: Sweep value of the headline condition (must be one of the sweep's values)
+            description: Sweep value of the headline condition (must be one of the sweep's values,
+              checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
             default: 0.5
   psi_map:
     type: object
@@ -352,8 +355,8 @@ properties:
         - unit_scale
         properties:
           n_points:
-            type: number
-            description: Calibration points
+            type: integer
+            description: Calibration points (a whole number; 20.0 is accepted)
             default: 20
             minimum: 6
             maximum: 10000
@@ -388,7 +391,7 @@ properties:
         properties:
           n_points:
             type: array
-            description: Calibration point count sweep
+            description: Calibration point count sweep (whole numbers; 8.0 is accepted)
             default:
             - 6.0
             - 8.0
@@ -398,7 +401,7 @@ properties:
             - 100.0
             - 200.0
             items:
-              type: number
+              type: integer
               minimum: 6
               maximum: 10000
             minItems: 1
@@ -474,7 +477,10 @@ properties:
             - unit_scale
           x:
             type: number
-            description: Sweep value of the headline condition (must be one of the sweep's values)
+            description: Sweep value of the headline condition (must be one of the sweep's values,
+              checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
             default: 20.0
   locate:
     type: object
@@ -594,7 +600,10 @@ properties:
             - sigma_px
           x:
             type: number
-            description: Sweep value of the headline condition (must be one of the sweep's values)
+            description: Sweep value of the headline condition (must be one of the sweep's values,
+              checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
             default: 0.5
   triangulation:
     type: object
@@ -743,7 +752,10 @@ properties:
             - sigma_px
           x:
             type: number
-            description: Sweep value of the headline condition (must be one of the sweep's values)
+            description: Sweep value of the headline condition (must be one of the sweep's values,
+              checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
             default: 0.5
   handeye:
     type: object
@@ -876,12 +888,11 @@ properties:
             minimum: 0
             maximum: 5
           n_poses:
-            type: number
-            description: Calibration poses (a whole number >= 1; hand-eye needs >= 3)
+            type: integer
+            description: Calibration poses (a whole number >= 1, 10.0 is accepted; hand-eye needs >= 3)
             default: 10.0
             minimum: 1
             maximum: 200
-            multipleOf: 1
           rot_spread_deg:
             type: number
             description: Largest rotation of a calibration pose from the reference view, about a random axis through the board centre, degrees
@@ -911,6 +922,7 @@ properties:
         description: 'Swept parameters: name -> list of values; "budget" (x unused, [0.0]) is the error budget at the nominal condition'
         default: {}
         additionalProperties: false
+        minProperties: 1
         properties:
           calib_sigma_px:
             type: array
@@ -940,7 +952,7 @@ properties:
             type: array
             description: Number of calibration poses sweep
             default: [3.0, 5.0, 10.0, 20.0]
-            items: {type: number, minimum: 1, maximum: 200, multipleOf: 1}
+            items: {type: integer, minimum: 1, maximum: 200}
             minItems: 1
             maxItems: 50
             uniqueItems: true
@@ -994,9 +1006,14 @@ properties:
         properties:
           sweep:
             type: string
-            description: Sweep of the headline condition
+            description: Sweep of the headline condition (one of the configured sweeps)
             default: calib_sigma_px
+            enum: [calib_sigma_px, meas_sigma_px, joint_sigma_deg, n_poses, rot_spread_deg, jitter_mm,
+              known_error_mm, psi_deg, budget]
           x:
             type: number
-            description: Sweep value of the headline condition
+            description: Sweep value of the headline condition (must be one of the sweep's values,
+              checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
             default: 0.2

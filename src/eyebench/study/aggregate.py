@@ -21,8 +21,12 @@ import pandas as pd
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, crlb_efficiency, summarize
 from eyebench.study.tidy import (
+    config_hash,
+    config_scope,
     provenance,
+    read_provenance,
     read_tidy,
+    verify_checksum,
     write_csv,
     write_parquet,
     write_text,
@@ -57,6 +61,16 @@ SUMMARY_COLUMNS = [
 ]
 
 
+def _expected_hash(config: Mapping | None, paths: Sequence) -> str | None:
+    """The config hash the chunk or tidy files of a study must carry, or None without a config."""
+    if config is None:
+        return None
+    study = pd.read_parquet(paths[0], columns=["study"])["study"]
+    if study.empty:
+        raise ValueError(f"{os.fspath(paths[0])}: no rows, so no study to check the config of")
+    return config_hash(config_scope(config, str(study.iloc[0])))
+
+
 def merge_chunks(
     paths: Sequence[str | os.PathLike],
     parquet: str | os.PathLike,
@@ -65,27 +79,39 @@ def merge_chunks(
 ) -> pd.DataFrame:
     """Concatenate a study's chunk files into its tidy table (parquet + CSV + provenance).
 
+    Every chunk is verified on read (checksum, provenance; :func:`eyebench.study.tidy
+    .read_tidy`): a damaged chunk, chunks of different provenance, or (with ``config``) chunks
+    computed from another version of the study's config raise ``ValueError`` naming the file.
+    The merged table keeps the chunks' common provenance record.
+
     Parameters
     ----------
     paths : sequence of path-like
-        Chunk parquet files.
+        Chunk parquet files. Checksum files (``.sha256``) among them are skipped: the workflow
+        lists them as inputs of the merge so that a repaired chunk makes the merge rerun.
     parquet, csv : path-like
         Destinations.
     config : mapping or None
-        The experiment config (for the provenance record).
+        The whole experiment config; the chunks must carry the hash of its scope for the study
+        (:func:`eyebench.study.tidy.config_scope`).
 
     Returns
     -------
     pandas.DataFrame
         The merged table, sorted by sweep, x, method, variant, metric, trial.
     """
-    df = read_tidy(list(paths))
+    paths = [p for p in paths if not os.fspath(p).endswith(".sha256")]
+    if not paths:
+        raise ValueError("paths: expected at least one chunk file")
+    for path in paths:  # before _expected_hash parses the first file
+        verify_checksum(path)
+    df = read_tidy(paths, expect_config_sha256=_expected_hash(config, paths))
     df = df.sort_values(["sweep", "x", "method", "variant", "metric", "trial"], kind="stable")
     df = df.reset_index(drop=True)
     dup = df.duplicated(["study", "sweep", "x", "method", "variant", "metric", "trial"])
     if dup.any():
         raise ValueError(f"merge_chunks: {int(dup.sum())} duplicated (trial, metric) rows")
-    write_tidy(df, parquet, csv, config=config)
+    write_tidy(df, parquet, csv, prov=read_provenance(paths[0]))
     return df
 
 
@@ -202,25 +228,28 @@ def study_tables(
     Parameters
     ----------
     tidy : path-like
-        The study's tidy parquet.
+        The study's tidy parquet (verified on read; it must carry the hash of the study's config
+        scope).
     csv, html_path : path-like
         Destinations.
     config : mapping
-        The experiment config (``bootstrap``, ``base_seed``).
+        The whole experiment config (``bootstrap``, ``base_seed``, the study's section); the
+        summary's provenance hashes the study's scope with ``bootstrap``.
 
     Returns
     -------
     pandas.DataFrame
         The summary (columns :data:`SUMMARY_COLUMNS`).
     """
-    df = read_tidy(tidy)
+    df = read_tidy(tidy, expect_config_sha256=_expected_hash(config, [tidy]))
     boot = config["bootstrap"]
     summary = summarize_tidy(
         df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"])
     )
     write_csv(summary, csv)
-    write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", provenance(config))
     study = str(df["study"].iloc[0])
+    prov = provenance(config_scope(config, study, bootstrap=True))
+    write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", prov)
     write_text(to_html(readable(summary), f"Study {study}: summary", TABLE_NOTE), html_path)
     return summary
 

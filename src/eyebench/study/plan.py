@@ -8,10 +8,11 @@ its file is :func:`chunk_path` and its seed :func:`eyebench.study.seeds.job_seed
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from eyebench.study.seeds import canonical_x, job_seed
+from eyebench.study.tidy import discard_damaged
 
 #: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
 MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
@@ -138,3 +139,154 @@ def final_targets(config: Mapping) -> list[str]:
     ]
     targets += sweep_figures(config)
     return targets
+
+
+def _key_path(keys: tuple) -> str:
+    """``("dlt", "sweeps", 0)`` -> ``config['dlt']['sweeps'][0]`` (jsonschema's notation)."""
+    return "config" + "".join(f"[{k!r}]" for k in keys)
+
+
+def _numbers(node: object, keys: tuple = ()) -> Iterator[tuple[tuple, float]]:
+    """Every (key path, value) of a float in a nested config."""
+    if isinstance(node, Mapping):
+        for k, v in node.items():
+            yield from _numbers(v, (*keys, k))
+    elif isinstance(node, list | tuple):
+        for i, v in enumerate(node):
+            yield from _numbers(v, (*keys, i))
+    elif isinstance(node, float):
+        yield keys, node
+
+
+def config_problems(config: Mapping) -> list[str]:
+    """What is wrong with a schema-valid config that its JSON schema cannot express.
+
+    - a NaN or infinite number anywhere (JSON schema bounds let NaN through: every comparison
+      with NaN is false);
+    - more chunks than trials in a study (chunks without trials);
+    - a study without sweeps;
+    - a headline condition whose sweep is not one of the study's sweeps, or whose ``x`` is not
+      one of that sweep's values.
+
+    Parameters
+    ----------
+    config : mapping
+        The experiment config, already valid against ``workflow/schemas/config.schema.yaml``.
+
+    Returns
+    -------
+    list of str
+        One message per problem, each naming the key path and the allowed values; empty if
+        the config is fine.
+    """
+    problems = [
+        f"{_key_path(keys)}: {value!r} is not finite; expected a finite number"
+        for keys, value in _numbers(config)
+        if not math.isfinite(value)
+    ]
+    for name in MC_STUDIES:
+        section = config.get(name)
+        if not isinstance(section, Mapping):
+            continue
+        trials, chunks = section.get("trials"), section.get("chunks")
+        if isinstance(trials, int) and isinstance(chunks, int) and chunks > trials:
+            problems.append(
+                f"{_key_path((name, 'chunks'))}: {chunks} chunks for {trials} trials "
+                f"({_key_path((name, 'trials'))}); expected chunks between 1 and {trials}"
+            )
+        sweeps = section.get("sweeps") or {}
+        if not sweeps:
+            problems.append(f"{_key_path((name, 'sweeps'))}: no sweep; expected at least one")
+        head = section.get("headline") or {}
+        if "sweep" not in head:
+            continue
+        if head["sweep"] not in sweeps:
+            problems.append(
+                f"{_key_path((name, 'headline', 'sweep'))}: {head['sweep']!r} is not one of the "
+                f"study's sweeps {sorted(sweeps)}"
+            )
+            continue
+        values = sweeps[head["sweep"]]
+        x = head.get("x")
+        allowed = {canonical_x(float(v)) for v in values if math.isfinite(v)}
+        if isinstance(x, int | float) and math.isfinite(x) and canonical_x(float(x)) not in allowed:
+            problems.append(
+                f"{_key_path((name, 'headline', 'x'))}: {x!r} is not one of the values of sweep "
+                f"{head['sweep']!r}: {list(values)}"
+            )
+    return problems
+
+
+def check_config(config: Mapping) -> None:
+    """Raise ``ValueError`` listing :func:`config_problems` of the config, if any.
+
+    The workflow calls it right after the JSON-schema validation, before any job runs.
+
+    Parameters
+    ----------
+    config : mapping
+        The experiment config, already valid against the schema.
+    """
+    problems = config_problems(config)
+    if problems:
+        raise ValueError("invalid config:\n  " + "\n  ".join(problems))
+
+
+def unknown_keys(config: Mapping, schema: Mapping) -> list[str]:
+    """Messages for the keys of ``config`` that ``schema`` does not allow, with the allowed keys.
+
+    Follows the ``properties`` of objects with ``additionalProperties: false``. The schema
+    validator names the unexpected key; this adds the list of keys that would have been
+    accepted (typically a typo's intended key).
+
+    Parameters
+    ----------
+    config : mapping
+        The experiment config.
+    schema : mapping
+        The JSON schema (``workflow/schemas/config.schema.yaml``).
+
+    Returns
+    -------
+    list of str
+    """
+
+    def walk(node: object, sub: Mapping, keys: tuple) -> Iterator[str]:
+        if not isinstance(node, Mapping) or not isinstance(sub, Mapping):
+            return
+        props = sub.get("properties", {})
+        if sub.get("additionalProperties", True) is False:
+            for key in node:
+                if key not in props:
+                    yield (
+                        f"{_key_path(keys)}: unknown key {key!r}; allowed keys: "
+                        + ", ".join(sorted(props))
+                    )
+        for key, value in node.items():
+            if key in props:
+                yield from walk(value, props[key], (*keys, key))
+
+    return list(walk(config, schema, ()))
+
+
+def intermediate_files(config: Mapping) -> list[str]:
+    """The checksummed intermediate files of the config: every chunk and every tidy table."""
+    return [job.path for job in jobs(config)] + [f"results/tidy/{s}.parquet" for s in MC_STUDIES]
+
+
+def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
+    """Delete the chunk and tidy files that fail their checksum, so that they are rebuilt.
+
+    Hashes the existing files of :func:`intermediate_files` (no parquet parsing), deletes each
+    damaged one with its checksum file and returns ``(path, problem)`` for each.
+
+    Parameters
+    ----------
+    config : mapping
+        The validated experiment config.
+
+    Returns
+    -------
+    list of (str, str)
+    """
+    return discard_damaged(intermediate_files(config))

@@ -16,7 +16,7 @@ import pandas as pd
 
 from eyebench.study.plan import MC_STUDIES
 from eyebench.study.seeds import canonical_x
-from eyebench.study.tidy import check_frame, write_tidy
+from eyebench.study.tidy import check_frame, config_scope, write_tidy
 
 log = logging.getLogger("eyebench.study")
 
@@ -89,14 +89,18 @@ def run_job_to_file(
     seed : int
         The job seed.
     config : mapping
-        The whole experiment config (its hash goes into the provenance).
+        The whole experiment config; the hash of the study's scope of it
+        (:func:`eyebench.study.tidy.config_scope`: ``base_seed`` and the study's section) goes
+        into the provenance.
     out : str
-        Destination parquet file.
+        Destination parquet file (its checksum goes to ``out + ".sha256"``).
     """
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
     start = time.perf_counter()
     df = run_job(study, sweep, x, chunk, n_trials, np.random.default_rng(seed), section)
-    write_tidy(df, out, config=dict(config), sidecar=False)
+    # the scope of what was run: base_seed and this section (== config[study] in the workflow)
+    scope = config_scope({"base_seed": config["base_seed"], study: section}, study)
+    write_tidy(df, out, config=scope, sidecar=False)
     n_failed = int(df["failed"].sum())
     log.info(
         "%s/%s/%s/chunk%d: %d trials, %d rows (%d failed) in %.2f s",

@@ -9,6 +9,14 @@ Files are written atomically: to a temporary file in the destination directory, 
 take for a finished one. Each parquet file carries a provenance record (config hash, eyebench
 version, dependency versions) in its schema metadata under the key ``eyebench_provenance``;
 :func:`write_tidy` also writes it to a sidecar JSON.
+
+A tidy file also has a checksum sidecar ``<file>.sha256`` (``sha256sum`` format), written
+atomically after the parquet file; :func:`read_tidy` verifies it before parsing, because
+parquet's own page checksums are optional and pyarrow neither writes nor verifies them, so a
+flipped byte in a data page would otherwise be read without complaint. :func:`read_tidy` also
+refuses files whose provenance records differ (results of different configs or code versions).
+The config hash of a study's files covers only what determines them (:func:`config_scope`), so
+that editing one study does not invalidate the unchanged files of the others.
 """
 
 from __future__ import annotations
@@ -74,6 +82,36 @@ def config_hash(config: Mapping) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
+def config_scope(config: Mapping, study: str, bootstrap: bool = False) -> dict:
+    """The part of the config that determines the results of one study.
+
+    A chunk of a study depends on the study's section and on ``base_seed`` (its seed); a summary
+    table also on ``bootstrap``. Hashing this scope rather than the whole config keeps the
+    provenance of one study's files unchanged when another study is edited (Snakemake does not
+    rerun them, so they must still merge).
+
+    Parameters
+    ----------
+    config : mapping
+        The whole experiment config.
+    study : str
+        A key of ``config``.
+    bootstrap : bool
+        Include the ``bootstrap`` section.
+
+    Returns
+    -------
+    dict
+        ``{"base_seed": ..., study: section}`` (and ``"bootstrap"``).
+    """
+    if study not in config:
+        raise ValueError(f"study: expected one of {sorted(config)}, got {study!r}")
+    scope = {"base_seed": config["base_seed"], study: config[study]}
+    if bootstrap:
+        scope["bootstrap"] = config["bootstrap"]
+    return scope
+
+
 def provenance(config: Mapping | None = None) -> dict:
     """Provenance record of a result file.
 
@@ -85,7 +123,8 @@ def provenance(config: Mapping | None = None) -> dict:
     Returns
     -------
     dict
-        ``config_sha256``, ``eyebench_version``, ``python``, ``dependencies`` (name -> version).
+        ``config_sha256``, ``config_keys`` (the top-level keys hashed), ``eyebench_version``,
+        ``python``, ``dependencies`` (name -> version).
     """
     deps = {}
     for name in _DEPENDENCIES:
@@ -95,6 +134,7 @@ def provenance(config: Mapping | None = None) -> dict:
             deps[name] = None
     return {
         "config_sha256": None if config is None else config_hash(config),
+        "config_keys": None if config is None else sorted(config),
         "eyebench_version": eyebench.__version__,
         "python": platform.python_version(),
         "dependencies": deps,
@@ -233,14 +273,105 @@ def sidecar_path(path: str | os.PathLike) -> Path:
     return path.with_name(path.stem + ".provenance.json")
 
 
+def checksum_path(path: str | os.PathLike) -> Path:
+    """``results/raw/.../chunk0.parquet`` -> ``results/raw/.../chunk0.parquet.sha256``."""
+    path = Path(path)
+    return path.with_name(path.name + ".sha256")
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """SHA-256 of a file's bytes, 64 hex digits."""
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
+def write_checksum(path: str | os.PathLike) -> None:
+    """Write :func:`checksum_path` ``(path)`` atomically, in ``sha256sum`` format.
+
+    Called after ``path`` is complete, so a checksum file always describes a whole file; an
+    interruption between the two leaves a file without checksum, which reads as damaged.
+    """
+    path = Path(path)
+    write_text(f"{file_sha256(path)}  {path.name}\n", checksum_path(path))
+
+
+def checksum_problem(path: str | os.PathLike) -> str | None:
+    """Why ``path`` fails its checksum, or None if it matches. Hashes only (no parsing).
+
+    Parameters
+    ----------
+    path : path-like
+        A file written with a checksum (:func:`write_checksum`).
+
+    Returns
+    -------
+    str or None
+        ``"missing"``, ``"no checksum file ..."``, ``"unreadable checksum file ..."`` or
+        ``"checksum mismatch ..."``; None when the file is whole.
+    """
+    path = Path(path)
+    side = checksum_path(path)
+    if not path.exists():
+        return "missing"
+    if not side.exists():
+        return f"no checksum file {side.name} (the write was interrupted or predates checksums)"
+    fields = side.read_text(encoding="utf-8", errors="replace").split()
+    if not fields or len(fields[0]) != 64:
+        return f"unreadable checksum file {side.name}"
+    actual = file_sha256(path)
+    if actual != fields[0]:
+        return (
+            f"checksum mismatch (file {actual[:12]}..., {side.name} {fields[0][:12]}...): "
+            "the file is truncated or corrupt"
+        )
+    return None
+
+
+def verify_checksum(path: str | os.PathLike) -> None:
+    """Raise ``ValueError`` naming ``path`` if it fails its checksum (:func:`checksum_problem`)."""
+    problem = checksum_problem(path)
+    if problem is not None:
+        raise ValueError(f"{os.fspath(path)}: {problem}; delete it and rerun to rebuild it")
+
+
+def discard_damaged(paths: list) -> list[tuple[str, str]]:
+    """Delete every existing file of ``paths`` that fails its checksum; note why in its place.
+
+    Missing files are skipped (they are simply not built yet). The checksum file of a deleted
+    file is rewritten with ``damaged: <problem>``: the workflow lists checksum files as inputs of
+    the rules that read the files, so that this change makes Snakemake rerun the reader and
+    rebuild the deleted file in the same run (Snakemake does not recreate a missing
+    intermediate file whose consumers are up to date).
+
+    Parameters
+    ----------
+    paths : list of path-like
+
+    Returns
+    -------
+    list of (str, str)
+        ``(path, problem)`` of every deleted file.
+    """
+    out = []
+    for path in paths:
+        problem = checksum_problem(path)
+        if problem is None or problem == "missing":
+            continue
+        Path(path).unlink(missing_ok=True)
+        write_text(f"damaged: {problem}\n", checksum_path(path))
+        out.append((os.fspath(path), problem))
+    return out
+
+
 def write_tidy(
     df: pd.DataFrame,
     parquet: str | os.PathLike,
     csv: str | os.PathLike | None = None,
     config: Mapping | None = None,
     sidecar: bool = True,
+    prov: Mapping | None = None,
 ) -> None:
-    """Validate and write a tidy table: parquet (+ CSV copy) + sidecar provenance JSON.
+    """Validate and write a tidy table: parquet + checksum (+ CSV copy, sidecar provenance JSON).
 
     Parameters
     ----------
@@ -254,10 +385,15 @@ def write_tidy(
         The config the table was computed from (its hash goes into the provenance).
     sidecar : bool
         Also write the provenance to :func:`sidecar_path` ``(parquet)``.
+    prov : mapping or None
+        The provenance record to store, instead of a new one of ``config`` (a merged table
+        keeps the record of its chunks).
     """
     df = check_frame(df)
-    prov = provenance(config)
+    if prov is None:
+        prov = provenance(config)
     write_parquet(df, parquet, prov)
+    write_checksum(parquet)
     if csv is not None:
         write_csv(df, csv)
     if sidecar:
@@ -271,20 +407,73 @@ def read_provenance(path: str | os.PathLike) -> dict | None:
     return None if raw is None else json.loads(raw.decode("utf-8"))
 
 
-def read_tidy(paths: str | os.PathLike | list) -> pd.DataFrame:
-    """Read and concatenate tidy parquet files, validating the contract.
+def _differences(a: Mapping, b: Mapping, prefix: str = "") -> list[str]:
+    """Dotted names of the fields in which two provenance records differ."""
+    out = []
+    for key in sorted(set(a) | set(b)):
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, Mapping) and isinstance(vb, Mapping):
+            out += _differences(va, vb, f"{prefix}{key}.")
+        elif va != vb:
+            out.append(f"{prefix}{key} ({va!r} vs {vb!r})")
+    return out
+
+
+def read_tidy(
+    paths: str | os.PathLike | list, expect_config_sha256: str | None = None
+) -> pd.DataFrame:
+    """Read, verify and concatenate tidy parquet files, validating the contract.
+
+    Every file is checked against its checksum (:func:`verify_checksum`) before it is parsed,
+    and every file's provenance record must be present and equal to the first file's: results
+    of different configs or code versions are never mixed.
 
     Parameters
     ----------
     paths : path-like or list of path-like
+    expect_config_sha256 : str or None
+        If given, the ``config_sha256`` every file must carry (the hash of the config scope the
+        caller is working with).
 
     Returns
     -------
     pandas.DataFrame
+        The rows (their common provenance record is :func:`read_provenance` of any file).
+
+    Raises
+    ------
+    ValueError
+        Naming the file: a checksum mismatch or missing checksum, a missing provenance record,
+        a provenance field that differs from the first file's (or from
+        ``expect_config_sha256``), or a broken contract.
     """
     if isinstance(paths, str | os.PathLike):
         paths = [paths]
-    frames = [pd.read_parquet(p) for p in paths]
-    if not frames:
+    if not paths:
         raise ValueError("paths: expected at least one parquet file")
+    frames, first, first_path = [], None, None
+    for path in paths:
+        verify_checksum(path)
+        table = pq.read_table(path)
+        raw = (table.schema.metadata or {}).get(PROVENANCE_KEY)
+        if raw is None:
+            raise ValueError(f"{os.fspath(path)}: no provenance record in the parquet metadata")
+        prov = json.loads(raw.decode("utf-8"))
+        if first is None:
+            first, first_path = prov, path
+            if expect_config_sha256 is not None and prov["config_sha256"] != expect_config_sha256:
+                raise ValueError(
+                    f"{os.fspath(path)}: provenance field config_sha256 is "
+                    f"{prov['config_sha256']!r}, the config gives {expect_config_sha256!r}: the "
+                    "file was computed from another config; rebuild it (snakemake --forcerun)"
+                )
+        else:
+            diff = _differences(first, prov)
+            if diff:
+                raise ValueError(
+                    f"{os.fspath(path)}: provenance differs from {os.fspath(first_path)} in "
+                    f"{'; '.join(diff)}: results of different configs or code versions cannot be "
+                    "mixed; rebuild them (snakemake --forcerun)"
+                )
+        frames.append(table.to_pandas())
     return check_frame(pd.concat(frames, ignore_index=True))
