@@ -117,6 +117,9 @@ handeye:
     n_poses: [3.0, 5.0, 10.0, 20.0]
     rot_spread_deg: [0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 45.0]
     jitter_mm: [0.0, 30.0]
+    meas_sigma_px: [0.0, 0.5, 1.0]
+    known_error_mm: [0.0, 0.2, 1.0]
+    psi_deg: [0.0, 5.0, 20.0]
     budget: [0.0]
   headline:
     sweep: calib_sigma_px

@@ -312,6 +312,50 @@ def triangulation_findings(t: Table, head: Mapping) -> list[str]:
     return out
 
 
+def zhang_findings(zhang_csv: str | os.PathLike) -> list[str]:
+    """Real data (Zhang 1998): the OpenCV baseline against the published calibration, the
+    share of the difference the missing skew explains, and the paper's DLT on a planar target."""
+    from eyebench import DegenerateGeometryError, paper
+    from eyebench.zhang import load_zhang1998, skew_effect
+
+    z = pd.read_csv(zhang_csv).set_index("parameter")
+    eff = skew_effect()
+    shares = {k: eff[k] / z.loc[k, "diff"] for k in ("fx", "fy", "u0", "v0")}
+    verdict = (
+        "the missing skew explains nearly all of it"
+        if min(shares.values()) > 0.8
+        else "the missing skew explains only part of it"
+    )
+    out = [
+        "On Zhang's real data (five views of a planar target, 256 corners each) OpenCV "
+        "calibrateCamera with k1, k2 gives fx = "
+        f"{z.loc['fx', 'opencv']:.2f} and fy = {z.loc['fy', 'opencv']:.2f} px against the "
+        f"published {z.loc['fx', 'published']:.2f} and {z.loc['fy', 'published']:.2f} "
+        f"({100 * z.loc['fx', 'rel_diff']:+.3f} % and {100 * z.loc['fy', 'rel_diff']:+.3f} %), "
+        f"and the principal point ({z.loc['u0', 'opencv']:.2f}, {z.loc['v0', 'opencv']:.2f}) "
+        f"against ({z.loc['u0', 'published']:.2f}, {z.loc['v0', 'published']:.2f}) px "
+        f"(reprojection RMS {z.loc['rms', 'opencv']:.3f} px).",
+        "OpenCV assumes zero skew; calibrating noise-free pixels of Zhang's published camera "
+        f"(skew {z.loc['skew', 'published']:.4g} px) the same way moves fx by "
+        f"{eff['fx']:+.3f}, fy by {eff['fy']:+.3f}, u0 by {eff['u0']:+.3f} and v0 by "
+        f"{eff['v0']:+.3f} px, i.e. "
+        + ", ".join(f"{100 * v:.0f} % of the {k} difference" for k, v in shares.items())
+        + f": {verdict}.",
+    ]
+    model, views, _ = load_zhang1998()
+    try:
+        paper.dlt_calibrate(model, views[0])
+        out.append("The paper's DLT did not detect the planar target (unexpected).")
+    except DegenerateGeometryError as exc:
+        out.append(
+            "The paper's 11-parameter DLT cannot be run on this target: eyebench raises "
+            f'DegenerateGeometryError ("{exc}"). With every point at Z = 0 the third column of P '
+            "multiplies zeros, so eq. (3-1) is rank deficient; the paper's method needs a "
+            "non-coplanar rig (the fixed-camera studies use a 3D volume)."
+        )
+    return out
+
+
 BUILDERS = {
     "eye_in_hand": eye_in_hand_findings,
     "dlt": dlt_findings,
@@ -331,6 +375,7 @@ def findings_rst(
     psi_map: str | os.PathLike | None,
     config: Mapping,
     sections: Sequence[str | os.PathLike] = (),
+    zhang: str | os.PathLike | None = None,
 ) -> str:
     """The findings as reStructuredText, one section per study, one bullet per finding.
 
@@ -356,6 +401,10 @@ def findings_rst(
         for f in builder(*args):
             lines.append(f"- {f}")
         lines.append("")
+    if zhang is not None:
+        title = "Real data: Zhang (1998)"
+        lines += [title, "-" * len(title), ""]
+        lines += [f"- {f}" for f in zhang_findings(zhang)] + [""]
     for path in sections:
         with open(path, encoding="utf-8") as fh:
             lines += [fh.read().rstrip("\n"), ""]
@@ -369,11 +418,12 @@ def write_findings(
     html_path: str | os.PathLike,
     config: Mapping,
     sections: Sequence[str | os.PathLike] = (),
+    zhang: str | os.PathLike | None = None,
 ) -> str:
     """Write the findings as RST and as a self-contained HTML page; returns the RST."""
     from docutils.core import publish_string
 
-    text = findings_rst(tables, psi_map, config, sections)
+    text = findings_rst(tables, psi_map, config, sections, zhang)
     write_text(text, rst)
     page = publish_string(
         text, writer_name="html5", settings_overrides={"embed_stylesheet": True, "report_level": 4}
