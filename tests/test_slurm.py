@@ -2,11 +2,12 @@
 
 ``workflow/cluster/local_slurm.sh`` installs Debian's slurm-wlm and munge, and starts a
 single-node cluster on localhost (munged, slurmctld, slurmd); the smoke config
-(configs/smoke.yaml) then runs once locally and once with ``--executor slurm`` and the Slurm
-profile (profiles/slurm), each in its own temporary copy of the workflow, and every CSV table
-under ``results/`` must be byte-identical. The daemons are stopped by the process ids the script
-recorded. Needs root and apt-get (or the packages already installed); skips otherwise, with
-the reason.
+(configs/smoke.yaml) then runs once locally and then once with ``--executor slurm`` and the
+Slurm profile (profiles/slurm: the chunks in groups of 10 per Slurm job, the small rules local),
+each in its own temporary copy of the workflow, and every CSV table under ``results/`` must be
+byte-identical. The local reference omits the rules that write no CSV (figures, findings).
+The daemons are stopped by the process ids the script recorded. Needs root and apt-get (or
+the packages already installed); skips otherwise, with the reason.
 """
 
 from __future__ import annotations
@@ -26,10 +27,21 @@ ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "workflow" / "cluster" / "local_slurm.sh"
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SMOKE = "configs/smoke.yaml"
-# Bounds on every step (s); the whole test is meant to finish in about 5 minutes.
+# Bounds on every step (s); the whole test takes about 4 minutes on 2 cores.
 INSTALL_TIMEOUT = 900
 DAEMON_TIMEOUT = 120
 RUN_TIMEOUT = 900
+
+# the rules whose outputs include no CSV table (omitted from the local reference run)
+NO_TABLES = [
+    "sweep_figures",
+    "printed_vs_corrected",
+    "psi_map_figure",
+    "scene_figure",
+    "handeye_method_figures",
+    "handeye_findings",
+    "findings",
+]
 
 pytestmark = [pytest.mark.slurm, pytest.mark.xdist_group("slurm")]
 
@@ -101,8 +113,12 @@ def test_smoke_study_on_slurm_matches_local_run(cluster, tmp_path):
         ignore=shutil.ignore_patterns("__pycache__"),
     )
     env = {**os.environ, "PYTHONPATH": str(tmp_path / "src")}
-    # both runs in parallel: the local one on one core, Slurm's jobs on the node's cores
-    local_cmd = [SNAKEMAKE, "--configfile", SMOKE, "--cores", "1", "--quiet"]
+    cores = str(len(os.sched_getaffinity(0)))
+    # The reference first, then the cluster run: one after the other, since both would compete
+    # for the same cores. The reference omits the rules that write no CSV table (figures and
+    # findings: nothing of theirs is compared); the Slurm run runs the whole smoke study.
+    local_cmd = [SNAKEMAKE, "--configfile", SMOKE, "--cores", cores, "--quiet"]
+    _run([*local_cmd, "--omit-from", *NO_TABLES], local, RUN_TIMEOUT, env)
     slurm_cmd = [
         SNAKEMAKE,
         "--configfile",
@@ -111,22 +127,12 @@ def test_smoke_study_on_slurm_matches_local_run(cluster, tmp_path):
         slurm / "profiles" / "slurm",
         "--executor",
         "slurm",
+        # the profile's 10 s suits a real queue; this cluster starts a job within a second
         "--slurm-init-seconds-before-status-checks",
-        "2",
+        "1",
         "--quiet",
     ]
-    with open(tmp_path / "local.log", "w") as log:
-        local_proc = subprocess.Popen(
-            [str(c) for c in local_cmd], cwd=local, stdout=log, stderr=subprocess.STDOUT, env=env
-        )
-        try:
-            _run(slurm_cmd, slurm, RUN_TIMEOUT, env)
-            local_rc = local_proc.wait(timeout=RUN_TIMEOUT)
-        finally:
-            if local_proc.poll() is None:
-                local_proc.kill()
-                local_proc.wait(timeout=30)
-    assert local_rc == 0, (tmp_path / "local.log").read_text()[-4000:]
+    _run(slurm_cmd, slurm, RUN_TIMEOUT, env)
 
     ours, theirs = _tables(local / "results"), _tables(slurm / "results")
     assert ours, "the local smoke run wrote no CSV table under results/"

@@ -17,6 +17,9 @@
 # - munged refuses to run as root: it runs as the munge user (setpriv execs it, so the
 #   recorded pid is munged's own).
 # - The node has a fixed name (NODE_NAME) that differs from the host name, so slurmd gets -N.
+# - Scheduling latency is cut for a test of short jobs: the FIFO scheduler (sched/builtin: no
+#   backfill pass to wait for) and no delay before a submitted batch job is scheduled
+#   (batch_sched_delay=0; sched_min_interval=0 does not throttle scheduling after each event).
 # Every wait is bounded (WAIT_SECONDS).
 set -euo pipefail
 
@@ -89,7 +92,8 @@ JobCompType=jobcomp/none
 MpiDefault=none
 SwitchType=switch/none
 ReturnToService=2
-SchedulerType=sched/backfill
+SchedulerType=sched/builtin
+SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 MinJobAge=300

@@ -1,6 +1,14 @@
 # Merge chunk files into tidy tables, then summarise them into the report tables.
 
 
+# Small jobs (seconds each): with --executor slurm they run on the submitting host.
+localrules:
+    merge,
+    study_table,
+    headline,
+    zhang,
+
+
 rule merge:
     input:
         chunk_files,
@@ -12,6 +20,9 @@ rule merge:
         provenance="results/tidy/{study}.provenance.json",
     log:
         "logs/merge/{study}.log",
+    resources:
+        mem_mb=4000,
+        runtime=15,
     params:
         study="{study}",
     script:
@@ -34,6 +45,9 @@ rule study_table:
         ),
     log:
         "logs/tables/{study}.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     params:
         study="{study}",
     script:
@@ -53,6 +67,9 @@ rule headline:
         ),
     log:
         "logs/tables/headline.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     params:
         headline=headline_conditions(),
     script:
@@ -71,6 +88,9 @@ rule zhang:
         ),
     log:
         "logs/tables/zhang.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     params:
         source="eyebench/data/zhang1998",
     script:

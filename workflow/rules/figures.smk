@@ -1,6 +1,15 @@
 # Figures, drawn from the summary tables.
 
 
+# Small jobs (seconds each): with --executor slurm they run on the submitting host, not as Slurm
+# jobs, which saves each a place in the queue and a Snakemake start-up on a node.
+localrules:
+    sweep_figures,
+    printed_vs_corrected,
+    psi_map_figure,
+    scene_figure,
+
+
 rule sweep_figures:
     input:
         "results/tables/{study}.csv",
@@ -15,6 +24,9 @@ rule sweep_figures:
         ),
     log:
         "logs/figures/{study}.log",
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         sweeps=study_sweeps,
     script:
@@ -37,6 +49,9 @@ rule printed_vs_corrected:
         ),
     log:
         "logs/figures/printed_vs_corrected.log",
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         sweep="lens_distance_mm",
     script:
@@ -56,6 +71,9 @@ rule psi_map_figure:
         ),
     log:
         "logs/figures/psi_map.log",
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         psi_deg=config["psi_map"]["psi_deg"],
     script:
@@ -72,6 +90,9 @@ rule scene_figure:
         ),
     log:
         "logs/figures/scene3d.log",
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         seed=config["base_seed"],
     script:

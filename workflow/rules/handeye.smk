@@ -3,6 +3,14 @@
 # error budget, the hand-eye error and failure-rate figures, and the study's findings.
 
 
+# Small jobs on the tidy table: with --executor slurm they run on the submitting host, not as
+# Slurm jobs.
+localrules:
+    handeye_budget,
+    handeye_method_figures,
+    handeye_findings,
+
+
 rule handeye_budget:
     input:
         "results/tidy/handeye.parquet",
@@ -11,19 +19,22 @@ rule handeye_budget:
         html=report(
             "results/tables/handeye_budget.html",
             caption="../../report/handeye_budget_table.rst",
-            category="Tables",
+            category="4 Tables",
             subcategory="handeye",
             labels={"study": "handeye", "type": "error budget"},
         ),
         png=report(
             "results/figures/handeye_budget.png",
             caption="../../report/handeye_budget.rst",
-            category="Figures",
+            category="3 Figures",
             subcategory="handeye",
             labels={"study": "handeye", "sweep": "error budget"},
         ),
     log:
         "logs/handeye/budget.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     script:
         "../scripts/handeye_budget.py"
 
@@ -36,12 +47,15 @@ rule handeye_method_figures:
             directory("results/figures/handeye_methods"),
             patterns=["{sweep}.png"],
             caption="../../report/handeye_methods.rst",
-            category="Figures",
+            category="3 Figures",
             subcategory="handeye",
             labels={"study": "handeye", "sweep": "{sweep} (hand-eye methods)"},
         ),
     log:
         "logs/handeye/method_figures.log",
+    resources:
+        mem_mb=2000,
+        runtime=10,
     script:
         "../scripts/handeye_method_figures.py"
 
@@ -53,6 +67,9 @@ rule handeye_findings:
         "results/handeye_findings.rst",
     log:
         "logs/handeye/findings.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     params:
         nominal=config["handeye"]["nominal"],
     script:

@@ -8,6 +8,9 @@ rule mc_chunk:
         "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet.sha256",
     log:
         "logs/raw/{study}/{sweep}/{x}/chunk{chunk}.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         section=study_section,
         seed=job_seed,
@@ -22,6 +25,9 @@ rule psi_map:
         csv="results/tidy/psi_map.csv",
     log:
         "logs/psi_map.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         section=config["psi_map"],
     script:

@@ -1,12 +1,18 @@
 # Findings generated from the tables; the report page itself is snakemake --report.
 
 
+# A small job: with --executor slurm it runs on the submitting host, not as a Slurm job.
+localrules:
+    findings,
+
+
 rule findings:
     input:
         tables=study_tables(),
         headline="results/tables/headline.csv",
         psi_map="results/tidy/psi_map.parquet",
         handeye="results/handeye_findings.rst",
+        zhang="results/tables/zhang.csv",
     output:
         rst="results/findings.rst",
         html=report(
@@ -17,6 +23,9 @@ rule findings:
         ),
     log:
         "logs/findings.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
     params:
         headline=headline_conditions(),
     script:

@@ -12,4 +12,5 @@ write_findings(
     sm.output.html,
     config=sm.config,
     sections=[sm.input.handeye],
+    zhang=sm.input.zhang,
 )
