@@ -211,8 +211,8 @@ def test_failures_are_counted_rows_not_dropped_rows(baseline):
 # ---- resumption ----------------------------------------------------------------------------------
 
 
-def _interrupt(work: Path, sig: int) -> int:
-    """Start a run, send ``sig`` to its process group once about half the chunks exist."""
+def _interrupt(work: Path, sig: int, after: int = 1) -> int:
+    """Start a run, send ``sig`` to its process group once ``after`` chunks exist."""
     proc = subprocess.Popen(
         snakemake_cmd(cores=2),
         cwd=work,
@@ -222,7 +222,7 @@ def _interrupt(work: Path, sig: int) -> int:
     )
     deadline = time.monotonic() + RUN_TIMEOUT
     try:
-        while len(chunk_files(work)) < N_CHUNKS // 2 - 1:
+        while len(chunk_files(work)) < after:
             if proc.poll() is not None or time.monotonic() > deadline:
                 pytest.fail("the run ended or stalled before it could be interrupted")
             time.sleep(0.05)
@@ -237,8 +237,13 @@ def _interrupt(work: Path, sig: int) -> int:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
 def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path, sig):
-    work = make_workdir(tmp_path / "killed")
-    done = _interrupt(work, sig)
+    # the chunks take about a second each: on a quiet machine a run can outpace the signal, so
+    # up to three fresh attempts, and the test fails unless one of them was really interrupted
+    for attempt in range(3):
+        work = make_workdir(tmp_path / f"killed{attempt}")
+        done = _interrupt(work, sig)
+        if done < N_CHUNKS:
+            break
     assert done < N_CHUNKS, "the run finished before the signal; nothing was interrupted"
     assert not (work / TABLES[0]).exists()
     for path in chunk_files(work):  # what was written is whole: atomic writes
