@@ -219,6 +219,9 @@ def _interrupt(work: Path, sig: int, after: int = 1) -> int:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,  # its own process group, like a terminal's foreground job
+        # pytest-xdist workers ignore SIGINT, and an ignored signal stays ignored across exec:
+        # give the run the default disposition a user's shell would
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + RUN_TIMEOUT
     try:
