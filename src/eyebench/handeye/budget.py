@@ -171,6 +171,19 @@ def budget_figure(table: pd.DataFrame, path) -> None:
     plt.close(fig)
 
 
+#: axis labels of the hand-eye sweeps
+SWEEP_LABEL = {
+    "calib_sigma_px": "chessboard corner noise sigma (px)",
+    "meas_sigma_px": "seam pixel noise sigma (px)",
+    "joint_sigma_deg": "joint-angle noise sigma (deg)",
+    "n_poses": "number of calibration poses",
+    "rot_spread_deg": "rotation spread of the calibration poses (deg)",
+    "jitter_mm": "shift of the calibration poses (mm)",
+    "known_error_mm": "error of the known seam height (mm)",
+    "psi_deg": "range of the measurement camera's psi (deg)",
+}
+
+
 def handeye_sweep_figure(tidy: pd.DataFrame, sweep: str, path) -> None:
     """Hand-eye errors, seam error (median) and failure rate per method against a sweep (PNG).
 
@@ -214,7 +227,8 @@ def handeye_sweep_figure(tidy: pd.DataFrame, sweep: str, path) -> None:
         ax.set_ylabel(f"{label} (median)", fontsize=8)
         ax.set_yscale("log")
     axes[3].set_ylabel("failed trials, %", fontsize=8)
-    axes[3].set_xlabel(sweep)
+    axes[3].set_xlabel(SWEEP_LABEL.get(sweep, sweep))
+    fig.suptitle(f"Hand-eye methods against {SWEEP_LABEL.get(sweep, sweep)}", fontsize=9)
     x = np.unique(d["x"].to_numpy())
     if x.size > 2 and np.all(x > 0) and x.max() / x.min() > 20:
         axes[3].set_xscale("log")
