@@ -32,7 +32,16 @@ __all__ = [
 ]
 
 #: Sweeps of the handeye study drawn by :func:`write_method_figures` (those present).
-METHOD_SWEEPS = ("calib_sigma_px", "joint_sigma_deg", "n_poses", "rot_spread_deg", "jitter_mm")
+METHOD_SWEEPS = (
+    "calib_sigma_px",
+    "joint_sigma_deg",
+    "n_poses",
+    "rot_spread_deg",
+    "jitter_mm",
+    "meas_sigma_px",
+    "known_error_mm",
+    "psi_deg",
+)
 
 
 def method_summary(tidy: pd.DataFrame) -> pd.DataFrame:
