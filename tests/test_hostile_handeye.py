@@ -13,27 +13,12 @@ from datetime import timedelta
 
 import numpy as np
 import pytest
+from _hostile import elements, hostile_or, junk
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from eyebench import handeye, scenes
-
-elements = st.one_of(
-    st.floats(allow_nan=True, allow_infinity=True),
-    st.floats(-1e3, 1e3),
-    st.sampled_from([0.0, 1e-300, -1e-300, 1e300, -1e300, 5e-324]),
-)
-junk = st.sampled_from([None, "abc", [1.0, "x"], [[1.0], [2.0, 3.0]], 1 + 2j, object()])
-
-
-def hostile_or(good, bad):
-    """The good strategy three times in four, so that single hostile arguments dominate.
-
-    (``st.one_of(good, good, good, bad)`` would not do: one_of drops repeated strategies.)
-    """
-    return st.integers(0, 3).flatmap(lambda i: good if i else bad)
-
 
 TRUE_X = scenes.CAM2FLANGE_DEFAULT
 BOARD2BASE = handeye.board_pose([450.0, -150.0, -200.0], 0.0, 8, 11, 8.0)

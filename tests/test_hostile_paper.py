@@ -4,9 +4,9 @@ a ValueError (DegenerateGeometryError included) with a message; nothing else."""
 
 import numpy as np
 import pytest
+from _hostile import arrays, elements
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 
 from eyebench import paper
 
@@ -15,33 +15,6 @@ P1 = paper.projection_matrix(CAM)
 P2 = paper.projection_matrix(
     paper.PaperCamera(-0.2, -0.8, 0.0, (700.0, -300.0, 700.0), 16.0, 90.0, -95.0, 320.0, 240.0)
 )
-
-elements = st.one_of(
-    st.floats(allow_nan=True, allow_infinity=True),
-    st.floats(-1e3, 1e3),
-    st.sampled_from([0.0, 1e-300, -1e-300, 1e300, -1e300, 5e-324]),
-)
-
-
-@st.composite
-def arrays(draw, last: int):
-    """Mostly (N, last) float arrays, sometimes other shapes, dtypes or plain junk."""
-    kind = draw(
-        st.sampled_from(["good", "good", "good", "shape", "int", "float32", "object", "empty"])
-    )
-    n = draw(st.integers(0, 12))
-    if kind == "shape":
-        shape = draw(hnp.array_shapes(min_dims=0, max_dims=3, max_side=5))
-        return draw(hnp.arrays(np.float64, shape, elements=elements))
-    if kind == "int":
-        return draw(hnp.arrays(np.int64, (n, last), elements=st.integers(-(2**62), 2**62)))
-    if kind == "float32":
-        return draw(hnp.arrays(np.float32, (n, last), elements=st.floats(-1e4, 1e4, width=32)))
-    if kind == "object":
-        return np.array([[None] * last] * max(n, 1), dtype=object)
-    if kind == "empty":
-        return np.zeros((0, last))
-    return draw(hnp.arrays(np.float64, (n, last), elements=elements))
 
 
 def call(fn, *args, expect_rows=None, width=3, **kwargs):
