@@ -10,6 +10,7 @@ bootstrap:
 eye_in_hand:
   trials: 1000
   chunks: 2
+  # methods: [paper/printed, paper/corrected, paper/corrected_psi0, opencv, crlb]  # default: all
   n_points: 20
   scene_seed: 560
   nominal:
@@ -38,6 +39,7 @@ psi_map:
 dlt:
   trials: 1000
   chunks: 2
+  # methods: [paper, normalized, gold, opencv, crlb]  # default: all
   n_test: 50
   nominal:
     n_points: 20
@@ -56,6 +58,7 @@ dlt:
 locate:
   trials: 1000
   chunks: 2
+  # methods: [paper, gold, true, crlb]  # default: all
   n_cal: 20
   n_test: 20
   nominal:
@@ -71,6 +74,7 @@ locate:
 triangulation:
   trials: 1000
   chunks: 2
+  # methods: [paper, opencv, midpoint, optimal, crlb]  # default: all
   n_points: 10
   extent_mm: 200.0
   nominal:

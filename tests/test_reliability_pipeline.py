@@ -110,19 +110,23 @@ def snakemake_cmd(*args: str, cores: int = 2) -> list[str]:
     ]
 
 
-def run(work: Path, *args: str, cores: int = 2) -> subprocess.CompletedProcess:
+def run(
+    work: Path, *args: str, cores: int = 2, env: dict | None = None
+) -> subprocess.CompletedProcess:
     return subprocess.run(
         snakemake_cmd(*args, cores=cores),
         cwd=work,
         capture_output=True,
         text=True,
         timeout=RUN_TIMEOUT,
+        env=env,
     )
 
 
-def run_ok(work: Path, *args: str, cores: int = 2) -> None:
-    res = run(work, *args, cores=cores)
+def run_ok(work: Path, *args: str, cores: int = 2, env: dict | None = None):
+    res = run(work, *args, cores=cores, env=env)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return res
 
 
 def table_bytes(work: Path) -> dict[str, bytes]:
@@ -185,6 +189,23 @@ def test_an_added_sweep_point_changes_no_existing_number(baseline, tmp_path):
         kept = kept.sort_values(key, kind="stable").reset_index(drop=True)
         old = old.sort_values(key, kind="stable").reset_index(drop=True)
         pd.testing.assert_frame_equal(kept, old, check_exact=True)
+
+
+def test_a_method_subset_keeps_the_numbers_of_the_methods_it_runs(baseline, tmp_path):
+    """``triangulation.methods`` runs only those; their rows and summaries are unchanged."""
+    keep = ["paper", "crlb"]
+    work = make_workdir(tmp_path / "subset", {"triangulation": {"methods": keep}})
+    run_ok(work)
+    for name, key in [
+        (TABLES[0], ["sweep", "x", "method", "variant", "metric", "trial"]),
+        (TABLES[4], ["sweep", "x", "method", "variant", "metric"]),
+    ]:
+        new = pd.read_parquet(work / name)
+        old = pd.read_parquet(baseline[0] / name)
+        assert set(new["method"]) == set(keep)
+        old = old[old["method"].isin(keep)].sort_values(key, kind="stable").reset_index(drop=True)
+        new = new.sort_values(key, kind="stable").reset_index(drop=True)
+        pd.testing.assert_frame_equal(new, old, check_exact=True)
 
 
 def test_failures_are_counted_rows_not_dropped_rows(baseline):
@@ -317,6 +338,118 @@ def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
     assert_same_tables(work, baseline[1])
 
 
+# ---- code version --------------------------------------------------------------------------------
+
+
+def _edited_source(work: Path, old: str, new: str) -> dict:
+    """An environment whose eyebench is a copy of src/eyebench with one edit of paper/fixed.py.
+
+    The venv's eyebench is an editable install (a path entry in a .pth file), so PYTHONPATH
+    puts the copy first, for the Snakemake process and for the jobs it starts.
+    """
+    src = work / "edited_src"
+    shutil.copytree(  # the source this test process (and the baseline run) imports
+        Path(eyebench.__file__).parent,
+        src / "eyebench",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    fixed = src / "eyebench" / "paper" / "fixed.py"
+    text = fixed.read_text()
+    assert old in text
+    fixed.write_text(text.replace(old, new, 1))
+    return {**os.environ, "PYTHONPATH": str(src)}
+
+
+def test_a_code_edit_rebuilds_the_chunks_that_run_it(baseline, tmp_path):
+    """An edit of code the triangulation chunks import (not of the workflow) rebuilds them all.
+
+    Snakemake alone would not rerun them: the rules and their parameters are unchanged. The
+    edit changes no number, so the rebuilt tables are byte-identical to the baseline.
+    """
+    work = _clone(baseline, tmp_path / "code-edit")
+    before = {p: p.stat().st_mtime_ns for p in chunk_files(work)}
+    env = _edited_source(work, "COPLANAR_TOL = 1e-9", "COPLANAR_TOL = 1e-9\n_EDITED = True")
+    res = run_ok(work, env=env)
+    assert "computed by other code" in res.stderr and "will be rebuilt" in res.stderr
+    after = {p: p.stat().st_mtime_ns for p in chunk_files(work)}
+    assert all(after[p] != before[p] for p in before), "a chunk of the old code was kept"
+    want = plan_code_sha256(env)
+    for path in [*chunk_files(work), work / TABLES[0]]:
+        assert tidy.read_provenance(path)["code_sha256"] == want, path.name
+    assert want != tidy.read_provenance(chunk_files(baseline[0])[0])["code_sha256"]
+    # the same numbers; the parquet files differ from the baseline's only in their provenance
+    for name in TABLES:
+        new, old = work / name, baseline[0] / name
+        if name.endswith(".parquet"):
+            pd.testing.assert_frame_equal(pd.read_parquet(new), pd.read_parquet(old))
+            a, b = tidy.read_provenance(new), tidy.read_provenance(old)
+            assert {k for k in a if a[k] != b[k]} == {"code_sha256"}, name
+        elif name.endswith(".json"):
+            a, b = json.loads(new.read_text()), json.loads(old.read_text())
+            assert {k for k in a if a[k] != b[k]} == {"code_sha256"}, name
+        else:
+            assert new.read_bytes() == baseline[1][name], name
+
+
+def plan_code_sha256(env: dict) -> str:
+    """The chunk code hash of the triangulation study as the edited source gives it."""
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from eyebench.study import plan; print(plan.chunk_code_sha256('triangulation'))",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return out.stdout.strip()
+
+
+def test_a_docstring_edit_rebuilds_nothing(baseline, tmp_path):
+    work = _clone(baseline, tmp_path / "doc-edit")
+    before = {p: p.stat().st_mtime_ns for p in chunk_files(work)}
+    env = _edited_source(
+        work, '"""Calibrate a fixed camera', '"""Calibrate (reworded) a fixed camera'
+    )
+    res = run_ok(work, env=env)
+    assert "computed by other code" not in res.stderr
+    assert {p: p.stat().st_mtime_ns for p in chunk_files(work)} == before
+    assert_same_tables(work, baseline[1])
+
+
+def test_a_chunk_of_other_code_is_rebuilt(baseline, tmp_path):
+    """A whole chunk whose provenance names other code is deleted at DAG time and rebuilt."""
+    work = _clone(baseline, tmp_path / "stale")
+    victim, *kept = chunk_files(work)
+    data = victim.read_bytes()
+    prov = tidy.read_provenance(victim)
+    prov["code_sha256"] = "0" * 64
+    tidy.write_parquet(pd.read_parquet(victim), victim, prov)
+    tidy.write_checksum(victim)
+    before = {p: p.stat().st_mtime_ns for p in kept}
+    res = run_ok(work)
+    assert f"{victim.relative_to(work)}: computed by other code" in res.stderr
+    assert victim.read_bytes() == data, "the stale chunk was not rebuilt"
+    assert {p: p.stat().st_mtime_ns for p in kept} == before, "current chunks were rerun"
+    assert_same_tables(work, baseline[1])
+
+
+def test_aggregation_refuses_chunks_of_other_code(baseline, tmp_path):
+    """Chunks that agree with each other but not with the code that merges them."""
+    paths = _copy_chunks(baseline, tmp_path, 2)
+    for path in paths:
+        prov = tidy.read_provenance(path)
+        prov["code_sha256"] = "0" * 64
+        tidy.write_parquet(pd.read_parquet(path), path, prov)
+        tidy.write_checksum(path)
+    merge_chunks(paths, tmp_path / "t.parquet", tmp_path / "t.csv")  # no config: no check
+    with pytest.raises(ValueError, match="code_sha256.*computed by other code"):
+        merge_chunks(paths, tmp_path / "u.parquet", tmp_path / "u.csv", config=tiny_config())
+    assert not (tmp_path / "u.parquet").exists()
+
+
 # ---- provenance ----------------------------------------------------------------------------------
 
 
@@ -333,6 +466,7 @@ def test_every_table_carries_its_provenance(baseline):
     for prov in records:
         assert len(prov["config_sha256"]) == 64
         assert prov["eyebench_version"] == eyebench.__version__
+        assert len(prov["code_sha256"]) == 64 and prov["code_modules"]
         assert prov["dependencies"]["numpy"] and prov["dependencies"]["opencv-python-headless"]
     cfg = tiny_config()
     data_hash = tidy.config_hash(tidy.config_scope(cfg, "triangulation"))
@@ -380,6 +514,8 @@ def _mixed_chunks(baseline, tmp_path: Path, field: str) -> list[Path]:
         prov["config_sha256"] = tidy.config_hash({"another": "config"})
     elif field == "eyebench_version":
         prov["eyebench_version"] = "0.0.0-other"
+    elif field == "code":
+        prov["code_sha256"] = "0" * 64
     elif field == "dependencies":
         prov["dependencies"]["numpy"] = "1.0.0"
     else:
@@ -401,6 +537,7 @@ def test_merging_chunks_of_one_provenance_works(baseline, tmp_path):
     [
         ("config", "config_sha256"),
         ("eyebench_version", "eyebench_version"),
+        ("code", "code_sha256"),
         ("dependencies", "dependencies.numpy"),
         ("missing", "no provenance record"),
     ],
@@ -435,13 +572,40 @@ BAD_CONFIGS = [
         [
             "['dlt']",
             "'n_pointz' was unexpected",
-            "allowed keys: chunks, headline, n_test, nominal, sweeps, trials",
+            "allowed keys: chunks, headline, methods, n_test, nominal, sweeps, trials",
         ],
     ),
     (
-        "unknown-method-selection",
-        {"triangulation": {"methods": ["bogus"]}},
-        ["['triangulation']", "'methods' was unexpected"],
+        "unknown-method",
+        {"triangulation": {"methods": ["paper", "bogus"]}},
+        [
+            "['triangulation']['methods'][1]",
+            "'bogus' is not one of ['paper', 'opencv', 'midpoint', 'optimal', 'crlb']",
+        ],
+    ),
+    (
+        "unknown-variant",
+        {"eye_in_hand": {"methods": ["paper/printed", "paper/literal"]}},
+        [
+            "['eye_in_hand']['methods'][1]",
+            "'paper/literal' is not one of ['paper/printed', 'paper/corrected', "
+            "'paper/corrected_psi0', 'opencv', 'crlb']",
+        ],
+    ),
+    (
+        "method-of-another-study",
+        {"locate": {"methods": ["midpoint"]}},
+        ["['locate']['methods'][0]", "'midpoint' is not one of ['paper', 'gold', 'true', 'crlb']"],
+    ),
+    (
+        "empty-method-list",
+        {"dlt": {"methods": []}},
+        ["['dlt']['methods']", "should be non-empty"],
+    ),
+    (
+        "repeated-method",
+        {"dlt": {"methods": ["gold", "gold"]}},
+        ["['dlt']['methods']", "has non-unique elements"],
     ),
     (
         "unknown-sweep",

@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from eyebench.study import plan
 from eyebench.study._common import Rows
 from eyebench.study.aggregate import (
     SUMMARY_COLUMNS,
@@ -74,8 +75,9 @@ def _chunks(tmp_path, config=None):
     b = _tidy(0.5, 1, 2, [3.0, 4.0], [1.0, 1.0])
     paths = [tmp_path / "a.parquet", tmp_path / "b.parquet"]
     scope = None if config is None else config_scope(config, "triangulation")
+    code = plan.chunk_code_modules("triangulation")  # as the job runner writes them
     for df, path in zip([a, b], paths, strict=True):
-        write_tidy(df, path, config=scope, sidecar=False)
+        write_tidy(df, path, config=scope, sidecar=False, code=code)
     return paths
 
 
@@ -114,3 +116,54 @@ def test_merge_checks_the_config_and_keeps_the_chunks_provenance(tmp_path):
     assert prov["config_sha256"] == config_hash(
         config_scope(config, "triangulation", bootstrap=True)
     )
+
+
+# ---- findings with a method subset (config ``<study>.methods``) ----------------------------------
+
+
+def _triangulation_summary(tmp_path, methods=None):
+    """Summary table of a 3-trial triangulation run at the nominal sigma."""
+    import copy
+
+    import yaml
+
+    from eyebench.study.aggregate import summarize_tidy
+    from eyebench.study.runner import run_job
+
+    config = yaml.safe_load(open("configs/default.yaml"))
+    section = copy.deepcopy(config["triangulation"])
+    if methods is not None:
+        section["methods"] = methods
+        config["triangulation"] = section
+    df = run_job("triangulation", "sigma_px", 0.5, 0, 3, np.random.default_rng(1), section)
+    path = tmp_path / "triangulation.csv"
+    summarize_tidy(df, 50, 0.95, 1).to_csv(path, index=False)
+    return path, config
+
+
+def test_findings_of_all_methods_are_generated(tmp_path):
+    from eyebench.study.findings import findings_rst
+
+    path, config = _triangulation_summary(tmp_path)
+    text = findings_rst([path], None, config)
+    assert "Triangulation, nominal (sigma_px = 0.5): paper (eq. 3-2)" in text
+    assert "Not generated" not in text
+
+
+def test_findings_say_which_methods_a_subset_leaves_out(tmp_path):
+    from eyebench.study.findings import findings_rst
+
+    path, config = _triangulation_summary(tmp_path, ["paper", "midpoint"])
+    text = findings_rst([path], None, config)
+    assert "Not generated: triangulation: no unique row sigma_px=0.5 crlb" in text
+    assert "This config runs only paper, midpoint (``triangulation.methods``)" in text
+
+
+def test_a_missing_row_without_a_method_subset_is_an_error(tmp_path):
+    """With every method run, a missing row is a bug: it is not papered over."""
+    from eyebench.study.findings import findings_rst
+
+    path, config = _triangulation_summary(tmp_path, ["paper", "midpoint"])
+    del config["triangulation"]["methods"]
+    with pytest.raises(KeyError, match="crlb"):
+        findings_rst([path], None, config)

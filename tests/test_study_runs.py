@@ -123,3 +123,50 @@ def test_psi_map_is_zero_at_psi_zero_and_grows_with_psi():
     g = m.groupby("psi_deg")["err_mm"].max()
     assert g[0.0] < 1e-9
     assert 0 < g[5.0] < g[10.0]
+
+
+# ---- method selection (config ``<study>.methods``) -------------------------------------------
+
+SCHEMA = yaml.safe_load(open("workflow/schemas/config.schema.yaml"))
+
+
+def _labels(df: pd.DataFrame) -> pd.Series:
+    """``method`` or ``method/variant``, as in the config's ``methods``."""
+    return df["method"].where(df["variant"] == "", df["method"] + "/" + df["variant"])
+
+
+@pytest.mark.parametrize("study", list(MODULES))
+def test_the_schema_lists_exactly_the_methods_a_study_runs(study):
+    enum = SCHEMA["properties"][study]["properties"]["methods"]["items"]["enum"]
+    assert tuple(enum) == MODULES[study].METHOD_LABELS
+    full = run_job(study, "sigma_px", 0.5, 0, 2, np.random.default_rng(5), CONFIG[study])
+    assert set(_labels(full)) == set(MODULES[study].METHOD_LABELS)
+
+
+# a subset of each study's methods
+SUBSETS = {
+    "eye_in_hand": ["paper/corrected", "crlb"],
+    "dlt": ["paper", "opencv"],
+    "locate": ["true", "crlb"],
+    "triangulation": ["midpoint"],
+}
+
+
+@pytest.mark.parametrize("study", list(MODULES))
+def test_a_method_subset_runs_only_those_and_changes_none_of_their_numbers(study):
+    section = copy.deepcopy(CONFIG[study])
+    sweep = "sigma_px"
+    full = run_job(study, sweep, 0.5, 0, 3, np.random.default_rng(6), section)
+    section["methods"] = SUBSETS[study]
+    part = run_job(study, sweep, 0.5, 0, 3, np.random.default_rng(6), section)
+    assert set(_labels(part)) == set(SUBSETS[study])
+    kept = full[_labels(full).isin(SUBSETS[study])].reset_index(drop=True)
+    pd.testing.assert_frame_equal(part.reset_index(drop=True), kept, check_exact=True)
+
+
+@pytest.mark.parametrize("methods", [[], ["bogus"], ["paper", "bogus"]])
+def test_a_bad_method_list_that_bypassed_the_schema_is_refused(methods):
+    section = copy.deepcopy(CONFIG["triangulation"])
+    section["methods"] = methods
+    with pytest.raises(ValueError, match=r"methods: expected a non-empty list of \['paper'"):
+        run_job("triangulation", "sigma_px", 0.5, 0, 2, np.random.default_rng(0), section)

@@ -29,7 +29,8 @@ def validate_config():
 
 
 def discard_damaged_files():
-    """Delete truncated or corrupt chunk and tidy files (checksum mismatch) so they are rebuilt.
+    """Delete truncated or corrupt chunk and tidy files (checksum mismatch), and those computed
+    by other eyebench code or from another config (provenance), so that they are rebuilt.
 
     Runs in the main Snakemake process only (not in the per-job processes of a cluster
     executor), and not while another Snakemake holds this directory's lock: a running job may
@@ -48,6 +49,17 @@ def discard_damaged_files():
     for path, problem in plan.discard_damaged_intermediates(config):
         print(
             f"eyebench: WARNING {path}: {problem}; deleted, it will be rebuilt",
+            file=sys.stderr,
+        )
+    stale = plan.discard_stale_intermediates(config)
+    for path, problem in stale:
+        print(
+            f"eyebench: {path}: {problem}; deleted, it will be rebuilt", file=sys.stderr
+        )
+    if stale:
+        print(
+            f"eyebench: {len(stale)} chunk or tidy file(s) were computed by other code or "
+            "from another config and will be rebuilt",
             file=sys.stderr,
         )
 

@@ -56,6 +56,20 @@ properties:
     - sweeps
     - trials
     properties:
+      methods:
+        type: array
+        description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
+        minItems: 1
+        maxItems: 5
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - "paper/printed"
+          - "paper/corrected"
+          - "paper/corrected_psi0"
+          - "opencv"
+          - "crlb"
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
@@ -325,6 +339,20 @@ properties:
     - sweeps
     - trials
     properties:
+      methods:
+        type: array
+        description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
+        minItems: 1
+        maxItems: 5
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - "paper"
+          - "normalized"
+          - "gold"
+          - "opencv"
+          - "crlb"
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
@@ -496,6 +524,19 @@ properties:
     - sweeps
     - trials
     properties:
+      methods:
+        type: array
+        description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
+        minItems: 1
+        maxItems: 4
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - "paper"
+          - "gold"
+          - "true"
+          - "crlb"
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (>= 1000 in the default study)
@@ -619,6 +660,20 @@ properties:
     - sweeps
     - trials
     properties:
+      methods:
+        type: array
+        description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
+        minItems: 1
+        maxItems: 5
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - "paper"
+          - "opencv"
+          - "midpoint"
+          - "optimal"
+          - "crlb"
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (>= 1000 in the default study)

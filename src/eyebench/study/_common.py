@@ -106,3 +106,35 @@ def failure_reason(exc: BaseException) -> str:
 def deg(x: float) -> float:
     """Degrees to radians (sweep values are in degrees in the config)."""
     return float(np.deg2rad(x))
+
+
+def selected_methods(section: Mapping, labels: tuple[str, ...]) -> frozenset[str]:
+    """The method labels a study section asks for: its ``methods`` list, or all ``labels``.
+
+    Parameters
+    ----------
+    section : mapping
+        The study's config section; ``methods`` (optional) lists labels ``method`` or
+        ``method/variant`` as they appear in the tables (the schema checks the names).
+    labels : tuple of str
+        Every label the study can run (its ``METHOD_LABELS``).
+
+    Returns
+    -------
+    frozenset of str
+
+    Raises
+    ------
+    ValueError
+        Naming ``methods`` and the allowed labels, for an empty list or an unknown label (a
+        config that bypassed the schema).
+    """
+    chosen = section.get("methods")
+    if chosen is None:
+        return frozenset(labels)
+    unknown = [m for m in chosen if m not in labels]
+    if unknown or not chosen:
+        raise ValueError(
+            f"methods: expected a non-empty list of {list(labels)}, got {list(chosen)!r}"
+        )
+    return frozenset(chosen)

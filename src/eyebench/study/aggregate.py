@@ -18,6 +18,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from eyebench.study.plan import chunk_code_sha256
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, crlb_efficiency, summarize
 from eyebench.study.tidy import (
@@ -65,10 +66,15 @@ def _expected_hash(config: Mapping | None, paths: Sequence) -> str | None:
     """The config hash the chunk or tidy files of a study must carry, or None without a config."""
     if config is None:
         return None
-    study = pd.read_parquet(paths[0], columns=["study"])["study"]
+    return config_hash(config_scope(config, _study_of(paths[0])))
+
+
+def _study_of(path: str | os.PathLike) -> str:
+    """The study of a chunk or tidy file (its first row's)."""
+    study = pd.read_parquet(path, columns=["study"])["study"]
     if study.empty:
-        raise ValueError(f"{os.fspath(paths[0])}: no rows, so no study to check the config of")
-    return config_hash(config_scope(config, str(study.iloc[0])))
+        raise ValueError(f"{os.fspath(path)}: no rows, so no study to check the config of")
+    return str(study.iloc[0])
 
 
 def merge_chunks(
@@ -105,7 +111,10 @@ def merge_chunks(
         raise ValueError("paths: expected at least one chunk file")
     for path in paths:  # before _expected_hash parses the first file
         verify_checksum(path)
-    df = read_tidy(paths, expect_config_sha256=_expected_hash(config, paths))
+    code = None if config is None else chunk_code_sha256(_study_of(paths[0]))
+    df = read_tidy(
+        paths, expect_config_sha256=_expected_hash(config, paths), expect_code_sha256=code
+    )
     df = df.sort_values(["sweep", "x", "method", "variant", "metric", "trial"], kind="stable")
     df = df.reset_index(drop=True)
     dup = df.duplicated(["study", "sweep", "x", "method", "variant", "metric", "trial"])
@@ -241,14 +250,19 @@ def study_tables(
     pandas.DataFrame
         The summary (columns :data:`SUMMARY_COLUMNS`).
     """
-    df = read_tidy(tidy, expect_config_sha256=_expected_hash(config, [tidy]))
+    verify_checksum(tidy)  # before _study_of parses it
+    df = read_tidy(
+        tidy,
+        expect_config_sha256=_expected_hash(config, [tidy]),
+        expect_code_sha256=chunk_code_sha256(_study_of(tidy)),
+    )
     boot = config["bootstrap"]
     summary = summarize_tidy(
         df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"])
     )
     write_csv(summary, csv)
     study = str(df["study"].iloc[0])
-    prov = provenance(config_scope(config, study, bootstrap=True))
+    prov = provenance(config_scope(config, study, bootstrap=True), code=__name__)
     write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", prov)
     write_text(to_html(readable(summary), f"Study {study}: summary", TABLE_NOTE), html_path)
     return summary

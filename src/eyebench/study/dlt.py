@@ -32,13 +32,21 @@ import numpy as np
 import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
-from eyebench.study._common import Rows, failure_reason, first_trial, trial_rms
+from eyebench.study._common import (
+    Rows,
+    failure_reason,
+    first_trial,
+    selected_methods,
+    trial_rms,
+)
 
 #: Lens centre of the fixed camera in base, mm (1000 mm from the base origin it looks at).
 EYE = (0.0, -800.0, 600.0)
 #: Side of the cube of calibration and test points around the base origin, mm.
 EXTENT = 300.0
 METHODS = ("paper", "normalized", "gold", "opencv")
+#: What ``methods`` in the config may select (every method and the bound).
+METHOD_LABELS = (*METHODS, "crlb")
 
 
 def condition(section: Mapping, sweep: str, x: float) -> dict:
@@ -189,7 +197,10 @@ def run_chunk(
     Wtest = Xtest @ T[:3, :3].T + T[:3, 3]
 
     rows = Rows("dlt", sweep, x, chunk, first_trial(config, chunk))
+    run = selected_methods(config, METHOD_LABELS)
     for method in METHODS:
+        if method not in run:
+            continue
         P, reasons = calibrate(method, Wcal, uv_cal)
         rep = np.linalg.norm(project_batch(P, Wtest) - uv_test, axis=-1)
         value, failed = trial_rms(rep)
@@ -198,9 +209,10 @@ def run_chunk(
         err = np.linalg.norm(located - Wtest, axis=-1) / scale
         value, failed = trial_rms(err)
         rows.add(method, "", "err3d_mm", value, failed, _reasons(reasons, method, "locate"))
-    rep, loc, reasons = crlb_rows(cam, Xcal, Xtest, sigma)
-    rows.add("crlb", "", "reproj_px", rep, None, _reasons(reasons, "crlb"))
-    rows.add("crlb", "", "err3d_mm", loc, None, _reasons(reasons, "crlb"))
+    if "crlb" in run:
+        rep, loc, reasons = crlb_rows(cam, Xcal, Xtest, sigma)
+        rows.add("crlb", "", "reproj_px", rep, None, _reasons(reasons, "crlb"))
+        rows.add("crlb", "", "err3d_mm", loc, None, _reasons(reasons, "crlb"))
     return rows.frame()
 
 

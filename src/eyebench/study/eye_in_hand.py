@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
-from eyebench.study._common import Rows, deg, first_trial, trial_rms
+from eyebench.study._common import Rows, deg, first_trial, selected_methods, trial_rms
 
 #: Robot poses shared by all jobs of the study.
 N_POSES = 8
@@ -52,6 +52,9 @@ VARIANTS = (
     ("paper", "corrected", {"variant": "corrected"}),
     ("paper", "corrected_psi0", {"variant": "corrected", "psi_zero": True}),
 )
+#: What ``methods`` in the config may select: ``method/variant`` of the paper's variants, the
+#: OpenCV route and the bound.
+METHOD_LABELS = (*(f"{m}/{v}" for m, v, _ in VARIANTS), "opencv", "crlb")
 METRICS = ("err3d_mm", "err3d_spatial_mm")
 
 
@@ -139,17 +142,23 @@ def measure(
 
 
 def estimate(
-    cam_est: paper.PaperCamera, uv: np.ndarray, z: np.ndarray, k1: float
+    cam_est: paper.PaperCamera,
+    uv: np.ndarray,
+    z: np.ndarray,
+    k1: float,
+    run: frozenset[str] = frozenset(METHOD_LABELS),
 ) -> dict[tuple[str, str], np.ndarray]:
-    """Every method's estimate of the seam, shape (N, 3) each, NaN where failed."""
+    """The estimate of the seam by each method of ``run``, shape (N, 3) each, NaN where failed."""
     out = {}
     for method, variant, kw in VARIANTS:
-        out[method, variant] = paper.backproject(cam_est, uv, "z", z, errors="mask", **kw)[0]
-    K, cam2base_cv = paper.opencv_from_paper(cam_est)
-    dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
-    out["opencv", ""] = baselines.backproject_opencv(
-        K, dist, cam2base_cv, uv, "z", z, errors="mask"
-    )[0]
+        if f"{method}/{variant}" in run:
+            out[method, variant] = paper.backproject(cam_est, uv, "z", z, errors="mask", **kw)[0]
+    if "opencv" in run:
+        K, cam2base_cv = paper.opencv_from_paper(cam_est)
+        dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
+        out["opencv", ""] = baselines.backproject_opencv(
+            K, dist, cam2base_cv, uv, "z", z, errors="mask"
+        )[0]
     return out
 
 
@@ -205,7 +214,9 @@ def run_chunk(
         seams["err3d_mm"][t] = planar
         seams["err3d_spatial_mm"][t] = spatial_seam(rng, cam, planar, n)
 
-    keys = [(m, v) for m, v, _ in VARIANTS] + [("opencv", "")]
+    run = selected_methods(config, METHOD_LABELS)
+    keys = [(m, v) for m, v, _ in VARIANTS if f"{m}/{v}" in run]
+    keys += [("opencv", "")] if "opencv" in run else []
     err = {(k, metric): np.full((n_trials, n), np.nan) for k in keys for metric in METRICS}
     bound = {metric: np.full(n_trials, np.nan) for metric in METRICS}
     for key, ts in groups.items():
@@ -214,15 +225,16 @@ def run_chunk(
             X = seams[metric][ts].reshape(-1, 3)
             uv = measure(cam, X, k1, sigma, rng)
             z = scenes.perturb(X[:, 2], known_sigma, rng)
-            for mk, Xh in estimate(cam_est, uv, z, k1).items():
+            for mk, Xh in estimate(cam_est, uv, z, k1, run).items():
                 err[mk, metric][ts] = np.linalg.norm(Xh - X, axis=1).reshape(len(ts), n)
-            bound[metric][ts] = crlb_rms(cam, X, sigma, n)
+            if "crlb" in run:
+                bound[metric][ts] = crlb_rms(cam, X, sigma, n)
 
     rows = Rows("eye_in_hand", sweep, x, chunk, first)
     for (method, variant), metric in err:
         value, failed = trial_rms(err[(method, variant), metric])
         reason = f"{method}/{variant}: degenerate point (ray parallel to or behind the plane)"
         rows.add(method, variant, metric, value, failed, reason)
-    for metric in METRICS:
+    for metric in METRICS if "crlb" in run else ():
         rows.add("crlb", "", metric, bound[metric], None, "crlb: ray parallel to the plane")
     return rows.frame()

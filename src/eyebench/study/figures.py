@@ -262,6 +262,8 @@ def printed_vs_corrected(summary_csv: str | os.PathLike, out: str | os.PathLike)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4))
     for key in (("paper", "printed"), ("paper", "corrected"), ("crlb", "")):
         g = s[(s["method"] == key[0]) & (s["variant"] == key[1])].sort_values("x")
+        if g.empty:  # left out by the config's eye_in_hand.methods
+            continue
         st = style(*key)
         ax1.plot(g["x"], g["rmse"], markersize=6, **st)
         if key[0] != "crlb":
@@ -269,6 +271,16 @@ def printed_vs_corrected(summary_csv: str | os.PathLike, out: str | os.PathLike)
     p = s[(s["method"] == "paper") & (s["variant"] == "printed")].set_index("x")["rmse"]
     c = s[(s["method"] == "paper") & (s["variant"] == "corrected")].set_index("x")["rmse"]
     ratio = (p / c).sort_index()
+    if p.empty or c.empty:
+        ax2.text(
+            0.5,
+            0.75,
+            "paper/printed or paper/corrected\nis not run by this config\n(eye_in_hand.methods)",
+            transform=ax2.transAxes,
+            ha="center",
+            va="center",
+            bbox={"facecolor": "white", "edgecolor": "0.6"},
+        )
     ax2.plot(
         ratio.index, ratio.to_numpy(), color=METHOD_STYLE["paper/printed"]["color"], marker="v"
     )
@@ -280,7 +292,8 @@ def printed_vs_corrected(summary_csv: str | os.PathLike, out: str | os.PathLike)
     ax2.set_xlim(ax1.get_xlim())
     ax1.set_ylabel("RMS 3D error, planar seam (mm)")
     ax2.set_ylabel("RMSE printed / RMSE corrected")
-    ax1.legend(frameon=False)
+    if ax1.get_legend_handles_labels()[0]:
+        ax1.legend(frameon=False)
     fig.suptitle("Printed formula (line through the base origin) against the corrected ray")
     fig.tight_layout()
     _save(fig, out)

@@ -381,6 +381,8 @@ def findings_rst(
 
     ``sections`` are ready-made RST sections (e.g. the handeye study's) appended at the end;
     summary tables of studies without a builder here are skipped (their section comes that way).
+    When a study's ``methods`` leaves out a method its findings compare, its section says so
+    instead of the findings.
     """
     lines = [
         "Findings",
@@ -398,7 +400,17 @@ def findings_rst(
         args = (t, config[t.study]["headline"]) + ((pm,) if t.study == "eye_in_hand" else ())
         title = TITLES[t.study]
         lines += [title, "-" * len(title), ""]
-        for f in builder(*args):
+        try:
+            found = builder(*args)
+        except KeyError as err:
+            chosen = config[t.study].get("methods")
+            if chosen is None:  # every method ran: a missing row is a bug, not a choice
+                raise
+            found = [
+                f"Not generated: {err.args[0]}. This config runs only {', '.join(chosen)} "
+                f"(``{t.study}.methods``); these findings compare methods it leaves out."
+            ]
+        for f in found:
             lines.append(f"- {f}")
         lines.append("")
     if zhang is not None:

@@ -22,9 +22,17 @@ import pandas as pd
 
 from eyebench import DegenerateGeometryError, bounds, paper, scenes
 from eyebench.study import dlt
-from eyebench.study._common import Rows, failure_reason, first_trial, trial_rms
+from eyebench.study._common import (
+    Rows,
+    failure_reason,
+    first_trial,
+    selected_methods,
+    trial_rms,
+)
 
 METHODS = ("paper", "gold", "true")
+#: What ``methods`` in the config may select (every method and the bound).
+METHOD_LABELS = (*METHODS, "crlb")
 
 
 def run_chunk(
@@ -45,7 +53,10 @@ def run_chunk(
 
     rows = Rows("locate", sweep, x, chunk, first_trial(config, chunk))
     P_true = np.broadcast_to(paper.projection_matrix(cam), (n_trials, 3, 4))
+    run = selected_methods(config, METHOD_LABELS)
     for method in METHODS:
+        if method not in run:
+            continue
         if method == "true":
             P, reasons = P_true, [""] * n_trials
         else:
@@ -53,7 +64,8 @@ def run_chunk(
         located = dlt.locate_batch(P, uv_test, z_known)
         value, failed = trial_rms(np.linalg.norm(located - Xtest, axis=-1))
         rows.add(method, "", "err3d_mm", value, failed, dlt._reasons(reasons, method, "locate"))
-    rows.add("crlb", "", "err3d_mm", *crlb(cam, Xcal, Xtest, sigma))
+    if "crlb" in run:
+        rows.add("crlb", "", "err3d_mm", *crlb(cam, Xcal, Xtest, sigma))
     return rows.frame()
 
 

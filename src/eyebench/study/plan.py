@@ -11,8 +11,9 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
+from eyebench._code import code_sha256
 from eyebench.study.seeds import canonical_x, job_seed
-from eyebench.study.tidy import discard_damaged
+from eyebench.study.tidy import config_hash, config_scope, discard_damaged, discard_stale
 
 #: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
 MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
@@ -35,6 +36,22 @@ class Job:
     @property
     def path(self) -> str:
         return chunk_path(self.study, self.sweep, self.x, self.chunk)
+
+
+def chunk_code_modules(study: str) -> tuple[str, str]:
+    """The modules whose code computes a chunk of ``study``: the study and the job runner.
+
+    Their hash, with every eyebench module they import (:func:`eyebench._code.code_sha256`), is
+    the ``code_sha256`` of the chunk's provenance.
+    """
+    if study not in MC_STUDIES:
+        raise ValueError(f"study: expected one of {list(MC_STUDIES)}, got {study!r}")
+    return (f"eyebench.study.{study}", "eyebench.study.runner")
+
+
+def chunk_code_sha256(study: str) -> str:
+    """The ``code_sha256`` a chunk of ``study`` computed by the current code carries."""
+    return code_sha256(chunk_code_modules(study))
 
 
 def chunk_path(study: str, sweep: str, x: float, chunk: int) -> str:
@@ -290,3 +307,36 @@ def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
     list of (str, str)
     """
     return discard_damaged(intermediate_files(config))
+
+
+def discard_stale_intermediates(config: Mapping) -> list[tuple[str, str]]:
+    """Delete the chunk and tidy files computed by other code or from another config.
+
+    A chunk (and a study's merged tidy table, which keeps its chunks' provenance) is current
+    when its provenance carries the hash of the study's config scope
+    (:func:`eyebench.study.tidy.config_scope`) and of the code that computes it now
+    (:func:`chunk_code_sha256`). Snakemake reruns a job when its rule or parameters change,
+    but not when the eyebench code it imports does; this does. Each stale file is deleted and
+    its checksum file rewritten (``stale: ...``) so that the workflow rebuilds it in the same
+    run, like :func:`discard_damaged_intermediates` (call that first: damaged files are
+    skipped here).
+
+    Parameters
+    ----------
+    config : mapping
+        The validated experiment config.
+
+    Returns
+    -------
+    list of (str, str)
+        ``(path, problem)`` of every deleted file.
+    """
+    items = []
+    for name in MC_STUDIES:
+        expected = {
+            "config_sha256": config_hash(config_scope(config, name)),
+            "code_sha256": chunk_code_sha256(name),
+        }
+        paths = [job.path for job in jobs(config, name)] + [f"results/tidy/{name}.parquet"]
+        items += [(path, expected) for path in paths]
+    return discard_stale(items)

@@ -60,7 +60,7 @@ def write_error_map(
 ) -> None:
     """Compute :func:`error_map` and write it (parquet + CSV + provenance sidecar)."""
     df = error_map(section)
-    prov = provenance(config)
+    prov = provenance(config, code=__name__)
     write_parquet(df, parquet, prov)
     write_csv(df, csv)
     write_json(prov, sidecar_path(parquet))

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
-from eyebench.study.plan import MC_STUDIES
+from eyebench.study.plan import MC_STUDIES, chunk_code_modules
 from eyebench.study.seeds import canonical_x
 from eyebench.study.tidy import check_frame, config_scope, write_tidy
 
@@ -100,7 +100,7 @@ def run_job_to_file(
     df = run_job(study, sweep, x, chunk, n_trials, np.random.default_rng(seed), section)
     # the scope of what was run: base_seed and this section (== config[study] in the workflow)
     scope = config_scope({"base_seed": config["base_seed"], study: section}, study)
-    write_tidy(df, out, config=scope, sidecar=False)
+    write_tidy(df, out, config=scope, sidecar=False, code=chunk_code_modules(study))
     n_failed = int(df["failed"].sum())
     log.info(
         "%s/%s/%s/chunk%d: %d trials, %d rows (%d failed) in %.2f s",

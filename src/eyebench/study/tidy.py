@@ -26,7 +26,7 @@ import json
 import os
 import platform
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 
@@ -36,6 +36,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 import eyebench
+from eyebench._code import code_sha256, package_modules
 
 #: Column name -> dtype of a tidy result table, in order.
 COLUMNS: dict[str, str] = {
@@ -112,19 +113,24 @@ def config_scope(config: Mapping, study: str, bootstrap: bool = False) -> dict:
     return scope
 
 
-def provenance(config: Mapping | None = None) -> dict:
+def provenance(config: Mapping | None = None, code: str | Sequence[str] | None = None) -> dict:
     """Provenance record of a result file.
 
     Parameters
     ----------
     config : mapping or None
         The config the result was computed from; its hash is recorded.
+    code : str or sequence of str or None
+        The module(s) that computed the result; the hash of their source and of every eyebench
+        module they import (:func:`eyebench._code.code_sha256`) is recorded. None: every module
+        of the package.
 
     Returns
     -------
     dict
         ``config_sha256``, ``config_keys`` (the top-level keys hashed), ``eyebench_version``,
-        ``python``, ``dependencies`` (name -> version).
+        ``code_sha256``, ``code_modules`` (the module names hashed), ``python``,
+        ``dependencies`` (name -> version).
     """
     deps = {}
     for name in _DEPENDENCIES:
@@ -132,10 +138,13 @@ def provenance(config: Mapping | None = None) -> dict:
             deps[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             deps[name] = None
+    modules = package_modules() if code is None else [code] if isinstance(code, str) else code
     return {
         "config_sha256": None if config is None else config_hash(config),
         "config_keys": None if config is None else sorted(config),
         "eyebench_version": eyebench.__version__,
+        "code_sha256": code_sha256(modules),
+        "code_modules": sorted(modules),
         "python": platform.python_version(),
         "dependencies": deps,
     }
@@ -363,6 +372,70 @@ def discard_damaged(paths: list) -> list[tuple[str, str]]:
     return out
 
 
+def stale_problem(path: str | os.PathLike, expected: Mapping[str, str]) -> str | None:
+    """Why the provenance of a whole parquet file differs from ``expected``, or None.
+
+    Parameters
+    ----------
+    path : path-like
+        An existing parquet file that passes its checksum.
+    expected : mapping
+        Provenance field -> the value the current config and code give (e.g.
+        ``config_sha256``, ``code_sha256``).
+
+    Returns
+    -------
+    str or None
+        ``"no provenance record"`` or ``"computed by other code (code_sha256 ...)"`` /
+        ``"computed from another config (config_sha256 ...)"``; None when current.
+    """
+    prov = read_provenance(path)
+    if prov is None:
+        return "no provenance record"
+    what = {"code_sha256": "by other code", "config_sha256": "from another config"}
+    for field, want in expected.items():
+        have = prov.get(field)
+        if have != want:
+            shown = "none" if have is None else f"{str(have)[:12]}..."
+            return (
+                f"computed {what.get(field, 'differently')} ({field} {shown}, now "
+                f"{str(want)[:12]}...)"
+            )
+    return None
+
+
+def discard_stale(
+    items: list[tuple[str | os.PathLike, Mapping[str, str]]],
+) -> list[tuple[str, str]]:
+    """Delete every existing, whole file whose provenance is not current; note why in its place.
+
+    Like :func:`discard_damaged` (and for the same reason), the checksum file of a deleted file
+    is rewritten, here with ``stale: <problem>``, so that the workflow rebuilds it in the same
+    run. Missing and damaged files are skipped (:func:`discard_damaged` handles those).
+
+    Parameters
+    ----------
+    items : list of (path-like, mapping)
+        A file and the provenance fields it must carry (:func:`stale_problem`).
+
+    Returns
+    -------
+    list of (str, str)
+        ``(path, problem)`` of every deleted file.
+    """
+    out = []
+    for path, expected in items:
+        if checksum_problem(path) is not None:
+            continue
+        problem = stale_problem(path, expected)
+        if problem is None:
+            continue
+        Path(path).unlink(missing_ok=True)
+        write_text(f"stale: {problem}\n", checksum_path(path))
+        out.append((os.fspath(path), problem))
+    return out
+
+
 def write_tidy(
     df: pd.DataFrame,
     parquet: str | os.PathLike,
@@ -370,6 +443,7 @@ def write_tidy(
     config: Mapping | None = None,
     sidecar: bool = True,
     prov: Mapping | None = None,
+    code: str | Sequence[str] | None = None,
 ) -> None:
     """Validate and write a tidy table: parquet + checksum (+ CSV copy, sidecar provenance JSON).
 
@@ -388,10 +462,12 @@ def write_tidy(
     prov : mapping or None
         The provenance record to store, instead of a new one of ``config`` (a merged table
         keeps the record of its chunks).
+    code : str or sequence of str or None
+        The module(s) that computed the table, for a new record (see :func:`provenance`).
     """
     df = check_frame(df)
     if prov is None:
-        prov = provenance(config)
+        prov = provenance(config, code)
     write_parquet(df, parquet, prov)
     write_checksum(parquet)
     if csv is not None:
@@ -420,7 +496,9 @@ def _differences(a: Mapping, b: Mapping, prefix: str = "") -> list[str]:
 
 
 def read_tidy(
-    paths: str | os.PathLike | list, expect_config_sha256: str | None = None
+    paths: str | os.PathLike | list,
+    expect_config_sha256: str | None = None,
+    expect_code_sha256: str | None = None,
 ) -> pd.DataFrame:
     """Read, verify and concatenate tidy parquet files, validating the contract.
 
@@ -434,6 +512,9 @@ def read_tidy(
     expect_config_sha256 : str or None
         If given, the ``config_sha256`` every file must carry (the hash of the config scope the
         caller is working with).
+    expect_code_sha256 : str or None
+        If given, the ``code_sha256`` every file must carry (the hash of the code that computes
+        such files now, :func:`eyebench._code.code_sha256`).
 
     Returns
     -------
@@ -445,7 +526,7 @@ def read_tidy(
     ValueError
         Naming the file: a checksum mismatch or missing checksum, a missing provenance record,
         a provenance field that differs from the first file's (or from
-        ``expect_config_sha256``), or a broken contract.
+        ``expect_config_sha256`` / ``expect_code_sha256``), or a broken contract.
     """
     if isinstance(paths, str | os.PathLike):
         paths = [paths]
@@ -466,6 +547,13 @@ def read_tidy(
                     f"{os.fspath(path)}: provenance field config_sha256 is "
                     f"{prov['config_sha256']!r}, the config gives {expect_config_sha256!r}: the "
                     "file was computed from another config; rebuild it (snakemake --forcerun)"
+                )
+            if expect_code_sha256 is not None and prov.get("code_sha256") != expect_code_sha256:
+                raise ValueError(
+                    f"{os.fspath(path)}: provenance field code_sha256 is "
+                    f"{prov.get('code_sha256')!r}, the code now gives {expect_code_sha256!r}: "
+                    "the file was computed by other code; rebuild it (rerun snakemake, which "
+                    "rebuilds stale chunks, or snakemake --forcerun)"
                 )
         else:
             diff = _differences(first, prov)

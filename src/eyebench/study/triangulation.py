@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from eyebench import baselines, bounds, paper, scenes
-from eyebench.study._common import Rows, deg, first_trial, trial_rms
+from eyebench.study._common import Rows, deg, first_trial, selected_methods, trial_rms
 
 METHODS = {
     "paper": paper.triangulate,
@@ -33,6 +33,8 @@ METHODS = {
     "midpoint": baselines.triangulate_midpoint,
     "optimal": baselines.triangulate_optimal,
 }
+#: What ``methods`` in the config may select (every method and the bound).
+METHOD_LABELS = (*METHODS, "crlb")
 
 
 def condition(section: Mapping, sweep: str, x: float) -> dict:
@@ -76,10 +78,14 @@ def run_chunk(
     uv1 = scenes.add_pixel_noise(scenes.true_pixels(cam1, X), sigma, rng)
     uv2 = scenes.add_pixel_noise(scenes.true_pixels(cam2, X), sigma, rng)
     rows = Rows("triangulation", sweep, x, chunk, first_trial(config, chunk))
+    run = selected_methods(config, METHOD_LABELS)
     for name, method in METHODS.items():
+        if name not in run:
+            continue
         Xh, ok = method(P1, P2, uv1, uv2, errors="mask")
         err = np.linalg.norm(Xh - X, axis=1).reshape(n_trials, n)
         value, failed = trial_rms(err, ok.reshape(n_trials, n))
         rows.add(name, "", "err3d_mm", value, failed, f"{name}: degenerate geometry")
-    rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
+    if "crlb" in run:
+        rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
     return rows.frame()
