@@ -53,4 +53,7 @@ handeye:
     n_poses: [3.0, 10.0]
     rot_spread_deg: [5.0, 30.0]
     jitter_mm: [0.0, 30.0]
+    meas_sigma_px: [0.0, 0.5, 1.0]
+    known_error_mm: [0.0, 0.2, 1.0]
+    psi_deg: [0.0, 5.0, 20.0]
     budget: [0.0]

@@ -142,6 +142,42 @@ def test_report_builds(smoke):
     assert (smoke / "results" / "report.html").stat().st_size > 100_000
 
 
+def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_path):
+    """A config file's sweeps are the sweeps that run (not merged with the default's).
+
+    Every study keeps only its headline sweep, so the lens-distance figure and the hand-eye
+    budget are not built; the headline table is the smoke run's, number for number (each job's
+    seed is a hash of its identity).
+    """
+    import yaml
+
+    work = tmp_path / "narrow"
+    work.mkdir()
+    _copy_workflow(work)
+    smoke_cfg = yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text())
+    default = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
+    narrow = {}
+    for study in ("eye_in_hand", "dlt", "locate", "triangulation", "handeye"):
+        sweep = default[study]["headline"]["sweep"]
+        narrow[study] = {"sweeps": {sweep: smoke_cfg[study]["sweeps"][sweep]}}
+    (work / "configs" / "narrow.yaml").write_text(yaml.safe_dump(narrow))
+    cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "configs/narrow.yaml"]
+    run = subprocess.run(
+        [*cmd, "--cores", "2", "-q"], cwd=work, capture_output=True, text=True, timeout=600
+    )
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert "eye_in_hand: the config file lists sweeps ['sigma_px']; not running" in run.stderr
+    for study, section in narrow.items():
+        ran = {p.name for p in (work / "results" / "raw" / study).iterdir()}
+        assert ran == set(section["sweeps"]), study
+    assert not (work / "results" / "figures" / "printed_vs_corrected.png").exists()
+    assert not (work / "results" / "tables" / "handeye_budget.csv").exists()
+    assert "Triangulation, nominal" in (work / "results" / "findings.rst").read_text()
+    got = pd.read_csv(work / "results" / "tables" / "headline.csv")
+    want = pd.read_csv(smoke / "results" / "tables" / "headline.csv")
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+
+
 def test_lint_is_clean_but_for_the_conda_notice():
     run = subprocess.run(
         [SNAKEMAKE, "--lint", "--configfile", "configs/smoke.yaml"],

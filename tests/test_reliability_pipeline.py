@@ -317,12 +317,14 @@ def _clone(baseline, dst: Path) -> Path:
 
 
 @pytest.mark.parametrize(
-    "damage", ["truncated", "corrupted", "no-checksum", "truncated-tidy-table"]
+    "damage",
+    ["truncated", "corrupted", "no-checksum", "truncated-tidy-table", "truncated-summary-table"],
 )
 def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
     """A damaged chunk (or tidy table) is deleted at DAG time, with a warning, and rebuilt."""
     work = _clone(baseline, tmp_path / "damaged")
-    victim = work / TABLES[0] if damage == "truncated-tidy-table" else chunk_files(work)[1]
+    victim = {"truncated-tidy-table": work / TABLES[0], "truncated-summary-table": work / TABLES[3]}
+    victim = victim.get(damage, chunk_files(work)[1])
     data = victim.read_bytes()
     if damage.startswith("truncated"):
         victim.write_bytes(data[: len(data) // 2])

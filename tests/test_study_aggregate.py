@@ -18,6 +18,8 @@ from eyebench.study.tidy import (
     config_hash,
     config_scope,
     read_provenance,
+    write_checksum,
+    write_csv,
     write_tidy,
 )
 
@@ -137,7 +139,8 @@ def _triangulation_summary(tmp_path, methods=None):
         config["triangulation"] = section
     df = run_job("triangulation", "sigma_px", 0.5, 0, 3, np.random.default_rng(1), section)
     path = tmp_path / "triangulation.csv"
-    summarize_tidy(df, 50, 0.95, 1).to_csv(path, index=False)
+    write_csv(summarize_tidy(df, 50, 0.95, 1), path)
+    write_checksum(path)
     return path, config
 
 
@@ -167,3 +170,29 @@ def test_a_missing_row_without_a_method_subset_is_an_error(tmp_path):
     del config["triangulation"]["methods"]
     with pytest.raises(KeyError, match="crlb"):
         findings_rst([path], None, config)
+
+
+def test_summary_tables_are_checksummed_and_verified_by_every_reader(tmp_path):
+    """The summary CSV feeds the figures, findings and headline: a damaged one is refused."""
+    from eyebench.study.aggregate import headline
+    from eyebench.study.figures import read_summary
+
+    path, config = _triangulation_summary(tmp_path)
+    assert checksum_problem(path) is None
+    read_summary(path)
+    path.write_text(path.read_text()[:-40])  # truncated
+    with pytest.raises(ValueError, match="triangulation.csv: checksum mismatch"):
+        read_summary(path)
+    with pytest.raises(ValueError, match="triangulation.csv: checksum mismatch"):
+        headline([path], tmp_path / "h.csv", tmp_path / "h.html", config)
+    assert not (tmp_path / "h.csv").exists()
+
+
+def test_study_tables_write_checksums(tmp_path):
+    config = {"base_seed": 1, "bootstrap": {"n_resamples": 10, "level": 0.9}}
+    config["triangulation"] = {"trials": 4, "chunks": 2}
+    paths = _chunks(tmp_path, config)
+    merge_chunks(paths, tmp_path / "m.parquet", tmp_path / "m.csv", config=config)
+    study_tables(tmp_path / "m.parquet", tmp_path / "s.csv", tmp_path / "s.html", config)
+    assert checksum_problem(tmp_path / "s.csv") is None
+    assert checksum_problem(tmp_path / "s.parquet") is None

@@ -159,8 +159,54 @@ def test_discard_damaged_deletes_only_damaged_files(tmp_path):
     assert tidy.discard_damaged([ok, truncated, flipped, unchecked]) == []
 
 
-def test_intermediate_files_are_the_chunks_and_tidy_tables():
+def test_intermediate_files_are_the_chunks_tidy_and_summary_tables_and_the_psi_map():
     cfg = _config(yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
     files = plan.intermediate_files(cfg)
-    assert len(files) == len(plan.jobs(cfg)) + len(plan.MC_STUDIES)
-    assert files[0].startswith("results/raw/") and files[-1] == "results/tidy/handeye.parquet"
+    assert len(files) == len(plan.jobs(cfg)) + 3 * len(plan.MC_STUDIES) + 1
+    assert files[0].startswith("results/raw/") and files[-1] == "results/tidy/psi_map.parquet"
+    for name in plan.MC_STUDIES:
+        for path in (f"tidy/{name}.parquet", f"tables/{name}.csv", f"tables/{name}.parquet"):
+            assert f"results/{path}" in files
+
+
+# ---- the sweeps a user config lists are the sweeps that run --------------------------------------
+
+
+def test_a_user_config_listing_sweeps_replaces_the_default_sweeps():
+    cfg = _config()
+    user = {"dlt": {"sweeps": {"sigma_px": [0.0, 0.5]}}, "locate": {"trials": 7}}
+    update_config(cfg, copy.deepcopy(user))  # what Snakemake's merge gives: every default sweep
+    assert set(cfg["dlt"]["sweeps"]) > {"sigma_px"}
+    notes = plan.replace_sweeps(cfg, [user])
+    assert cfg["dlt"]["sweeps"] == {"sigma_px": [0.0, 0.5]}
+    assert notes == [
+        "dlt: the config file lists sweeps ['sigma_px']; not running the default sweeps "
+        "['n_points', 'origin_depth_mm', 'unit_scale']"
+    ]
+    default = _config()
+    for name in ("eye_in_hand", "locate", "triangulation", "handeye"):
+        assert cfg[name]["sweeps"] == default[name]["sweeps"]  # no sweeps listed: merged
+    assert cfg["locate"]["trials"] == 7
+    # the schema's defaults would bring the dropped sweeps back; the workflow drops them again
+    validate(cfg, str(SCHEMA_PATH))
+    assert plan.replace_sweeps(cfg, [user]) == notes
+    assert cfg["dlt"]["sweeps"] == {"sigma_px": [0.0, 0.5]}
+
+
+def test_the_last_config_file_listing_a_study_sweeps_wins():
+    cfg = _config()
+    first = {"triangulation": {"sweeps": {"sigma_px": [0.5]}}}
+    second = {"triangulation": {"sweeps": {"distance_mm": [1000.0]}}}
+    third = {"triangulation": {"trials": 5}}
+    for c in (first, second, third):
+        update_config(cfg, copy.deepcopy(c))
+    plan.replace_sweeps(cfg, [first, second, third])
+    assert cfg["triangulation"]["sweeps"] == {"distance_mm": [1000.0]}
+
+
+def test_a_config_that_lists_every_sweep_drops_nothing():
+    smoke = yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text())
+    cfg = _config(smoke)
+    before = copy.deepcopy(cfg)
+    assert plan.replace_sweeps(cfg, [smoke]) == []
+    assert cfg == before

@@ -35,7 +35,9 @@ rule study_table:
         "results/tidy/{study}.parquet.sha256",
     output:
         csv="results/tables/{study}.csv",
+        csv_sha256="results/tables/{study}.csv.sha256",
         parquet="results/tables/{study}.parquet",
+        parquet_sha256="results/tables/{study}.parquet.sha256",
         html=report(
             "results/tables/{study}.html",
             caption="../../report/study_table.rst",
@@ -56,7 +58,8 @@ rule study_table:
 
 rule headline:
     input:
-        study_tables(),
+        tables=study_tables(),
+        checksums=[f"{path}.sha256" for path in study_tables()],
     output:
         csv="results/tables/headline.csv",
         html=report(

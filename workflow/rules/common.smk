@@ -12,8 +12,24 @@ from eyebench.study import plan
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
 
 
+def user_configs():
+    """The contents of the --configfile files, in command-line order."""
+    out = []
+    for path in workflow.overwrite_configfiles or ():
+        with open(path, encoding="utf-8") as fh:
+            out.append(yaml.safe_load(fh) or {})
+    return out
+
+
 def validate_config():
-    """Reject a bad config before any job: the JSON schema, then what it cannot express."""
+    """Reject a bad config before any job: the JSON schema, then what it cannot express.
+
+    The sweeps a --configfile lists for a study replace the default ones (Snakemake's merge
+    alone would keep a sweep deleted from a copy of configs/default.yaml), before and after
+    the schema fills in its defaults.
+    """
+    users = user_configs()
+    notes = plan.replace_sweeps(config, users)
     try:
         validate(config, str(SCHEMA))
     except WorkflowError as err:
@@ -22,6 +38,10 @@ def validate_config():
         if not hints:
             raise
         raise WorkflowError(str(err) + "\n" + "\n".join(hints)) from None
+    plan.replace_sweeps(config, users)
+    if workflow.is_main_process:
+        for note in notes:
+            print(f"eyebench: {note}", file=sys.stderr)
     try:
         plan.check_config(config)
     except ValueError as err:

@@ -13,6 +13,7 @@ localrules:
 rule sweep_figures:
     input:
         "results/tables/{study}.csv",
+        "results/tables/{study}.csv.sha256",
     output:
         report(
             directory("results/figures/{study}"),
@@ -36,6 +37,7 @@ rule sweep_figures:
 rule printed_vs_corrected:
     input:
         "results/tables/eye_in_hand.csv",
+        "results/tables/eye_in_hand.csv.sha256",
     output:
         report(
             "results/figures/printed_vs_corrected.png",
@@ -61,6 +63,7 @@ rule printed_vs_corrected:
 rule psi_map_figure:
     input:
         "results/tidy/psi_map.parquet",
+        "results/tidy/psi_map.parquet.sha256",
     output:
         report(
             "results/figures/psi_map.png",

@@ -22,6 +22,7 @@ rule mc_chunk:
 rule psi_map:
     output:
         parquet="results/tidy/psi_map.parquet",
+        sha256="results/tidy/psi_map.parquet.sha256",
         csv="results/tidy/psi_map.csv",
     log:
         "logs/psi_map.log",

@@ -9,8 +9,10 @@ localrules:
 rule findings:
     input:
         tables=study_tables(),
+        checksums=[f"{path}.sha256" for path in study_tables()],
         headline="results/tables/headline.csv",
         psi_map="results/tidy/psi_map.parquet",
+        psi_map_sha256="results/tidy/psi_map.parquet.sha256",
         handeye="results/handeye_findings.rst",
         zhang="results/tables/zhang.csv",
     output:

@@ -146,16 +146,10 @@ properties:
             maximum: 1
       sweeps:
         type: object
-        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        description: 'Swept parameters: name -> list of values (one sweep point each). A config file that lists a study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
         default: {}
         additionalProperties: false
-        required:
-        - joint_sigma_deg
-        - k1
-        - known_error_mm
-        - lens_distance_mm
-        - psi_deg
-        - sigma_px
+        minProperties: 1
         properties:
           sigma_px:
             type: array
@@ -408,14 +402,10 @@ properties:
             maximum: 1000
       sweeps:
         type: object
-        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        description: 'Swept parameters: name -> list of values (one sweep point each). A config file that lists a study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
         default: {}
         additionalProperties: false
-        required:
-        - n_points
-        - origin_depth_mm
-        - sigma_px
-        - unit_scale
+        minProperties: 1
         properties:
           n_points:
             type: array
@@ -584,12 +574,10 @@ properties:
             maximum: 100
       sweeps:
         type: object
-        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        description: 'Swept parameters: name -> list of values (one sweep point each). A config file that lists a study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
         default: {}
         additionalProperties: false
-        required:
-        - known_error_mm
-        - sigma_px
+        minProperties: 1
         properties:
           sigma_px:
             type: array
@@ -728,13 +716,10 @@ properties:
             maximum: 100000
       sweeps:
         type: object
-        description: 'Swept parameters: name -> list of values (one sweep point each)'
+        description: 'Swept parameters: name -> list of values (one sweep point each). A config file that lists a study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
         default: {}
         additionalProperties: false
-        required:
-        - convergence_deg
-        - distance_mm
-        - sigma_px
+        minProperties: 1
         properties:
           sigma_px:
             type: array
@@ -974,7 +959,7 @@ properties:
             maximum: 45
       sweeps:
         type: object
-        description: 'Swept parameters: name -> list of values; "budget" (x unused, [0.0]) is the error budget at the nominal condition'
+        description: 'Swept parameters: name -> list of values; "budget" (x unused, [0.0]) is the error budget at the nominal condition. A config file that lists the study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
         default: {}
         additionalProperties: false
         minProperties: 1

@@ -5,4 +5,4 @@ sys.stderr = open(sm.log[0], "w")
 
 from eyebench.study.aggregate import headline  # noqa: E402
 
-headline(list(sm.input), sm.output.csv, sm.output.html, config=sm.config)
+headline(list(sm.input.tables), sm.output.csv, sm.output.html, config=sm.config)

@@ -28,6 +28,7 @@ from eyebench.study.tidy import (
     read_provenance,
     read_tidy,
     verify_checksum,
+    write_checksum,
     write_csv,
     write_parquet,
     write_text,
@@ -261,9 +262,12 @@ def study_tables(
         df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"])
     )
     write_csv(summary, csv)
+    write_checksum(csv)
     study = str(df["study"].iloc[0])
     prov = provenance(config_scope(config, study, bootstrap=True), code=__name__)
-    write_parquet(summary, os.fspath(csv)[: -len(".csv")] + ".parquet", prov)
+    parquet = os.fspath(csv)[: -len(".csv")] + ".parquet"
+    write_parquet(summary, parquet, prov)
+    write_checksum(parquet)
     write_text(to_html(readable(summary), f"Study {study}: summary", TABLE_NOTE), html_path)
     return summary
 
@@ -279,7 +283,7 @@ def headline(
     Parameters
     ----------
     tables : sequence of path-like
-        The per-study summary CSVs.
+        The per-study summary CSVs (each verified against its checksum file).
     csv, html_path : path-like
         Destinations.
     config : mapping
@@ -291,6 +295,7 @@ def headline(
     """
     picked = []
     for path in tables:
+        verify_checksum(path)
         s = pd.read_csv(path, keep_default_na=False, na_values=[""])
         s["variant"] = s["variant"].astype("string").fillna("").astype(str)
         study = str(s["study"].iloc[0])

@@ -19,7 +19,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
 from eyebench.study.aggregate import method_label  # noqa: E402
-from eyebench.study.tidy import atomic_write  # noqa: E402
+from eyebench.study.tidy import atomic_write, verify_checksum  # noqa: E402
 
 #: label -> matplotlib style; the same method has the same look in every figure.
 METHOD_STYLE: dict[str, dict] = {
@@ -111,7 +111,8 @@ def style(method: str, variant: str) -> dict:
 
 
 def read_summary(path: str | os.PathLike) -> pd.DataFrame:
-    """A summary CSV with empty variants kept as ''."""
+    """A summary CSV, verified against its checksum file, with empty variants kept as ''."""
+    verify_checksum(path)
     s = pd.read_csv(path, keep_default_na=False, na_values=[""])
     s["variant"] = s["variant"].astype("string").fillna("").astype(str)
     s["top_reason"] = s["top_reason"].astype("string").fillna("").astype(str)
@@ -301,6 +302,7 @@ def printed_vs_corrected(summary_csv: str | os.PathLike, out: str | os.PathLike)
 
 def psi_map_figure(map_parquet: str | os.PathLike, out: str | os.PathLike) -> None:
     """Error of the psi = 0 back-projection over the image, one panel per psi, log colours."""
+    verify_checksum(map_parquet)
     df = pd.read_parquet(map_parquet)
     psis = sorted(df["psi_deg"].unique())
     fig, axes = plt.subplots(

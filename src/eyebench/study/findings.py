@@ -15,7 +15,7 @@ import pandas as pd
 
 from eyebench.study.aggregate import fmt
 from eyebench.study.figures import read_summary
-from eyebench.study.tidy import write_text
+from eyebench.study.tidy import verify_checksum, write_text
 
 
 class Table:
@@ -391,6 +391,8 @@ def findings_rst(
         "Generated from the summary tables; RMSE with 95 % bootstrap intervals in brackets.",
         "",
     ]
+    if psi_map is not None:
+        verify_checksum(psi_map)
     pm = pd.read_parquet(psi_map) if psi_map is not None else None
     for path in tables:
         t = Table(read_summary(path))

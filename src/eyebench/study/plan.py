@@ -129,7 +129,11 @@ def sweep_figures(config: Mapping) -> list[str]:
 
 
 def final_targets(config: Mapping) -> list[str]:
-    """Every file the workflow's ``rule all`` asks for."""
+    """Every file the workflow's ``rule all`` asks for.
+
+    The printed-vs-corrected figure needs the eye-in-hand ``lens_distance_mm`` sweep and the
+    hand-eye error budget the handeye ``budget`` sweep; without them they are not asked for.
+    """
     targets = []
     for name in MC_STUDIES:
         targets += [
@@ -144,18 +148,64 @@ def final_targets(config: Mapping) -> list[str]:
         "results/tables/zhang.csv",
         "results/tables/zhang.html",
         "results/figures/psi_map.png",
-        "results/figures/printed_vs_corrected.png",
         "results/figures/scene3d.png",
         "results/findings.rst",
         "results/findings.html",
-        "results/tables/handeye_budget.csv",
-        "results/tables/handeye_budget.html",
-        "results/figures/handeye_budget.png",
         "results/figures/handeye_methods",
         "results/handeye_findings.rst",
     ]
+    if "lens_distance_mm" in config["eye_in_hand"]["sweeps"]:
+        targets.append("results/figures/printed_vs_corrected.png")
+    if "budget" in config["handeye"]["sweeps"]:
+        targets += [
+            "results/tables/handeye_budget.csv",
+            "results/tables/handeye_budget.html",
+            "results/figures/handeye_budget.png",
+        ]
     targets += sweep_figures(config)
     return targets
+
+
+def replace_sweeps(config: dict, user_configs: list[Mapping]) -> list[str]:
+    """Make the sweeps a user's config lists for a study the only sweeps of that study.
+
+    Snakemake merges the config files given with ``--configfile`` over the workflow's
+    ``configs/default.yaml`` key by key, so a sweep deleted from a copy of the default config
+    would still run. For each study whose ``sweeps`` a user config lists (the last such file
+    wins), this replaces the merged sweeps with exactly those. Every other key keeps Snakemake's
+    merge (a user config may set just ``trials``).
+
+    Parameters
+    ----------
+    config : dict
+        The merged config; edited in place.
+    user_configs : list of mapping
+        The contents of the ``--configfile`` files, in command-line order.
+
+    Returns
+    -------
+    list of str
+        One message per study whose default sweeps were dropped, naming them.
+    """
+    notes = []
+    for name in MC_STUDIES:
+        listed = [c[name].get("sweeps") for c in user_configs if isinstance(c.get(name), Mapping)]
+        listed = [s for s in listed if isinstance(s, Mapping)]
+        section = config.get(name)
+        if (
+            not listed
+            or not isinstance(section, dict)
+            or not isinstance(section.get("sweeps"), dict)
+        ):
+            continue
+        dropped = [s for s in section["sweeps"] if s not in listed[-1]]
+        section["sweeps"] = {k: v for k, v in section["sweeps"].items() if k in listed[-1]}
+        if dropped:
+            notes.append(
+                f"{name}: the config file lists sweeps {sorted(listed[-1])}; not running the "
+                f"default sweeps {sorted(dropped)}"
+            )
+    return notes
 
 
 def _key_path(keys: tuple) -> str:
@@ -287,8 +337,16 @@ def unknown_keys(config: Mapping, schema: Mapping) -> list[str]:
 
 
 def intermediate_files(config: Mapping) -> list[str]:
-    """The checksummed intermediate files of the config: every chunk and every tidy table."""
-    return [job.path for job in jobs(config)] + [f"results/tidy/{s}.parquet" for s in MC_STUDIES]
+    """The checksummed intermediate files of the config: every chunk, tidy and summary table
+    and the psi map."""
+    out = [job.path for job in jobs(config)]
+    for name in MC_STUDIES:
+        out += [
+            f"results/tidy/{name}.parquet",
+            f"results/tables/{name}.csv",
+            f"results/tables/{name}.parquet",
+        ]
+    return [*out, "results/tidy/psi_map.parquet"]
 
 
 def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:

@@ -18,7 +18,14 @@ import pandas as pd
 
 from eyebench import paper, scenes
 from eyebench.study.eye_in_hand import FREE_DISTANCE, free_camera
-from eyebench.study.tidy import provenance, sidecar_path, write_csv, write_json, write_parquet
+from eyebench.study.tidy import (
+    provenance,
+    sidecar_path,
+    write_checksum,
+    write_csv,
+    write_json,
+    write_parquet,
+)
 
 LENS_DISTANCE = 800.0
 
@@ -58,9 +65,10 @@ def error_map(section: Mapping) -> pd.DataFrame:
 def write_error_map(
     section: Mapping, parquet: str, csv: str, config: Mapping | None = None
 ) -> None:
-    """Compute :func:`error_map` and write it (parquet + CSV + provenance sidecar)."""
+    """Compute :func:`error_map` and write it (parquet + checksum + CSV + provenance sidecar)."""
     df = error_map(section)
     prov = provenance(config, code=__name__)
     write_parquet(df, parquet, prov)
+    write_checksum(parquet)
     write_csv(df, csv)
     write_json(prov, sidecar_path(parquet))
