@@ -127,6 +127,34 @@ def test_tidy_tables_keep_the_contract(smoke):
         assert read_provenance(path)["config_sha256"]
 
 
+def test_every_table_carries_a_provenance_record(smoke):
+    """Parquet tables in their metadata, CSV-only tables in a ``.provenance.json`` sidecar."""
+    from eyebench.study.tidy import read_provenance, sidecar_path
+
+    tables = sorted((smoke / "results" / "tables").glob("*.csv"))
+    tables += sorted((smoke / "results" / "tidy").glob("*.csv"))
+    assert len(tables) >= 14
+    for csv in tables:
+        parquet = csv.with_suffix(".parquet")
+        if parquet.exists():
+            prov = read_provenance(parquet)
+        else:
+            prov = json.loads(sidecar_path(csv).read_text())
+        assert prov is not None, csv.name
+        assert len(prov["code_sha256"]) == 64 and prov["eyebench_version"], csv.name
+        assert prov["dependencies"]["opencv-python-headless"], csv.name
+    headline = json.loads((smoke / "results" / "tables" / "headline.provenance.json").read_text())
+    assert headline["config_keys"] == [
+        "base_seed",
+        "bootstrap",
+        "dlt",
+        "eye_in_hand",
+        "handeye",
+        "locate",
+        "triangulation",
+    ]
+
+
 def test_figures_and_report_inputs_exist(smoke):
     res = smoke / "results"
     pngs = sorted(p.name for p in (res / "figures").rglob("*.png"))

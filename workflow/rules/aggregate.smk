@@ -62,6 +62,7 @@ rule headline:
         checksums=[f"{path}.sha256" for path in study_tables()],
     output:
         csv="results/tables/headline.csv",
+        provenance="results/tables/headline.provenance.json",
         html=report(
             "results/tables/headline.html",
             caption="../../report/headline.rst",
@@ -82,6 +83,7 @@ rule headline:
 rule zhang:
     output:
         csv="results/tables/zhang.csv",
+        provenance="results/tables/zhang.provenance.json",
         html=report(
             "results/tables/zhang.html",
             caption="../../report/zhang.rst",

@@ -16,6 +16,7 @@ rule handeye_budget:
         "results/tidy/handeye.parquet",
     output:
         csv="results/tables/handeye_budget.csv",
+        provenance="results/tables/handeye_budget.provenance.json",
         html=report(
             "results/tables/handeye_budget.html",
             caption="../../report/handeye_budget_table.rst",

@@ -21,7 +21,15 @@ import pandas as pd
 
 from eyebench.handeye.budget import SOURCE_LABELS, budget_figure, budget_table, handeye_sweep_figure
 from eyebench.handeye.calibrate import METHODS
-from eyebench.study.tidy import read_tidy, write_csv, write_text
+from eyebench.study.tidy import (
+    provenance,
+    read_provenance,
+    read_tidy,
+    sidecar_path,
+    write_csv,
+    write_json,
+    write_text,
+)
 
 __all__ = [
     "findings_lines",
@@ -272,7 +280,8 @@ def write_budget(tidy_path, csv, html_path, png) -> pd.DataFrame:
     tidy_path : path-like
         ``results/tidy/handeye.parquet``.
     csv, html_path, png : path-like
-        Destinations.
+        Destinations; the provenance record (this module's code hash, and under ``source`` the
+        tidy table's record) goes to :func:`eyebench.study.tidy.sidecar_path` ``(csv)``.
 
     Returns
     -------
@@ -283,6 +292,9 @@ def write_budget(tidy_path, csv, html_path, png) -> pd.DataFrame:
 
     table = budget_table(read_tidy(tidy_path))
     write_csv(table, csv)
+    prov = provenance(None, code=__name__)
+    prov["source"] = read_provenance(tidy_path)  # the trials': config hash, code, versions
+    write_json(prov, sidecar_path(csv))
     shown = table.copy()
     for c in ("rmse_mm", "total_rmse_mm", "rss_mm"):
         shown[c] = shown[c].map(lambda v: _f(v, 3))

@@ -27,9 +27,11 @@ from eyebench.study.tidy import (
     provenance,
     read_provenance,
     read_tidy,
+    sidecar_path,
     verify_checksum,
     write_checksum,
     write_csv,
+    write_json,
     write_parquet,
     write_text,
     write_tidy,
@@ -285,7 +287,8 @@ def headline(
     tables : sequence of path-like
         The per-study summary CSVs (each verified against its checksum file).
     csv, html_path : path-like
-        Destinations.
+        Destinations; the provenance record goes to :func:`eyebench.study.tidy.sidecar_path`
+        ``(csv)`` (its config hash covers ``base_seed``, ``bootstrap`` and the studies' sections).
     config : mapping
 
     Returns
@@ -306,6 +309,9 @@ def headline(
         picked.append(sel)
     out = pd.concat(picked, ignore_index=True)
     write_csv(out, csv)
+    studies = sorted(set(out["study"]))
+    scope = {k: config[k] for k in ("base_seed", "bootstrap", *studies)}
+    write_json(provenance(scope, code=__name__), sidecar_path(csv))
     shown = readable(out)
     shown.insert(0, "study", out["study"].to_numpy())
     write_text(
@@ -325,6 +331,7 @@ def zhang_tables(csv: str | os.PathLike, html_path: str | os.PathLike) -> pd.Dat
     if not isinstance(table, pd.DataFrame):
         table = pd.DataFrame(table)
     write_csv(table, csv)
+    write_json(provenance(None, code=__name__), sidecar_path(csv))
     shown = table.copy()
     for c in shown.columns:
         if pd.api.types.is_float_dtype(shown[c]):
