@@ -3,7 +3,8 @@
 ``eyebench.__version__`` changes only at a release; the provenance also records
 ``code_sha256``, a hash of the source a result's modules run (with every eyebench module they
 import), so that results of different code are told apart. The pipeline-level tests (a stale
-chunk is rebuilt, an edited module reruns its study) are in ``test_reliability_pipeline.py``.
+chunk is refused, an edited module reruns its study, a docstring edit reruns nothing) are in
+``test_reliability_pipeline.py``.
 """
 
 import shutil
@@ -127,34 +128,12 @@ def test_chunk_provenance_records_the_hash_of_the_chunk_code(tmp_path):
     assert len(pd.read_parquet(out)) > 0
 
 
-def test_stale_files_are_deleted_and_marked(tmp_path):
-    """discard_stale deletes a whole file of other code and rewrites its checksum file."""
-    import pandas as pd
-
-    df = pd.DataFrame({"a": [1.0]})
-    current = tidy.provenance({"k": 1}, code="eyebench.study.triangulation")
-    paths = {}
-    for name, prov in [
-        ("current", current),
-        ("other_code", {**current, "code_sha256": "0" * 64}),
-        ("old_record", {k: v for k, v in current.items() if k != "code_sha256"}),
-        ("no_record", None),
-    ]:
-        paths[name] = tmp_path / f"{name}.parquet"
-        tidy.write_parquet(df, paths[name], prov)
-        tidy.write_checksum(paths[name])
-    damaged = tmp_path / "damaged.parquet"
-    tidy.write_parquet(df, damaged, {**current, "code_sha256": "0" * 64})  # no checksum file
-    expected = {k: current[k] for k in ("config_sha256", "code_sha256")}
-    gone = dict(tidy.discard_stale([(p, expected) for p in [*paths.values(), damaged]]))
-    assert set(gone) == {str(paths[k]) for k in ("other_code", "old_record", "no_record")}
-    assert "computed by other code" in gone[str(paths["other_code"])]
-    assert "code_sha256 none" in gone[str(paths["old_record"])]
-    assert gone[str(paths["no_record"])] == "no provenance record"
-    assert paths["current"].exists() and damaged.exists()  # damaged: discard_damaged's job
-    for k in ("other_code", "old_record", "no_record"):
-        assert not paths[k].exists()
-        assert tidy.checksum_path(paths[k]).read_text().startswith("stale: ")
-    config_changed = {**expected, "config_sha256": "1" * 64}
-    gone = tidy.discard_stale([(paths["current"], config_changed)])
-    assert gone and "from another config" in gone[0][1]
+def test_the_workflow_parameter_is_the_code_hash():
+    assert plan.code_version("eyebench.study.figures") == _code.code_sha256(
+        "eyebench.study.figures"
+    )
+    assert plan.chunk_code_sha256("dlt") == _code.code_sha256(
+        ["eyebench.study.dlt", "eyebench.study.runner"]
+    )
+    with pytest.raises(ValueError, match="study"):
+        plan.chunk_code_modules("psi_map")

@@ -206,10 +206,11 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_pa
     pd.testing.assert_frame_equal(got, want, check_exact=True)
 
 
-def test_lint_is_clean_but_for_the_conda_notice():
+def test_lint_is_clean_but_for_the_conda_notice(tmp_path):
+    _copy_workflow(tmp_path)  # never in the user's tree: the Snakefile sees its results/
     run = subprocess.run(
         [SNAKEMAKE, "--lint", "--configfile", "configs/smoke.yaml"],
-        cwd=ROOT,
+        cwd=tmp_path,
         capture_output=True,
         text=True,
         timeout=300,

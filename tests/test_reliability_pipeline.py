@@ -365,14 +365,25 @@ def _edited_source(work: Path, old: str, new: str) -> dict:
 def test_a_code_edit_rebuilds_the_chunks_that_run_it(baseline, tmp_path):
     """An edit of code the triangulation chunks import (not of the workflow) rebuilds them all.
 
-    Snakemake alone would not rerun them: the rules and their parameters are unchanged. The
-    edit changes no number, so the rebuilt tables are byte-identical to the baseline.
+    Snakemake's own code trigger sees only the rules and scripts, which are unchanged; the
+    hash of the eyebench code is a parameter of every rule, so its params trigger reruns them,
+    and a dry run shows it. The edit changes no number, so the rebuilt tables hold the
+    baseline's numbers.
     """
     work = _clone(baseline, tmp_path / "code-edit")
     before = {p: p.stat().st_mtime_ns for p in chunk_files(work)}
     env = _edited_source(work, "COPLANAR_TOL = 1e-9", "COPLANAR_TOL = 1e-9\n_EDITED = True")
-    res = run_ok(work, env=env)
-    assert "computed by other code" in res.stderr and "will be rebuilt" in res.stderr
+    dry = subprocess.run(
+        [*snakemake_cmd("-n"), "--quiet", "rules"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=RUN_TIMEOUT,
+        env=env,
+    )
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    assert f"mc_chunk {N_CHUNKS}" in " ".join((dry.stdout + dry.stderr).split()), dry.stdout
+    run_ok(work, env=env)
     after = {p: p.stat().st_mtime_ns for p in chunk_files(work)}
     assert all(after[p] != before[p] for p in before), "a chunk of the old code was kept"
     want = plan_code_sha256(env)
@@ -415,26 +426,49 @@ def test_a_docstring_edit_rebuilds_nothing(baseline, tmp_path):
     env = _edited_source(
         work, '"""Calibrate a fixed camera', '"""Calibrate (reworded) a fixed camera'
     )
-    res = run_ok(work, env=env)
-    assert "computed by other code" not in res.stderr
+    run_ok(work, env=env)
     assert {p: p.stat().st_mtime_ns for p in chunk_files(work)} == before
     assert_same_tables(work, baseline[1])
 
 
-def test_a_chunk_of_other_code_is_rebuilt(baseline, tmp_path):
-    """A whole chunk whose provenance names other code is deleted at DAG time and rebuilt."""
+def test_a_chunk_of_other_code_is_refused_not_merged(baseline, tmp_path):
+    """A whole chunk whose provenance names other code (copied in from another run, its
+    Snakemake metadata unchanged) stops the merge, naming it. No mixed table is written: the
+    tidy table is gone (Snakemake removes a job's outputs when it reruns it) and the summary
+    tables downstream are left as they were.
+    """
     work = _clone(baseline, tmp_path / "stale")
-    victim, *kept = chunk_files(work)
-    data = victim.read_bytes()
+    victim = chunk_files(work)[1]  # merged after chunk_files(work)[0], whose record is current
     prov = tidy.read_provenance(victim)
     prov["code_sha256"] = "0" * 64
     tidy.write_parquet(pd.read_parquet(victim), victim, prov)
     tidy.write_checksum(victim)
-    before = {p: p.stat().st_mtime_ns for p in kept}
-    res = run_ok(work)
-    assert f"{victim.relative_to(work)}: computed by other code" in res.stderr
-    assert victim.read_bytes() == data, "the stale chunk was not rebuilt"
-    assert {p: p.stat().st_mtime_ns for p in kept} == before, "current chunks were rerun"
+    res = run(work)
+    assert res.returncode != 0, "a chunk of other code was merged"
+    log = (work / "logs" / "merge" / "triangulation.log").read_text()
+    assert f"{victim.relative_to(work)}: provenance differs from" in log
+    assert "code_sha256 ('" in log and f"' vs '{'0' * 64}')" in log
+    assert "results of different configs or code versions cannot be mixed" in log
+    assert not (work / TABLES[0]).exists()
+    for name in TABLES[3:]:
+        assert (work / name).read_bytes() == baseline[1][name], name
+
+
+def test_a_dry_run_or_lint_changes_nothing_on_disk(baseline, tmp_path):
+    """A damaged chunk is listed by -n and --lint, not deleted; the next real run rebuilds it."""
+    work = _clone(baseline, tmp_path / "dry")
+    victim = chunk_files(work)[2]
+    data = victim.read_bytes()
+    victim.write_bytes(data[: len(data) // 2])
+    side = tidy.checksum_path(victim).read_bytes()
+    for args in (["-n"], ["--lint"]):
+        res = run(work, *args)
+        assert f"{victim.relative_to(work)}: checksum mismatch" in res.stderr, res.stderr[-3000:]
+        assert "a run (not this command) will delete and rebuild it" in res.stderr
+        assert victim.read_bytes() == data[: len(data) // 2], f"{args} changed the chunk"
+        assert tidy.checksum_path(victim).read_bytes() == side, f"{args} changed its checksum"
+    run_ok(work)
+    assert victim.read_bytes() == data
     assert_same_tables(work, baseline[1])
 
 

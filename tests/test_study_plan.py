@@ -210,3 +210,57 @@ def test_a_config_that_lists_every_sweep_drops_nothing():
     before = copy.deepcopy(cfg)
     assert plan.replace_sweeps(cfg, [smoke]) == []
     assert cfg == before
+
+
+# ---- which Snakemake commands may repair files -------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["snakemake", "--cores", "2"],
+        ["snakemake", "-c2", "--configfile", "configs/smoke.yaml"],
+        ["snakemake", "-j", "4", "-p", "-k", "results/tables/dlt.csv"],
+        ["snakemake", "-c1", "--forcerun", "mc_chunk", "--rerun-incomplete"],
+        ["snakemake", "--profile", "profiles/slurm", "--executor", "slurm"],
+        ["snakemake", "-qc2"],  # -q takes a value: "c2" is not a flag
+    ],
+)
+def test_commands_that_run_jobs(argv):
+    assert plan.executes_jobs(argv)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["snakemake", "-n"],
+        ["snakemake", "-np", "--cores", "2"],
+        ["snakemake", "-pn"],
+        ["snakemake", "--dry-run", "-c2"],
+        ["snakemake", "--lint"],
+        ["snakemake", "--lint=json"],
+        ["snakemake", "--cores", "1", "--report", "results/report.html"],
+        ["snakemake", "--summary"],
+        ["snakemake", "-S"],
+        ["snakemake", "--unlock"],
+        ["snakemake", "--touch", "-c1"],
+        ["snakemake", "--list-params-changes"],
+        ["snakemake", "--dag"],
+        ["snakemake", "--help"],
+    ],
+)
+def test_commands_that_run_no_job(argv):
+    assert not plan.executes_jobs(argv)
+
+
+def test_damaged_intermediates_lists_without_deleting(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = _config(yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
+    path = Path(plan.intermediate_files(cfg)[0])
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"not a parquet file")
+    tidy.write_checksum(path)
+    path.write_bytes(b"not a parquet file, changed")
+    found = plan.damaged_intermediates(cfg)
+    assert [p for p, _ in found] == [str(path)] and "checksum mismatch" in found[0][1]
+    assert path.exists() and path.read_bytes() == b"not a parquet file, changed"

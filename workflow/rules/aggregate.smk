@@ -24,6 +24,7 @@ rule merge:
         mem_mb=4000,
         runtime=15,
     params:
+        code=code_version("eyebench.study.aggregate"),
         study="{study}",
     script:
         "../scripts/merge.py"
@@ -51,6 +52,7 @@ rule study_table:
         mem_mb=2000,
         runtime=15,
     params:
+        code=code_version("eyebench.study.aggregate"),
         study="{study}",
     script:
         "../scripts/study_table.py"
@@ -75,6 +77,7 @@ rule headline:
         mem_mb=2000,
         runtime=15,
     params:
+        code=code_version("eyebench.study.aggregate"),
         headline=headline_conditions(),
     script:
         "../scripts/headline.py"
@@ -97,6 +100,7 @@ rule zhang:
         mem_mb=2000,
         runtime=15,
     params:
+        code=code_version("eyebench.study.aggregate"),
         source="eyebench/data/zhang1998",
     script:
         "../scripts/zhang.py"

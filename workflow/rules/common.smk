@@ -49,14 +49,23 @@ def validate_config():
 
 
 def discard_damaged_files():
-    """Delete truncated or corrupt chunk and tidy files (checksum mismatch), and those computed
-    by other eyebench code or from another config (provenance), so that they are rebuilt.
+    """Delete truncated or corrupt chunk, tidy and summary files (checksum mismatch or no
+    checksum file) so that they are rebuilt.
 
     Runs in the main Snakemake process only (not in the per-job processes of a cluster
     executor), and not while another Snakemake holds this directory's lock: a running job may
-    be between writing a file and its checksum.
+    be between writing a file and its checksum. A command that runs no job (-n, --lint,
+    --report, ...) only lists the damaged files: it must change nothing on disk.
     """
     if not workflow.is_main_process:
+        return
+    if not plan.executes_jobs(sys.argv):
+        for path, problem in plan.damaged_intermediates(config):
+            print(
+                f"eyebench: WARNING {path}: {problem}; a run (not this command) will delete "
+                "and rebuild it",
+                file=sys.stderr,
+            )
         return
     locks = Path(".snakemake/locks")
     if locks.is_dir() and any(locks.iterdir()):
@@ -71,17 +80,16 @@ def discard_damaged_files():
             f"eyebench: WARNING {path}: {problem}; deleted, it will be rebuilt",
             file=sys.stderr,
         )
-    stale = plan.discard_stale_intermediates(config)
-    for path, problem in stale:
-        print(
-            f"eyebench: {path}: {problem}; deleted, it will be rebuilt", file=sys.stderr
-        )
-    if stale:
-        print(
-            f"eyebench: {len(stale)} chunk or tidy file(s) were computed by other code or "
-            "from another config and will be rebuilt",
-            file=sys.stderr,
-        )
+
+
+def code_version(module):
+    """Hash of the eyebench code a rule's script runs, for its params (see plan.code_version)."""
+    return plan.code_version(module)
+
+
+def chunk_code(wildcards):
+    """Hash of the code a chunk of this study runs: the study module and the job runner."""
+    return plan.chunk_code_sha256(wildcards.study)
 
 
 validate_config()

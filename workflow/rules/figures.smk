@@ -29,6 +29,7 @@ rule sweep_figures:
         mem_mb=2000,
         runtime=10,
     params:
+        code=code_version("eyebench.study.figures"),
         sweeps=study_sweeps,
     script:
         "../scripts/sweep_figures.py"
@@ -55,6 +56,7 @@ rule printed_vs_corrected:
         mem_mb=2000,
         runtime=10,
     params:
+        code=code_version("eyebench.study.figures"),
         sweep="lens_distance_mm",
     script:
         "../scripts/printed_vs_corrected.py"
@@ -78,6 +80,7 @@ rule psi_map_figure:
         mem_mb=2000,
         runtime=10,
     params:
+        code=code_version("eyebench.study.figures"),
         psi_deg=config["psi_map"]["psi_deg"],
     script:
         "../scripts/psi_map_figure.py"
@@ -97,6 +100,7 @@ rule scene_figure:
         mem_mb=2000,
         runtime=10,
     params:
+        code=code_version("eyebench.study.figures"),
         seed=config["base_seed"],
     script:
         "../scripts/scene_figure.py"

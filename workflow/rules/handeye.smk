@@ -36,6 +36,8 @@ rule handeye_budget:
     resources:
         mem_mb=2000,
         runtime=15,
+    params:
+        code=code_version("eyebench.handeye.report"),
     script:
         "../scripts/handeye_budget.py"
 
@@ -57,6 +59,8 @@ rule handeye_method_figures:
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        code=code_version("eyebench.handeye.report"),
     script:
         "../scripts/handeye_method_figures.py"
 
@@ -72,6 +76,7 @@ rule handeye_findings:
         mem_mb=2000,
         runtime=15,
     params:
+        code=code_version("eyebench.handeye.report"),
         nominal=config["handeye"]["nominal"],
     script:
         "../scripts/handeye_findings.py"

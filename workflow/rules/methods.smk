@@ -12,6 +12,7 @@ rule mc_chunk:
         mem_mb=2000,
         runtime=30,
     params:
+        code=chunk_code,
         section=study_section,
         seed=job_seed,
         n_trials=job_n_trials,
@@ -30,6 +31,7 @@ rule psi_map:
         mem_mb=2000,
         runtime=30,
     params:
+        code=code_version("eyebench.study.psi_map"),
         section=config["psi_map"],
     script:
         "../scripts/psi_map.py"

@@ -29,6 +29,7 @@ rule findings:
         mem_mb=2000,
         runtime=15,
     params:
+        code=code_version("eyebench.study.findings"),
         headline=headline_conditions(),
     script:
         "../scripts/findings.py"

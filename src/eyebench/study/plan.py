@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from eyebench._code import code_sha256
 from eyebench.study.seeds import canonical_x, job_seed
-from eyebench.study.tidy import config_hash, config_scope, discard_damaged, discard_stale
+from eyebench.study.tidy import checksum_problem, discard_damaged
 
 #: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
 MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
@@ -52,6 +52,17 @@ def chunk_code_modules(study: str) -> tuple[str, str]:
 def chunk_code_sha256(study: str) -> str:
     """The ``code_sha256`` a chunk of ``study`` computed by the current code carries."""
     return code_sha256(chunk_code_modules(study))
+
+
+def code_version(module: str) -> str:
+    """The hash of the eyebench code a workflow script runs (:func:`eyebench._code.code_sha256`).
+
+    Every rule passes it as a parameter (``params: code=...``), so that Snakemake's ``params``
+    rerun trigger reruns the rule when that code changes (its ``code`` trigger sees only the
+    rule and its script, not the eyebench modules the script imports), and ``snakemake -n``
+    shows those jobs. A docstring or comment edit changes no hash.
+    """
+    return code_sha256(module)
 
 
 def chunk_path(study: str, sweep: str, x: float, chunk: int) -> str:
@@ -349,6 +360,17 @@ def intermediate_files(config: Mapping) -> list[str]:
     return [*out, "results/tidy/psi_map.parquet"]
 
 
+def damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
+    """``(path, problem)`` of every existing file of :func:`intermediate_files` that fails its
+    checksum (:func:`eyebench.study.tidy.checksum_problem`); changes nothing."""
+    out = []
+    for path in intermediate_files(config):
+        problem = checksum_problem(path)
+        if problem is not None and problem != "missing":
+            out.append((path, problem))
+    return out
+
+
 def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
     """Delete the chunk and tidy files that fail their checksum, so that they are rebuilt.
 
@@ -367,34 +389,80 @@ def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
     return discard_damaged(intermediate_files(config))
 
 
-def discard_stale_intermediates(config: Mapping) -> list[tuple[str, str]]:
-    """Delete the chunk and tidy files computed by other code or from another config.
+#: Command-line flags of Snakemake under which it runs no job (dry run, lint, report, listings,
+#: graphs, summaries, unlock, touch, clean-ups). The workflow repairs no file then.
+NON_EXECUTING_FLAGS = frozenset(
+    {
+        "--dry-run",
+        "--dryrun",
+        "--lint",
+        "--report",
+        "--summary",
+        "--detailed-summary",
+        "--list-rules",
+        "--list",
+        "--list-target-rules",
+        "--dag",
+        "--rulegraph",
+        "--filegraph",
+        "--d3dag",
+        "--unlock",
+        "--touch",
+        "--list-changes",
+        "--lc",
+        "--list-input-changes",
+        "--li",
+        "--list-params-changes",
+        "--lp",
+        "--list-untracked",
+        "--lu",
+        "--cleanup-metadata",
+        "--cm",
+        "--delete-all-output",
+        "--delete-temp-output",
+        "--archive",
+        "--print-compilation",
+        "--containerize",
+        "--export-cwl",
+        "--generate-unit-tests",
+        "--version",
+        "--help",
+    }
+)
+#: One-letter flags among them (``-n``, ``-l``, ``-t``, ``-S``, ``-D``, ``-v``, ``-h``), also
+#: when combined (``-np``).
+NON_EXECUTING_SHORT = frozenset("nltSDvh")
+#: One-letter flags that take a value, which may be glued to them (``-c2``, ``-j4``).
+_SHORT_WITH_VALUE = frozenset("scjCdeRPUOqwT")
 
-    A chunk (and a study's merged tidy table, which keeps its chunks' provenance) is current
-    when its provenance carries the hash of the study's config scope
-    (:func:`eyebench.study.tidy.config_scope`) and of the code that computes it now
-    (:func:`chunk_code_sha256`). Snakemake reruns a job when its rule or parameters change,
-    but not when the eyebench code it imports does; this does. Each stale file is deleted and
-    its checksum file rewritten (``stale: ...``) so that the workflow rebuilds it in the same
-    run, like :func:`discard_damaged_intermediates` (call that first: damaged files are
-    skipped here).
+
+def executes_jobs(argv: list[str]) -> bool:
+    """Whether a Snakemake command line runs jobs (False for ``-n``, ``--lint``, ``--report``...).
+
+    Snakemake evaluates the Snakefile, hence the workflow's file repair
+    (:func:`discard_damaged_intermediates`), for every command, including those that must
+    change nothing on disk; its API does not tell which command runs while the Snakefile is
+    evaluated, so the command line is read.
 
     Parameters
     ----------
-    config : mapping
-        The validated experiment config.
+    argv : list of str
+        ``sys.argv`` of the Snakemake process.
 
     Returns
     -------
-    list of (str, str)
-        ``(path, problem)`` of every deleted file.
+    bool
     """
-    items = []
-    for name in MC_STUDIES:
-        expected = {
-            "config_sha256": config_hash(config_scope(config, name)),
-            "code_sha256": chunk_code_sha256(name),
-        }
-        paths = [job.path for job in jobs(config, name)] + [f"results/tidy/{name}.parquet"]
-        items += [(path, expected) for path in paths]
-    return discard_stale(items)
+    for arg in argv[1:]:
+        if arg == "--":
+            break
+        name = arg.split("=", 1)[0]
+        if name in NON_EXECUTING_FLAGS:
+            return False
+        if arg.startswith("-") and not arg.startswith("--") and len(arg) > 1:
+            for letter in arg[1:]:
+                if letter in NON_EXECUTING_SHORT:
+                    return False
+                if letter in _SHORT_WITH_VALUE or not letter.isalpha():
+                    break
+    return True
