@@ -109,3 +109,28 @@ def test_report_files(tidy, tmp_path):
     text = write_findings(path, tmp_path / "f.rst", SECTION["nominal"])
     assert text.startswith("Eye-in-hand end to end")
     assert (tmp_path / "f.rst").read_text() == text
+
+
+def test_which_method_is_computed_from_the_summary():
+    """The ranking, the ratios and the failure-free spreads come from the numbers, not text."""
+    from eyebench.handeye.report import _which_method_lines
+
+    nom = pd.DataFrame(
+        {"seam_mm": [0.5, 0.25, 1.0, 0.3], "failure_rate": [0.0, 0.0, 0.0, 0.5]},
+        index=pd.Index(["PARK", "SHAH", "LI", "TSAI"], name="method"),
+    )
+    rows = []
+    for m, rates in {"PARK": [0.0, 0.0, 0.0], "SHAH": [0.2, 0.0, 0.0], "TSAI": [1.0, 0.5, 0.0],
+                     "LI": [1.0, 1.0, 1.0]}.items():  # fmt: skip
+        rows += [
+            {"sweep": "rot_spread_deg", "x": x, "method": m, "failure_rate": r}
+            for x, r in zip([1.0, 5.0, 30.0], rates, strict=True)
+        ]
+    (text,) = _which_method_lines(nom, pd.DataFrame(rows))
+    assert text == (
+        "Which method: at the nominal condition the median seam error (corrected formula, every "
+        "noise on) is SHAH 0.25 mm (1.00x), PARK 0.5 mm (2.00x), LI 1 mm (4.00x), relative to "
+        "the best, SHAH (left out, failing in 5 % of the trials or more: TSAI 50 %). Over the "
+        "rotation-spread sweep, no trial failed for PARK from 1 deg on, "
+        "SHAH from 5 deg on, TSAI from 30 deg on; LI failed at every spread."
+    )

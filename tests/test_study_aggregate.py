@@ -196,3 +196,27 @@ def test_study_tables_write_checksums(tmp_path):
     study_tables(tmp_path / "m.parquet", tmp_path / "s.csv", tmp_path / "s.html", config)
     assert checksum_problem(tmp_path / "s.csv") is None
     assert checksum_problem(tmp_path / "s.parquet") is None
+
+
+def test_the_psi_map_finding_reads_where_the_error_lies_from_the_map():
+    from eyebench.study.findings import _psi_map_finding
+    from eyebench.study.psi_map import error_map
+
+    m = error_map({"grid_u": 9, "grid_v": 7, "psi_deg": [5.0, 20.0]})
+    text = _psi_map_finding(m)
+    top = m[m["psi_deg"] == 20.0]
+    hi = top.loc[top["err_mm"].idxmax()]
+    assert f"largest at ({hi['u']:.0f}, {hi['v']:.0f})" in text
+    corner = hi["u"] in (top["u"].min(), top["u"].max()) and hi["v"] in (
+        top["v"].min(),
+        top["v"].max(),
+    )
+    assert text.endswith("an image corner.") == bool(corner)
+    # moved off the corners, the same sentence must say so
+    moved = m[
+        ~(m["u"].isin([m["u"].min(), m["u"].max()]) & m["v"].isin([m["v"].min(), m["v"].max()]))
+    ]
+    moved = moved.copy()
+    moved.loc[moved["psi_deg"] == 20.0, "err_mm"] = 0.0
+    moved.loc[moved.index[moved["psi_deg"] == 20.0][5], "err_mm"] = 99.0
+    assert _psi_map_finding(moved).endswith("not at an image corner.")

@@ -257,19 +257,55 @@ def findings_lines(tidy: pd.DataFrame, nominal: Mapping) -> list[str]:
         )
     lines += _budget_lines(tidy)
     if not nom.empty:
-        ranked = nom[nom["failure_rate"] < 0.05].sort_values("seam_mm")
-        if not ranked.empty:
-            lines.append(
-                "Which method: at the nominal condition the median seam error (corrected "
-                "formula, every noise on) is "
-                + _join(f"{m} {_f(r['seam_mm'], 3)} mm" for m, r in ranked.iterrows())
-                + ". PARK and HORAUD agree to the micrometre and never failed at 30 deg or "
-                "more; TSAI is as accurate but fails silently unless the poses differ by tens of "
-                "degrees; SHAH is as accurate and also gives the board pose in base; "
-                "DANIILIDIS is somewhat worse; ANDREFF and LI are several times worse and break "
-                "down on views aimed at one point."
-            )
+        lines += _which_method_lines(nom, s)
     return lines
+
+
+def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
+    """Ranking by the nominal seam error, ratios to the best, and from which rotation spread
+    each method never failed (all computed from the summary)."""
+    ranked = nom[(nom["failure_rate"] < 0.05) & np.isfinite(nom["seam_mm"])]
+    ranked = ranked[ranked.index != "oracle"].sort_values("seam_mm")
+    if ranked.empty:
+        return []
+    best = ranked.index[0]
+    text = (
+        "Which method: at the nominal condition the median seam error (corrected formula, every "
+        "noise on) is "
+        + _join(
+            f"{m} {_f(r['seam_mm'], 3)} mm ({r['seam_mm'] / ranked['seam_mm'].iloc[0]:.2f}x)"
+            for m, r in ranked.iterrows()
+        )
+        + f", relative to the best, {best}"
+    )
+    out = nom[(nom["failure_rate"] >= 0.05) & (nom.index != "oracle")]
+    text += (
+        " (left out, failing in 5 % of the trials or more: "
+        + _join(f"{m} {100 * r['failure_rate']:.0f} %" for m, r in out.iterrows())
+        + ")."
+        if not out.empty
+        else "."
+    )
+    spread = s[s["sweep"] == "rot_spread_deg"]
+    if not spread.empty:
+        since = {}
+        for m, g in spread.groupby("method"):
+            g = g.sort_values("x")
+            bad = g["x"][g["failure_rate"] > 0]
+            later = g["x"] > bad.max() if len(bad) else g["x"] >= g["x"].min()
+            since[m] = g["x"][later].min() if later.any() else np.nan
+        groups: dict[float, list[str]] = {}
+        for m, x in since.items():
+            groups.setdefault(x, []).append(m)
+        parts = [
+            f"{', '.join(sorted(ms))} from {x:g} deg on"
+            for x, ms in sorted(groups.items(), key=lambda kv: (np.isnan(kv[0]), kv[0]))
+            if np.isfinite(x)
+        ]
+        never = sorted(m for m, x in since.items() if not np.isfinite(x))
+        text += " Over the rotation-spread sweep, no trial failed for " + _join(parts)
+        text += f"; {', '.join(never)} failed at every spread." if never else "."
+    return [text]
 
 
 def write_budget(tidy_path, csv, html_path, png) -> pd.DataFrame:

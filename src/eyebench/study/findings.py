@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from eyebench import scenes
 from eyebench.study.aggregate import fmt
 from eyebench.study.figures import read_summary
 from eyebench.study.tidy import verify_checksum, write_text
@@ -142,16 +143,7 @@ def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) 
             f"loss of generality' holds only for a camera that is not rolled."
         )
     if psi_map is not None and len(psi_map):
-        g = psi_map.groupby("psi_deg")["err_mm"]
-        mx, md = g.max(), g.median()
-        parts = ", ".join(
-            f"{fmt(mx[a])} mm (median {fmt(md[a])} mm) at psi = {fx(a)} deg" for a in mx.index
-        )
-        out.append(
-            f"Over the whole image (noise-free map, seam plane 450 mm along the axis) the psi = 0 "
-            f"error reaches {parts}; it vanishes at the principal point and is largest in the "
-            f"image corners."
-        )
+        out.append(_psi_map_finding(psi_map))
     if t.has("sigma_px") and 0.0 in t.xs("sigma_px"):
         exact = max(
             t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
@@ -184,6 +176,28 @@ def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) 
             )
         out.append(text + ".")
     return out
+
+
+def _psi_map_finding(psi_map: pd.DataFrame) -> str:
+    """Largest and median psi = 0 error per psi, and where on the image its extremes lie."""
+    g = psi_map.groupby("psi_deg")["err_mm"]
+    mx, md = g.max(), g.median()
+    parts = ", ".join(
+        f"{fmt(mx[a])} mm (median {fmt(md[a])} mm) at psi = {fx(a)} deg" for a in mx.index
+    )
+    top = psi_map[psi_map["psi_deg"] == mx.index[-1]]
+    lo, hi = top.loc[top["err_mm"].idxmin()], top.loc[top["err_mm"].idxmax()]
+    corners = {
+        (u, v) for u in (top["u"].min(), top["u"].max()) for v in (top["v"].min(), top["v"].max())
+    }
+    where = "an image corner" if (hi["u"], hi["v"]) in corners else "not at an image corner"
+    cx, cy = scenes.HAND_INTRINSICS.K[0, 2], scenes.HAND_INTRINSICS.K[1, 2]
+    return (
+        f"Over the whole image (noise-free map, seam plane 450 mm along the axis) the psi = 0 "
+        f"error reaches {parts}. At psi = {fx(mx.index[-1])} deg it is smallest, "
+        f"{fmt(lo['err_mm'])} mm, at the grid pixel ({lo['u']:.0f}, {lo['v']:.0f}) (principal "
+        f"point ({cx:.0f}, {cy:.0f})) and largest at ({hi['u']:.0f}, {hi['v']:.0f}), {where}."
+    )
 
 
 def dlt_findings(t: Table, head: Mapping) -> list[str]:
