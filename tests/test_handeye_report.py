@@ -134,3 +134,21 @@ def test_which_method_is_computed_from_the_summary():
         "rotation-spread sweep, no trial failed for PARK from 1 deg on, "
         "SHAH from 5 deg on, TSAI from 30 deg on; LI failed at every spread."
     )
+
+
+def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers():
+    from eyebench.handeye.report import _jitter_lines
+
+    rows = []
+    for x, errs in {0.0: [1.0, 1.2, 50.0, 80.0], 30.0: [1.0, 1.1, 2.0, 40.0]}.items():
+        for m, e in zip(["PARK", "SHAH", "ANDREFF", "LI"], errs, strict=True):
+            rows.append({"sweep": "jitter_mm", "x": x, "method": m, "he_trans_mm": e})
+    (text,) = _jitter_lines(pd.DataFrame(rows))
+    assert text.endswith(
+        "PARK 1 mm, SHAH 1.2 mm, ANDREFF 50 mm, LI 80 mm: ANDREFF, LI break down (more than ten "
+        "times the best method's error); shifting the views by up to 30 mm brings ANDREFF back "
+        "within three times the best."
+    )
+    calm = pd.DataFrame(rows)
+    calm["he_trans_mm"] = 1.0
+    assert _jitter_lines(calm)[0].endswith(": no method breaks down.")

@@ -226,16 +226,7 @@ def findings_lines(tidy: pd.DataFrame, nominal: Mapping) -> list[str]:
             + "."
         )
     lines += _spread_lines(s, tidy)
-    jitter = s[(s["sweep"] == "jitter_mm") & (s["x"] == 0.0)].set_index("method")
-    if not jitter.empty:
-        lines.append(
-            "With every calibration view aimed at the board centre from the same distance "
-            "(jitter 0: a point fixed in both the camera and the board frame) the median "
-            "translation error is "
-            + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
-            + ": the simultaneous solvers ANDREFF and LI break down (they do on exact data "
-            "too); shifting the views by a few centimetres restores them."
-        )
+    lines += _jitter_lines(s)
     poses = s[s["sweep"] == "n_poses"]
     if not poses.empty:
         few = poses[poses["x"] == poses["x"].min()].set_index("method")
@@ -259,6 +250,40 @@ def findings_lines(tidy: pd.DataFrame, nominal: Mapping) -> list[str]:
     if not nom.empty:
         lines += _which_method_lines(nom, s)
     return lines
+
+
+def _jitter_lines(s: pd.DataFrame) -> list[str]:
+    """Views aimed at one point (jitter 0) against shifted views: which methods break down.
+
+    A method breaks down when its median translation error is more than ten times the best
+    method's; it is restored when, at the largest jitter, it is within three times the best.
+    """
+    sweep = s[s["sweep"] == "jitter_mm"]
+    jitter = sweep[sweep["x"] == 0.0].set_index("method")
+    if jitter.empty:
+        return []
+    text = (
+        "With every calibration view aimed at the board centre from the same distance (jitter 0: "
+        "a point fixed in both the camera and the board frame) the median translation error is "
+        + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
+    )
+    typical = float(np.nanmin(jitter["he_trans_mm"]))
+    broken = sorted(jitter.index[jitter["he_trans_mm"] > 10.0 * typical])
+    if not broken:
+        return [text + ": no method breaks down."]
+    text += f": {', '.join(broken)} break down (more than ten times the best method's error)"
+    far = sweep[sweep["x"] == sweep["x"].max()].set_index("method")
+    if sweep["x"].max() > 0.0:
+        typical_far = float(np.nanmin(far["he_trans_mm"]))
+        restored = [
+            m for m in broken if m in far.index and far.loc[m, "he_trans_mm"] <= 3.0 * typical_far
+        ]
+        text += (
+            f"; shifting the views by up to {sweep['x'].max():g} mm brings "
+            + (", ".join(restored) if restored else "none of them")
+            + " back within three times the best"
+        )
+    return [text + "."]
 
 
 def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
