@@ -170,3 +170,29 @@ def test_a_bad_method_list_that_bypassed_the_schema_is_refused(methods):
     section["methods"] = methods
     with pytest.raises(ValueError, match=r"methods: expected a non-empty list of \['paper'"):
         run_job("triangulation", "sigma_px", 0.5, 0, 2, np.random.default_rng(0), section)
+
+
+def test_failed_trials_get_the_reason_the_method_raises():
+    """trial_reasons reruns a failed trial with errors="raise" and keeps the exception's text."""
+    from eyebench import paper
+    from eyebench.study._common import trial_reasons
+
+    cam1, cam2 = triangulation.rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
+    P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
+    X = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]])
+
+    def pixels(P):
+        h = (P @ np.c_[X, np.ones(len(X))].T).T
+        return h[:, :2] / h[:, 2:]
+
+    # trial 0: the rig; trial 1: both images from one camera (zero baseline, parallel rays)
+    pairs = [(P2, pixels(P2)), (P1, pixels(P1))]
+
+    def rerun(t):
+        P, uv = pairs[t]
+        paper.triangulate(P1, P, pixels(P1), uv, errors="raise")
+
+    reasons = trial_reasons([False, True], rerun, "fallback")
+    assert reasons[0] == "" and reasons[1].startswith("DegenerateGeometryError: ")
+    assert "parallel" in reasons[1]
+    assert list(trial_reasons([True], lambda t: None, "fallback")) == ["fallback"]

@@ -138,3 +138,37 @@ def selected_methods(section: Mapping, labels: tuple[str, ...]) -> frozenset[str
             f"methods: expected a non-empty list of {list(labels)}, got {list(chosen)!r}"
         )
     return frozenset(chosen)
+
+
+def trial_reasons(failed, rerun, default: str) -> np.ndarray:
+    """The failure reason of every failed trial, from the method's own exception.
+
+    The batched methods run with ``errors="mask"``, which flags failed points without saying
+    why. ``rerun(t)`` runs the method on trial ``t`` alone with ``errors="raise"``; the message
+    of the ``ValueError`` (``DegenerateGeometryError`` is one) it raises is that trial's reason.
+    Failures are rare, so the reruns cost little.
+
+    Parameters
+    ----------
+    failed : array-like of bool, shape (T,)
+    rerun : callable
+        ``rerun(t)`` for a trial index ``t``; raises for a failed trial.
+    default : str
+        The reason when the rerun raises nothing (e.g. the point was finite but the error
+        not).
+
+    Returns
+    -------
+    ndarray of object, shape (T,)
+        ``""`` for the trials that did not fail.
+    """
+    failed = np.asarray(failed, dtype=bool)
+    out = np.full(failed.shape, "", dtype=object)
+    for t in np.flatnonzero(failed):
+        try:
+            rerun(int(t))
+        except ValueError as exc:
+            out[t] = failure_reason(exc)
+        else:
+            out[t] = default
+    return out

@@ -25,7 +25,14 @@ import numpy as np
 import pandas as pd
 
 from eyebench import baselines, bounds, paper, scenes
-from eyebench.study._common import Rows, deg, first_trial, selected_methods, trial_rms
+from eyebench.study._common import (
+    Rows,
+    deg,
+    first_trial,
+    selected_methods,
+    trial_reasons,
+    trial_rms,
+)
 
 METHODS = {
     "paper": paper.triangulate,
@@ -85,7 +92,13 @@ def run_chunk(
         Xh, ok = method(P1, P2, uv1, uv2, errors="mask")
         err = np.linalg.norm(Xh - X, axis=1).reshape(n_trials, n)
         value, failed = trial_rms(err, ok.reshape(n_trials, n))
-        rows.add(name, "", "err3d_mm", value, failed, f"{name}: degenerate geometry")
+
+        def rerun(t, method=method):
+            part = slice(t * n, (t + 1) * n)
+            method(P1, P2, uv1[part], uv2[part], errors="raise")
+
+        reasons = trial_reasons(failed, rerun, f"{name}: degenerate geometry")
+        rows.add(name, "", "err3d_mm", value, failed, reasons)
     if "crlb" in run:
         rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
     return rows.frame()
