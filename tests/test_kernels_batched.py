@@ -6,6 +6,10 @@
   against np.linalg.lstsq per trial; baselines.dlt_normalized batched against per trial;
 - the fast paper kernels against the direct reference implementations of
   tests/_reference_kernels.py, including their failure masks;
+- the paths that the fast kernels take for some items only, against the reference and against
+  the general path: the closed-form coplanarity test near its tolerance, the median-depth test of
+  the DLT, fewer than 12 DLT points, batches mixing well- and ill-conditioned trials, the rays of
+  the scalar-plane back-projection that its bound does not clear, and its fallbacks;
 - the benchmark harness: its peers compute the same thing, its table has the promised columns,
   and the study timing skips cleanly without a Snakefile.
 """
@@ -250,3 +254,197 @@ def test_fast_dlt_blocks_and_shapes():
         d["points"][:4].reshape(2, 2, 8, 3), uv[:4].reshape(2, 2, 8, 2), errors="mask"
     )
     assert P.shape == (2, 2, 3, 4) and ok.shape == (2, 2) and ok.all()
+
+
+# --- the paths that the fast kernels take for some items only --------------------------------
+
+
+def _points_with_singular_values(rng, n, ratio):
+    """n points whose centred coordinates have singular values 100, 60 and 100 * ratio."""
+    G = rng.normal(size=(n, 3))
+    U, _ = np.linalg.qr(G - G.mean(axis=0))
+    V, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return U @ np.diag([100.0, 60.0, 100.0 * ratio]) @ V.T + rng.uniform(-20.0, 20.0, 3)
+
+
+def test_fast_dlt_coplanarity_near_the_tolerance_like_svd():
+    # the ratios 3e-9 .. 5e-10 fall in the band where the Frobenius bounds do not decide and the
+    # closed-form singular values do; one batch, mixed with clear cases on both sides
+    rng = np.random.default_rng(31)
+    ratios = [1e-2, 1e-6, 3e-9, 1.001e-9, 0.999e-9, 5e-10, 1e-12, 0.0]
+    X = np.stack([_points_with_singular_values(rng, 20, r) for r in ratios])
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    uv = scenes.true_pixels(cam, X.reshape(-1, 3)).reshape(len(ratios), 20, 2)
+    uv = uv + rng.normal(0.0, 0.3, uv.shape)
+    sv = np.linalg.svd(X - X.mean(axis=1, keepdims=True), compute_uv=False)
+    svd_coplanar = sv[:, 2] <= fixed.COPLANAR_TOL * sv[:, 0]
+    assert svd_coplanar.tolist() == [False] * 4 + [True] * 4
+    _, (coplanar, *_) = fixed._dlt_block(X, uv)
+    np.testing.assert_array_equal(coplanar, svd_coplanar)
+    ours, ok1 = paper.dlt_calibrate(X, uv, errors="mask")
+    theirs, ok2 = ref.dlt_calibrate(X, uv, errors="mask")
+    np.testing.assert_array_equal(ok1, ok2)
+    assert _rel(ours[:2], theirs[:2]) < REL  # the well-conditioned ones
+    with pytest.raises(DegenerateGeometryError, match="coplanar"):
+        paper.dlt_calibrate(X[4], uv[4])
+
+
+@pytest.mark.parametrize("depth", [1e-9, 1e-7])
+def test_fast_dlt_origin_on_principal_plane_in_a_mixed_batch(depth):
+    # exact pixels, world origin within ~1e-8 of the principal plane: the median-depth test
+    # (computed only for the trials that the bound does not clear) flags every other trial
+    rng = np.random.default_rng(32)
+    d = bench.dlt_scene(8, rng, 15)
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    world = d["points"].copy()
+    near = cam.lens_array + depth * scenes.optical_axis(cam)
+    world[1::2] -= near
+    _, (coplanar, rank_deficient, origin_on_plane, overflow) = fixed._dlt_block(world, d["uv"])
+    assert origin_on_plane[1::2].all() and not origin_on_plane[::2].any()
+    assert not (coplanar | rank_deficient | overflow).any()
+    ours, ok1 = paper.dlt_calibrate(world, d["uv"], errors="mask")
+    theirs, ok2 = ref.dlt_calibrate(world, d["uv"], errors="mask")
+    np.testing.assert_array_equal(ok1, ok2)
+    assert _rel(ours[ok1], theirs[ok2]) < REL
+    with pytest.raises(DegenerateGeometryError, match="principal plane"):
+        paper.dlt_calibrate(world, d["uv"])
+
+
+@pytest.mark.parametrize("n_points", [6, 7, 8, 11])
+@pytest.mark.parametrize(("depth", "scale"), [(1000.0, 1.0), (5.0, 1.0), (1000.0, 1e-3)])
+def test_fast_dlt_few_points_equals_reference(n_points, depth, scale):
+    # fewer than 12 points: LAPACK's R of the N x 12 matrix is trapezoidal
+    rng = np.random.default_rng(n_points)
+    d = bench.dlt_scene(40, rng, n_points)
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    world = scale * (d["points"] - (cam.lens_array + depth * scenes.optical_axis(cam)))
+    uv = scenes.add_pixel_noise(d["uv"].reshape(-1, 2), 0.5, rng).reshape(d["uv"].shape)
+    ours, ok1 = paper.dlt_calibrate(world, uv, errors="mask")
+    theirs, ok2 = ref.dlt_calibrate(world, uv, errors="mask")
+    np.testing.assert_array_equal(ok1, ok2)
+    assert ok1.all()
+    assert _rel(ours, theirs) < REL
+
+
+def test_fast_dlt_mixed_conditioning_in_one_batch():
+    # well- and ill-conditioned trials (world origin 1000, 5 and 0 mm from the principal plane,
+    # mm and m) in one call: each as in its own call, and as the reference
+    rng = np.random.default_rng(34)
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    worlds, pixels = [], []
+    for depth in (1000.0, 5.0, 0.0):
+        for scale in (1.0, 1e-3):
+            d = bench.dlt_scene(5, rng, 12)
+            worlds.append(
+                scale * (d["points"] - (cam.lens_array + depth * scenes.optical_axis(cam)))
+            )
+            pixels.append(
+                scenes.add_pixel_noise(d["uv"].reshape(-1, 2), 0.5, rng).reshape(5, 12, 2)
+            )
+    world, uv = np.concatenate(worlds), np.concatenate(pixels)
+    order = rng.permutation(len(world))
+    world, uv = world[order], uv[order]
+    ours, ok1 = paper.dlt_calibrate(world, uv, errors="mask")
+    theirs, ok2 = ref.dlt_calibrate(world, uv, errors="mask")
+    np.testing.assert_array_equal(ok1, ok2)
+    assert _rel(ours[ok1], theirs[ok2]) < REL
+    for t in range(len(world)):
+        one, ok = paper.dlt_calibrate(world[t], uv[t], errors="mask")
+        assert ok == ok1[t]
+        if ok:
+            np.testing.assert_allclose(one, ours[t], rtol=1e-12, atol=1e-12 * np.abs(one).max())
+
+
+def _backproject_cases(rng, count):
+    """Random cameras, pixels (also outside the image), axes and planes, some behind."""
+    for c in range(count):
+        eye = (*rng.uniform(-500.0, 500.0, 2), rng.uniform(100.0, 900.0))
+        cam = scenes.fixed_camera(
+            eye,
+            tuple(rng.uniform(-100.0, 100.0, 3)),
+            scenes.FIXED_INTRINSICS,
+            roll=rng.uniform(-1, 1),
+        )
+        n = int(rng.integers(1, 300))
+        yield cam, rng.uniform(-2000.0, 3000.0, (n, 2)), "xyz"[c % 3], float(rng.uniform(-300, 300))
+
+
+def _message(*args, **kwargs):
+    """The message of the DegenerateGeometryError of ``paper.backproject`` (None: no error)."""
+    try:
+        paper.backproject(*args, **kwargs)
+    except DegenerateGeometryError as exc:
+        return str(exc)
+    return None
+
+
+def test_fast_backproject_scalar_plane_equals_array_path_and_reference():
+    # a scalar value takes the homography path; the same plane as an (N,) array the ray path
+    rng = np.random.default_rng(33)
+    for cam, uv, axis, value in _backproject_cases(rng, 60):
+        full = np.full(len(uv), value)
+        for psi_zero in (False, True):
+            a, ok_a = paper.backproject(cam, uv, axis, value, "corrected", psi_zero, errors="mask")
+            b, ok_b = paper.backproject(cam, uv, axis, full, "corrected", psi_zero, errors="mask")
+            c, ok_c = ref.backproject_corrected(cam, uv, axis, value, psi_zero, errors="mask")
+            np.testing.assert_array_equal(ok_a, ok_b)
+            np.testing.assert_array_equal(ok_a, ok_c)
+            np.testing.assert_allclose(a[ok_a], b[ok_b], rtol=1e-10, atol=1e-9)
+            np.testing.assert_allclose(a[ok_a], c[ok_c], rtol=1e-10, atol=1e-9)
+            assert np.all(a[ok_a][:, "xyz".index(axis)] == value)
+            assert _message(cam, uv, axis, value, "corrected", psi_zero) == _message(
+                cam, uv, axis, full, "corrected", psi_zero
+            )
+
+
+def test_fast_backproject_scalar_plane_near_parallel_rays():
+    # a horizontal camera and pixels on and near the horizon of the plane z = value: the rays
+    # that the bound does not clear get the tests of the ray path
+    cam = paper.PaperCamera(0.0, 0.0, 0.0, (0.0, -800.0, 100.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    dv = np.concatenate([np.linspace(-1e-6, 1e-6, 41), [0.0, 1e-9, -1e-9, 1e-11], [-50.0, 50.0]])
+    uv = np.column_stack([np.linspace(0.0, 640.0, dv.size), 240.0 + dv])
+    for value in (0.0, 200.0):
+        a, ok_a = paper.backproject(cam, uv, "z", value, "corrected", errors="mask")
+        b, ok_b = paper.backproject(
+            cam, uv, "z", np.full(len(uv), value), "corrected", errors="mask"
+        )
+        c, ok_c = ref.backproject_corrected(cam, uv, "z", value, errors="mask")
+        np.testing.assert_array_equal(ok_a, ok_b)
+        np.testing.assert_array_equal(ok_a, ok_c)
+        assert 0 < ok_a.sum() < len(uv) // 2  # the lower half of the image sees z = 0, and so on
+        np.testing.assert_allclose(a[ok_a], b[ok_b], rtol=1e-10, atol=1e-9)
+        # the reference's p0 - lens cancels digits on nearly parallel rays (cut ~1e12 mm away):
+        # its values only where the ray is well away from parallel
+        far = ok_a & (np.abs(dv) > 1.0)
+        assert far.any()
+        np.testing.assert_allclose(a[far], c[far], rtol=1e-10, atol=1e-9)
+        with pytest.raises(DegenerateGeometryError, match="ray parallel to the known plane z"):
+            paper.backproject(cam, uv, "z", value, "corrected")
+    # the plane through the lens: every ray that is not parallel is cut behind (t = 0)
+    X, ok = paper.backproject(cam, uv, "z", 100.0, "corrected", errors="mask")
+    assert not ok.any() and np.isnan(X).all()
+
+
+def test_fast_backproject_scalar_value_checks_and_fallbacks():
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    uv = np.array([[300.0, 200.0], [640.0, 480.0], [10.0, 900.0]])
+    # the messages of the broadcast (N,) array, as before
+    with pytest.raises(ValueError, match=r"value: contains 3 NaN or infinite value\(s\)"):
+        paper.backproject(cam, uv, "z", np.nan, "corrected")
+    with pytest.raises(ValueError, match="value: expected real numbers"):
+        paper.backproject(cam, uv, "z", 1 + 2j, "corrected")
+    for value in (np.float32(3.0), np.array(3.0), 3, True):
+        got = paper.backproject(cam, uv, "z", value, "corrected")
+        np.testing.assert_array_equal(
+            got, paper.backproject(cam, uv, "z", float(value), "corrected")
+        )
+        np.testing.assert_allclose(
+            got, paper.backproject(cam, uv, "z", np.full(3, float(value)), "corrected"), rtol=1e-12
+        )
+    # pixels or planes too large for the homography's bounds take the ray path
+    for big_uv, value in ((uv * 1e120, 0.0), (uv, 1e250)):
+        a, ok_a = paper.backproject(cam, big_uv, "z", value, "corrected", errors="mask")
+        b, ok_b = paper.backproject(cam, big_uv, "z", np.full(3, value), "corrected", errors="mask")
+        np.testing.assert_array_equal(ok_a, ok_b)
+        np.testing.assert_array_equal(a, b)
+    assert paper.backproject(cam, np.zeros((0, 2)), "z", 0.0, "corrected").shape == (0, 3)

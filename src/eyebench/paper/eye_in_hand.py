@@ -28,9 +28,11 @@ the closed form of their difference.
 
 from __future__ import annotations
 
+import numbers
 import warnings
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -405,41 +407,129 @@ def backproject(
 def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, errors: str):
     """The ray from the lens through the image point, cut by the plane ``axis = value``.
 
-    The ray direction ``p0 - lens`` is affine in (u, v) (the columns of ``mu T1 T2 T3 D``), so
-    all N of them are one BLAS product into a (3, N) array whose rows are contiguous, and the
-    cut works in place on those rows (numpy is several times slower on (N, 3) arrays broadcast
-    against (N, 1) than on contiguous rows; docs/performance.md).
+    The ray direction ``d = p0 - lens = A (u, v, 1)`` is affine in the pixel, with ``A`` the
+    columns of ``mu T1 T2 T3 D`` (less the lens). For a scalar ``value`` the cut is a homography
+    of the pixel, :func:`_cut_plane` (one OpenCV pass); for per-point values, or inputs so large
+    or small that the homography's bounds do not hold, :func:`_cut_rays`.
     """
     uv = check_uv(uv)
     n = uv.shape[0]
-    value = check_values(value, n)
+    scalar = _scalar_value(value, n)
+    values = check_values(value, n) if scalar is None else None
     M = pixel_to_base_matrix(cam, psi_zero)
     lens = cam.lens_array
-    D = M[:3, [0, 2]] @ uv.T
-    D += (cam.f * M[:3, 1] + M[:3, 3] - lens)[:, None]
+    A = np.column_stack([M[:3, 0], M[:3, 2], cam.f * M[:3, 1] + M[:3, 3] - lens])
+    cut = None if scalar is None else _cut_plane(A, lens, uv, k, scalar)
+    if cut is None:
+        cut = _cut_rays(A, lens, uv, k, np.full(n, scalar) if values is None else values)
+    out, failed, masks = cut
+    return finish_lazy(
+        out,
+        errors,
+        failed,
+        lambda: [
+            (masks()[0], f"ray parallel to the known plane {axis} = value"),
+            (masks()[1], f"the plane {axis} = value lies behind the camera along the ray"),
+        ],
+    )
+
+
+def _scalar_value(value, n: int) -> float | None:
+    """``value`` as a float if it is a real scalar, else None; the errors of ``check_values``."""
+    if not isinstance(value, numbers.Real | np.ndarray) or np.ndim(value) != 0:
+        return None
+    try:
+        return float(check_values(value, 1)[0])
+    except ValueError:
+        check_values(value, n)  # the message names the count, as for the broadcast array
+        raise
+
+
+def _ray_masks(D: np.ndarray, k: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(parallel, behind)`` of rays with directions ``D`` (3, m) and parameters ``t`` (m,)."""
     dk = D[k]
     parallel = dk * dk <= PARALLEL_TOL**2 * np.einsum("ij,ij->j", D, D)
+    return parallel, ~parallel & ~(t > 0)
+
+
+def _cut_rays(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, value: np.ndarray):
+    """The cut of every ray with its own plane ``axis = value[p]``: ``(out, failed, masks)``.
+
+    All N directions are one BLAS product into a (3, N) array whose rows are contiguous, and the
+    cut works in place on those rows (numpy is several times slower on (N, 3) arrays broadcast
+    against (N, 1) than on contiguous rows). ``value`` is consumed (it becomes t).
+    """
+    n = uv.shape[0]
+    D = A[:, :2] @ uv.T
+    D += A[:, 2:]
     out = np.empty((n, 3))
     out[:, k] = value
-    t = value  # check_values returned a fresh array: reuse it for the ray parameter
+    t = value
     t -= lens[k]
-    t /= dk
+    t /= D[k]
+    parallel, behind = _ray_masks(D, k, t)
     for j in range(3):
         if j != k:
             row = D[j]
             row *= t
             row += lens[j]
             out[:, j] = row
-    failed = parallel | ~(t > 0)
-    return finish_lazy(
-        out,
-        errors,
-        failed,
-        lambda: [
-            (parallel, f"ray parallel to the known plane {axis} = value"),
-            (failed & ~parallel, f"the plane {axis} = value lies behind the camera along the ray"),
-        ],
-    )
+    return out, parallel | behind, lambda: (parallel, behind)
+
+
+# Smallest |w| for which cv2.perspectiveTransform divides; it returns 0 below (FLT_EPSILON).
+_CV_MIN_W = float(np.finfo(np.float32).eps)
+
+
+def _cut_plane(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, value: float):
+    """The cut of every ray with the plane ``axis = value`` as a homography of the pixel.
+
+    With ``p = (u, v, 1)``, ``d = A p`` and ``t0 = value - lens_k``, the free coordinates are
+    ``X_i = lens_i + t0 d_i / d_k = (lens_i A_k + t0 A_i) p / (A_k p)``: one
+    ``cv2.perspectiveTransform`` pass. The failure tests need only ``d_k = A_k p``: a ray whose
+    ``d_k`` has the sign of t0 and exceeds ``2 PARALLEL_TOL |A|_F max|p|`` (>= twice the parallel
+    threshold ``PARALLEL_TOL |d|``) is neither parallel nor behind; the few others get the tests
+    and the cut of :func:`_cut_rays`, so that masks and results are those of the general path.
+    ``uv`` is overwritten (the caller's own copy). Returns ``(out, failed, masks)``, or None,
+    with ``uv`` untouched, when the bounds that this relies on may not hold (a plane through the
+    lens, pixels or camera so large or small that d or the homography's products could overflow
+    or underflow).
+    """
+    n = uv.shape[0]
+    t0 = value - lens[k]
+    if n == 0 or not t0:
+        return None
+    m = cv2.norm(uv, cv2.NORM_INF)  # max |u|, |v|
+    dmax = float(np.linalg.norm(A)) * np.sqrt(2.0 * m * m + 1.0)  # >= |d| for every pixel
+    scale = max(float(np.abs(lens).max()), abs(t0))
+    if not (1e-100 < dmax < 1e100 and abs(t0) > 1e-200 * dmax and scale < 1e200):
+        return None
+    threshold = 2.0 * PARALLEL_TOL * dmax
+    dk = uv @ A[k, :2]
+    dk += A[k, 2]
+    clear = dk > threshold if t0 > 0 else dk < -threshold
+    i, j = (c for c in range(3) if c != k)
+    rest = None if clear.all() else np.flatnonzero(~clear)
+    # the rays near the parallel threshold or behind: the tests and the cut of _cut_rays
+    sub = None if rest is None else _cut_rays(A, lens, uv[rest], k, np.full(rest.size, value))
+    # scaled so that |w| = s |d_k| > 2 FLT_EPSILON for every clear ray (and no product overflows)
+    H = np.stack([lens[i] * A[k] + t0 * A[i], lens[j] * A[k] + t0 * A[j], A[k]])
+    H *= 2.0 * _CV_MIN_W / threshold
+    free = uv.reshape(n, 1, 2)
+    cv2.perspectiveTransform(free, H, dst=free)  # in place: uv now holds (X_i, X_j)
+    out = np.empty((n, 3))
+    out[:, k] = value
+    cv2.mixChannels([free], [out.reshape(n, 1, 3)], [0, i, 1, j])
+    if sub is None:
+        none = np.zeros(n, bool)
+        return out, none, lambda: (none, none)
+    sub_out, sub_failed, sub_masks = sub
+    out[rest] = sub_out
+    failed = np.zeros(n, bool)
+    failed[rest] = sub_failed
+    parallel, behind = np.zeros(n, bool), np.zeros(n, bool)
+    parallel[rest], behind[rest] = sub_masks()
+    return out, failed, lambda: (parallel, behind)
 
 
 def _backproject_printed(p0: np.ndarray, k: int, value: np.ndarray, errors: str):

@@ -14,6 +14,8 @@ of P and are vectorised over points; :func:`dlt_calibrate` also over leading bat
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from eyebench._checks import (
@@ -66,18 +68,31 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
 
     Notes
     -----
-    Solved by block elimination, every step orthogonal:
-    ``A = [[Xh, 0, -u X], [0, Xh, -v X]]`` (rows regrouped, which changes no least-squares
-    solution). The a1 and a2 blocks share ``Xh = [1, X] = Q1 R1``; projecting the a3 columns and
-    the right-hand side on the orthogonal complement of span(Xh) leaves a (2N, 3) problem in a3,
-    solved by a QR of (2N, 4); then ``a1 = R1^-1 Q1^T (u + u X a3)``, likewise a2. Every step is
-    orthogonal, so the result is the OLS solution to the accuracy of a QR of the whole A (the
-    tests compare the two to 1e-9 relative), at a quarter of the flops. The diagonal of A's R is
-    the blocks' diagonals (used for the same rank test), and ``R1[1:, 1:]`` is the R of the
-    centred points (its singular values give the same coplanarity test without an SVD of the
-    points). Column order inside the a1 block is [1, X], so the rank test's diagonal is that of
-    this order.
+    Solved by orthogonal reductions only (no normal equations). With the rows regrouped (which
+    changes no least-squares solution), ``A = [[Xh, 0, -Zu'], [0, Xh, -Zv']]`` with
+    ``Xh = [1, X]``, ``Zu' = u X``, ``Zv' = v X`` and the right-hand side ``(u, v)``. One
+    Householder QR (LAPACK, R only) per trial of the N x 12 matrix ``M = [Xh | u X, u | v X, v]
+    = Q R`` reduces the u rows and the v rows alike (``Q^T`` applied to each block is orthogonal),
+    which leaves a problem of at most 24 rows made of R's entries:
 
+    - rows 0..3 of each block, ``R1 a1 = R[:4, u] + R[:4, u X] a3`` (likewise a2), with
+      ``R1 = R[:4, :4]`` the R of Xh: exactly solvable for a1, a2 once a3 is known;
+    - the other rows involve a3 alone: a3 is the least-squares solution of the stacked
+      ``[R[4:, u X]; R[4:, v X]] a3 = -[R[4:, u]; R[4:, v]]`` (at most 12 x 3: the zero rows of
+      R below its diagonal are left out), solved by a Householder QR vectorised across the batch.
+
+    The result is the OLS solution to the accuracy of an orthogonal QR of the whole A (the tests
+    compare it with a QR of A to 1e-9 relative, also in the ill-conditioned cases that the DLT
+    study sweeps). Tests and failure masks:
+
+    - rank: the smallest over the largest ``|diag|`` of R1 and of the reduced problem's R, as
+      for a QR of A (column order [1, X] inside the a1 block), <= 1e-13;
+    - coplanarity: ``R1[1:, 1:]`` is the R of the centred points, and the ratio of its extreme
+      singular values is computed in closed form (``s3 / s1 = |det| / (s_max(adj) s_max)``, see
+      ``_coplanar``), to a relative accuracy of ~1e-8 or better at any ratio, so that it agrees
+      with an SVD of the centred points except within ~1e-8 relative of ``COPLANAR_TOL``;
+    - origin on the principal plane: the median of ``|P[2] . X|`` over the points, computed only
+      for the trials that a bound from R1's column norms does not clear.
     """
     check_choice(errors, "errors", ERRORS)
     points = check_points(points, batch=True)
@@ -90,8 +105,7 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
         )
     flat_points = points.reshape(-1, n, 3)
     flat_uv = uv.reshape(-1, n, 2)
-    # blocks of trials small enough to stay in the caches (the cost per trial grows by ~1.5x
-    # once the (T, 2N, 4) work arrays outgrow them)
+    # blocks of DLT_BLOCK trials: the vectorised steps run on arrays over a block
     parts = [
         _dlt_block(flat_points[i : i + DLT_BLOCK], flat_uv[i : i + DLT_BLOCK])
         for i in range(0, max(flat_points.shape[0], 1), DLT_BLOCK)
@@ -132,48 +146,203 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
     return np.where(ok[..., None, None], P, np.nan), ok
 
 
-#: Trials per block of :func:`dlt_calibrate`.
-DLT_BLOCK = 512
+#: Trials per block of :func:`dlt_calibrate`: large enough that the few dozen vectorised steps
+#: on arrays over the trials cost little per trial (the block's arrays are small: R is
+#: T x 12 x 12); chosen by measurement, docs/performance.md.
+DLT_BLOCK = 2048
+#: Trials per LAPACK call of :func:`_dlt_block`: for N ~ 100 points its (12, T, N) input (and
+#: numpy's copy of it) then stays in the L2 cache.
+_QR_BLOCK = 64
+# Columns of the per-trial matrix M = [Xh | Zu | Zv] factorised by _dlt_block.
+_XH, _ZU, _ZV = slice(0, 4), slice(4, 8), slice(8, 12)
 
 
 def _dlt_block(points: np.ndarray, uv: np.ndarray):
-    """The core of :func:`dlt_calibrate` on (T, N, 3), (T, N, 2): P and the masks."""
-    *batch, n, _ = points.shape
-    Xh = np.concatenate([np.ones((*batch, n, 1)), points], axis=-1)
-    Q1, R1 = np.linalg.qr(Xh)
-    sv = np.linalg.svd(R1[..., 1:, 1:], compute_uv=False)
-    coplanar = sv[..., 2] <= COPLANAR_TOL * sv[..., 0]
-    Z = np.empty((*batch, 2 * n, 4))
-    Zu, Zv = Z[..., :n, :], Z[..., n:, :]
-    np.multiply(-uv[..., :1], points, out=Zu[..., :3])
-    np.multiply(-uv[..., 1:], points, out=Zv[..., :3])
-    Zu[..., 3], Zv[..., 3] = uv[..., 0], uv[..., 1]
-    Q1t = np.swapaxes(Q1, -1, -2)
-    Wu, Wv = Q1t @ Zu, Q1t @ Zv
-    Zu -= Q1 @ Wu
-    Zv -= Q1 @ Wv
-    R2 = np.linalg.qr(Z, mode="r")
-    d1 = np.abs(np.diagonal(R1, axis1=-2, axis2=-1))
-    d2 = np.abs(np.diagonal(R2[..., :3, :3], axis1=-2, axis2=-1))
-    lo = np.minimum(d1.min(axis=-1), d2.min(axis=-1))
-    hi = np.maximum(d1.max(axis=-1), d2.max(axis=-1))
-    rank_deficient = lo <= 1e-13 * hi
+    """The core of :func:`dlt_calibrate` on (T, N, 3), (T, N, 2): P (T, 3, 4) and the masks.
+
+    One LAPACK QR per trial of ``M = [1, x, y, z, u x, u y, u z, u, v x, v y, v z, v]``
+    (N, 12); everything after it is a few vectorised steps on arrays over the trials (see the
+    Notes of :func:`dlt_calibrate`). Returns ``P`` and the masks ``(coplanar, rank_deficient,
+    origin_on_plane, overflow)``, each of shape (T,).
+    """
+    T, n, _ = points.shape
+    k = min(n, 12)
+    R = np.empty((T, k, 12))  # R[:, i, j] for i <= j (below: LAPACK's Householder vectors)
+    for s in range(0, T, _QR_BLOCK):
+        R[s : s + _QR_BLOCK] = _qr_raw(points[s : s + _QR_BLOCK], uv[s : s + _QR_BLOCK])[:, :k]
+    # the reduced problem in a3: the R of [R[4:, Zu]; R[4:, Zv]] (rows 4..k-1), without the zero
+    # rows of the Zu triangle; scaled per trial by a power of 2 (exact) for its sums of squares
+    ku = min(k, 8) - 4
+    S = np.empty((4, ku + k - 4, T))
+    np.copyto(S[:, :ku], R[:, 4 : 4 + ku, _ZU].transpose(2, 1, 0))
+    np.copyto(S[:, ku:], R[:, 4:k, _ZV].transpose(2, 1, 0))
+    S[~_reduced_mask(n)] = 0.0  # the entries below the diagonals of R
+    _, exponent = np.frexp(np.abs(S).max(axis=(0, 1)))
+    S *= np.ldexp(1.0, -exponent)
+    R2 = _householder_r(S)  # (3, 4, T): [R2 | Q2^T rhs] of the scaled reduced problem
+    top = np.ascontiguousarray(R[:, :4].transpose(1, 2, 0))  # rows 0..3 of R, (4, 12, T)
+    r1 = {(i, j): top[i, j] for j in range(12) for i in range(min(j + 1, 4))}
+    coplanar = _coplanar(*(r1[ij] for ij in ((1, 1), (1, 2), (1, 3), (2, 2), (2, 3), (3, 3))))
+    unscale = np.ldexp(1.0, exponent)
+    diag = [np.abs(r1[i, i]) for i in range(4)] + [np.abs(R2[i, i]) * unscale for i in range(3)]
+    rank_deficient = np.minimum.reduce(diag) <= 1e-13 * np.maximum.reduce(diag)
     bad = coplanar | rank_deficient
-    # keep the solves finite for the batch items that will be reported as failed
-    R2t = np.where(bad[..., None, None], np.eye(3), R2[..., :3, :3])
-    R1s = np.where(bad[..., None, None], np.eye(4), R1)
-    a3 = np.linalg.solve(R2t, R2[..., :3, 3:])
-    a1 = np.linalg.solve(R1s, Wu[..., 3:] - Wu[..., :3] @ a3)[..., 0]
-    a2 = np.linalg.solve(R1s, Wv[..., 3:] - Wv[..., :3] @ a3)[..., 0]
-    a3 = a3[..., 0]
-    P = np.empty((*batch, 3, 4))
-    P[..., 0, :3], P[..., 0, 3] = a1[..., 1:], a1[..., 0]
-    P[..., 1, :3], P[..., 1, 3] = a2[..., 1:], a2[..., 0]
-    P[..., 2, :3], P[..., 2, 3] = a3, 1.0
-    depth = np.abs((points @ a3[..., :, None])[..., 0] + 1.0)
-    origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
-    overflow = ~(bad | origin_on_plane) & ~np.all(np.isfinite(P), axis=(-2, -1))
+    # back substitution; unit diagonals keep it finite for the items that will be reported failed.
+    # M holds +u X, so the unknown of the reduced problem is b = -a3.
+    r = [np.where(bad, 1.0, R2[i, i]) for i in range(3)]
+    b2 = R2[2, 3] / r[2]
+    b1 = (R2[1, 3] - R2[1, 2] * b2) / r[1]
+    b0 = (R2[0, 3] - R2[0, 1] * b1 - R2[0, 2] * b2) / r[0]
+    d = [np.where(bad, 1.0, r1[i, i]) for i in range(4)]
+    P = np.empty((T, 3, 4))
+    for row, off in ((0, 4), (1, 8)):
+        # R1 (a_i4, a_i1, a_i2, a_i3) = Q1^T (rhs) - Q1^T (columns x, y, z) b, rows 0..3 of R
+        c = [r1[i, off + 3] - r1[i, off] * b0 - r1[i, off + 1] * b1 - r1[i, off + 2] * b2
+             for i in range(4)]  # fmt: skip
+        x3 = c[3] / d[3]
+        x2 = (c[2] - r1[2, 3] * x3) / d[2]
+        x1 = (c[1] - r1[1, 2] * x2 - r1[1, 3] * x3) / d[1]
+        x0 = (c[0] - r1[0, 1] * x1 - r1[0, 2] * x2 - r1[0, 3] * x3) / d[0]
+        P[:, row, 0], P[:, row, 1], P[:, row, 2], P[:, row, 3] = x1, x2, x3, x0
+    P[:, 2, 0], P[:, 2, 1], P[:, 2, 2], P[:, 2, 3] = -b0, -b1, -b2, 1.0
+    # the norms of the columns x, y, z of [1, X] (those of R1's columns) bound every |X_ij|
+    colnorm = np.sqrt(np.stack([sum(r1[i, j] ** 2 for i in range(j + 1)) for j in (1, 2, 3)], -1))
+    origin_on_plane = _origin_on_plane(P[:, 2, :3], points, colnorm, bad)
+    overflow = ~(bad | origin_on_plane) & ~np.isfinite(P.reshape(T, 12)).all(axis=-1)
     return P, (coplanar, rank_deficient, origin_on_plane, overflow)
+
+
+def _qr_raw(points: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """LAPACK's QR of ``M = [1, x, y, z, u x, u y, u z, u, v x, v y, v z, v]``, per trial.
+
+    Returns (T, N, 12): R is the upper triangle of the result (its first min(N, 12) rows); the
+    entries below it hold the Householder vectors (``mode="raw"`` skips zeroing them). M is built
+    as (12, T, N), each of its columns a contiguous row, so that building it takes a few flat
+    passes.
+    """
+    t, n, _ = points.shape
+    M = np.empty((12, t, n))
+    M[0] = 1.0
+    np.copyto(M[1:4], points.transpose(2, 0, 1))
+    np.copyto(M[7], uv[:, :, 0])
+    np.copyto(M[11], uv[:, :, 1])
+    np.multiply(M[1:4], M[7], out=M[4:7])
+    np.multiply(M[1:4], M[11], out=M[8:11])
+    h, _ = np.linalg.qr(M.transpose(1, 2, 0), mode="raw")  # h: (T, 12, N), R transposed
+    return h.transpose(0, 2, 1)
+
+
+@functools.cache
+def _reduced_mask(n: int) -> np.ndarray:
+    """(4, rows) boolean mask of the entries of the reduced problem of :func:`_dlt_block`
+    (columns first) that lie on or above the diagonals of R (the others hold LAPACK's
+    Householder vectors)."""
+    k = min(n, 12)
+    ku = min(k, 8) - 4
+    rows_u = np.arange(4, 4 + ku)[:, None]  # rows of R, Zu columns 4..7
+    rows_v = np.arange(4, k)[:, None]  # rows of R, Zv columns 8..11
+    mask = np.vstack([rows_u <= np.arange(4, 8), rows_v <= np.arange(8, 12)]).T
+    mask.flags.writeable = False
+    return mask
+
+
+def _householder_r(S: np.ndarray) -> np.ndarray:
+    """Householder QR of the (m, 4) matrices ``S[:, :, t]`` across the batch, m >= 3, in place.
+
+    ``S`` is (4, m, T): column j of trial t is ``S[j, :, t]``, so every step is a flat pass over
+    the trials. Returns the first three rows of R, shape (3, 4, T) (the last column: the first
+    three entries of ``Q^T S[3]``, the right-hand side of a least-squares problem).
+    """
+    m, T = S.shape[1], S.shape[2]
+    R = np.zeros((3, 4, T))
+    tmp = np.empty((m, T))
+    for j in range(3):
+        x = S[j, j:]
+        norm = np.sqrt(np.einsum("mt,mt->t", x, x))
+        x0 = x[0]
+        alpha = np.where(x0 >= 0, -norm, norm)
+        half = norm * (norm + np.abs(x0))  # v^T v / 2 for v = x - alpha e1
+        null = ~(half > 0)
+        half[null] = 1.0
+        R[j, j] = alpha
+        t = tmp[: m - j]
+        for col in range(j + 1, 4):
+            y = S[col, j:]
+            # y -= v (v^T y) / half, with v = x except v[0] = x0 - alpha
+            f = (np.einsum("mt,mt->t", x, y) - alpha * y[0]) / half
+            f[null] = 0.0
+            np.multiply(x, f, out=t)
+            y -= t
+            y[0] += f * alpha
+            R[j, col] = y[0]
+    return R
+
+
+def _smax_upper(a, b, c, d, e, f):
+    """Largest singular value of the upper triangular ``[[a, b, c], [0, d, e], [0, 0, f]]``.
+
+    The square root of the largest eigenvalue of its Gram matrix, in closed form
+    (trigonometric solution of the characteristic cubic); the largest eigenvalue is computed to
+    a relative accuracy of about 1e-8 at worst (two equal largest eigenvalues), 1e-15 typically.
+    """
+    g00, g11, g22 = a * a, b * b + d * d, c * c + e * e + f * f
+    g01, g02, g12 = a * b, a * c, b * c + d * e
+    q = (g00 + g11 + g22) / 3.0
+    h00, h11, h22 = g00 - q, g11 - q, g22 - q
+    p = np.sqrt(
+        (h00 * h00 + h11 * h11 + h22 * h22 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0
+    )
+    det = (h00 * (h11 * h22 - g12 * g12) - g01 * (g01 * h22 - g12 * g02)
+           + g02 * (g01 * g12 - h11 * g02))  # fmt: skip
+    cos3 = np.clip(det / (2.0 * p * p * p), -1.0, 1.0)
+    cos3[~(p > 0)] = 1.0
+    return np.sqrt(q + 2.0 * p * np.cos(np.arccos(cos3) / 3.0))
+
+
+def _coplanar(a, b, c, d, e, f) -> np.ndarray:
+    """``s3 <= COPLANAR_TOL s1`` for the singular values of ``[[a, b, c], [0, d, e], [0, 0, f]]``.
+
+    The arguments are (T,) arrays: the R of the centred points (same singular values).
+    ``s3 / s1 = |det| / (s_max(adj) s_max)``, since ``adj = det R^-1`` has the singular values
+    ``s1 s2 >= s1 s3 >= s2 s3``; neither factor loses relative accuracy when the points are
+    nearly coplanar (unlike the smallest eigenvalue of ``R^T R``, which resolves ratios only down
+    to ~1e-8). The Frobenius norm bounds each largest singular value within a factor sqrt(3), so
+    ``g = |det| / (|adj|_F |R|_F)`` gives ``g <= s3 / s1 <= 3 g``; only the items whose g falls in
+    that band around the tolerance get the closed-form largest singular values.
+    """
+    scale = np.maximum.reduce([np.abs(x) for x in (a, b, c, d, e, f)])
+    scale[~(scale > 0)] = 1.0
+    a, b, c, d, e, f = (x / scale for x in (a, b, c, d, e, f))
+    det = np.abs(a * d * f)
+    adj = (d * f, -b * f, b * e - c * d, a * f, -a * e, a * d)  # its upper triangle, row-major
+    g = det / (np.sqrt(sum(x * x for x in adj)) * np.sqrt(sum(x * x for x in (a, b, c, d, e, f))))
+    coplanar = (det == 0) | (3.0 * g < COPLANAR_TOL * (1.0 - 1e-6))
+    band = ~coplanar & ~(g > COPLANAR_TOL * (1.0 + 1e-6))  # NaN (overflow) stays undecided
+    if band.any():
+        i = np.flatnonzero(band)
+        ratio = det[i] / (
+            _smax_upper(*(x[i] for x in adj)) * _smax_upper(*(x[i] for x in (a, b, c, d, e, f)))
+        )
+        coplanar[i] = ratio <= COPLANAR_TOL
+    return coplanar
+
+
+def _origin_on_plane(a3, X, colnorm, bad) -> np.ndarray:
+    """The median over the points of ``|1 + a3 . X|`` is at least ``1 / ORIGIN_DEPTH_TOL``.
+
+    ``a3`` (T, 3); ``X`` (T, N, 3) the points; ``colnorm`` (T, 3) the norms of the columns x, y,
+    z of the points, which bound every ``|X_ij|``. The bound ``1 + sum_j |a3_j| colnorm_j`` clears
+    almost every trial without a pass over its points; the others get the median itself. Items
+    in ``bad`` are False.
+    """
+    bound = 1.0 + np.einsum("tj,tj->t", np.abs(a3), colnorm)
+    out = np.zeros(a3.shape[0], bool)
+    check = ~bad & ~(bound * ORIGIN_DEPTH_TOL < 0.5)
+    if check.any():
+        i = np.flatnonzero(check)
+        depth = np.abs(np.einsum("tj,tnj->tn", a3[i], X[i]) + 1.0)
+        out[i] = np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0
+    return out
 
 
 def _image_rows(P: np.ndarray, uv: np.ndarray) -> np.ndarray:
