@@ -96,6 +96,7 @@ triangulation:
 handeye:
   trials: 40
   chunks: 1
+  # methods: [TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, SHAH, LI, oracle]  # default: all
   board_rows: 8
   board_cols: 11
   square_mm: 8.0

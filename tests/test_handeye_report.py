@@ -152,3 +152,17 @@ def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers()
     calm = pd.DataFrame(rows)
     calm["he_trans_mm"] = 1.0
     assert _jitter_lines(calm)[0].endswith(": no method breaks down.")
+
+
+def test_the_report_copes_with_a_method_subset(tidy, tmp_path):
+    """Rows of a few methods only (config handeye.methods): findings, budget and figures."""
+    part = tidy[tidy["method"].isin(["SHAH", "LI", "oracle", "calibration"])]
+    lines = findings_lines(part, SECTION["nominal"])
+    text = "\n".join(lines)
+    assert "SHAH" in text and "PARK" not in text and "TSAI" not in text
+    assert not any("nan" in line for line in lines)
+    path = tmp_path / "handeye.parquet"
+    write_tidy(part, path, sidecar=False)
+    table = write_budget(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
+    assert set(table["method"]) == {"SHAH", "LI", "oracle"}
+    assert write_method_figures(path, tmp_path / "figs")

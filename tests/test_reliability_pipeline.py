@@ -634,6 +634,15 @@ BAD_CONFIGS = [
         ["['locate']['methods'][0]", "'midpoint' is not one of ['paper', 'gold', 'true', 'crlb']"],
     ),
     (
+        "unknown-handeye-method",
+        {"handeye": {"methods": ["PARK", "park"]}},
+        [
+            "['handeye']['methods'][1]",
+            "'park' is not one of ['TSAI', 'PARK', 'HORAUD', 'ANDREFF', 'DANIILIDIS', 'SHAH', "
+            "'LI', 'oracle']",
+        ],
+    ),
+    (
         "empty-method-list",
         {"dlt": {"methods": []}},
         ["['dlt']['methods']", "should be non-empty"],

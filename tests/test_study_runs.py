@@ -196,3 +196,20 @@ def test_failed_trials_get_the_reason_the_method_raises():
     assert reasons[0] == "" and reasons[1].startswith("DegenerateGeometryError: ")
     assert "parallel" in reasons[1]
     assert list(trial_reasons([True], lambda t: None, "fallback")) == ["fallback"]
+
+
+@pytest.mark.parametrize("sweep, x", [("calib_sigma_px", 0.2), ("budget", 0.0)])
+def test_a_handeye_method_subset_changes_none_of_their_numbers(sweep, x):
+    from eyebench.handeye import study as he_study
+
+    section = copy.deepcopy(CONFIG["handeye"])
+    section["n_points"] = 5
+    enum = SCHEMA["properties"]["handeye"]["properties"]["methods"]["items"]["enum"]
+    assert tuple(enum) == he_study.METHOD_LABELS
+    full = run_job("handeye", sweep, x, 0, 2, np.random.default_rng(8), section)
+    section["methods"] = ["SHAH", "oracle"]
+    part = run_job("handeye", sweep, x, 0, 2, np.random.default_rng(8), section)
+    assert set(part["method"]) == {"SHAH", "oracle", "calibration"}
+    assert set(full["method"]) == {*he_study.METHOD_LABELS, "calibration"}
+    kept = full[full["method"].isin(["SHAH", "oracle", "calibration"])].reset_index(drop=True)
+    pd.testing.assert_frame_equal(part.reset_index(drop=True), kept, check_exact=True)

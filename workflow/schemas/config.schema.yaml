@@ -819,6 +819,23 @@ properties:
     - trials
     - view_distance_mm
     properties:
+      methods:
+        type: array
+        description: 'The hand-eye methods to run (labels as in the tables; oracle: the true intrinsics and mount). Omitted: all of them. The intrinsic calibration always runs. Dropping one changes no number of the others (their random draws do not depend on it)'
+        minItems: 1
+        maxItems: 8
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - "TSAI"
+          - "PARK"
+          - "HORAUD"
+          - "ANDREFF"
+          - "DANIILIDIS"
+          - "SHAH"
+          - "LI"
+          - "oracle"
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (each a full calibration, 0.1-0.2 s)

@@ -24,6 +24,10 @@ One trial (:func:`run_trial`):
    :data:`eyebench.handeye.chain.VARIANTS` (``printed``, ``corrected``, ``corrected_psi0``,
    ``opencv``). Method ``oracle`` uses the true intrinsics and mount (measurement errors only).
 
+The section's optional ``methods`` (:data:`METHOD_LABELS`) restricts steps 3-4 to those
+methods; the hand-eye methods draw nothing from the generator, so the others' numbers do not
+change.
+
 Tidy rows (the study contract of :mod:`eyebench.study`), per trial:
 
 - ``calibration//calib_rms_px``: reprojection RMS of the intrinsic calibration, px;
@@ -64,7 +68,14 @@ from eyebench.handeye.calibrate import (
 )
 from eyebench.handeye.chain import locate_seam
 from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
-from eyebench.study._common import Rows, deg, failure_reason, first_trial, trial_rms
+from eyebench.study._common import (
+    Rows,
+    deg,
+    failure_reason,
+    first_trial,
+    selected_methods,
+    trial_rms,
+)
 
 STUDY = "handeye"
 #: Variants of the sweep rows.
@@ -93,6 +104,9 @@ BUDGET = {
     ),
 }
 ORACLE = "oracle"
+#: What ``methods`` in the config may select: OpenCV's hand-eye methods and the oracle (the
+#: true intrinsics and mount, which bounds what a calibration can give).
+METHOD_LABELS = (*METHODS, ORACLE)
 #: Measurement poses drawn before giving up on finding one with a seam fully in view.
 MEASUREMENT_TRIES = 10
 BUDGET_SWEEP = "budget"
@@ -227,7 +241,9 @@ def _board2base(section: Mapping) -> np.ndarray:
     return board_pose(section["board_center_mm"], 0.0, rows, cols, square)
 
 
-def run_trial(section: Mapping, cond: Condition, rng: np.random.Generator) -> Trial:
+def run_trial(
+    section: Mapping, cond: Condition, rng: np.random.Generator, methods=METHODS
+) -> Trial:
     """Calibrate the hand camera with every method and draw the measurement of one trial.
 
     Parameters
@@ -236,6 +252,8 @@ def run_trial(section: Mapping, cond: Condition, rng: np.random.Generator) -> Tr
         The ``handeye`` config section (board, distances, counts, distortion model).
     cond : Condition
     rng : numpy.random.Generator
+    methods : sequence of str
+        The hand-eye methods to run (they draw nothing from ``rng``).
 
     Returns
     -------
@@ -272,7 +290,7 @@ def run_trial(section: Mapping, cond: Condition, rng: np.random.Generator) -> Tr
     except (RuntimeError, DegenerateGeometryError) as exc:
         return Trial(None, failure_reason(exc), rotation_spread(G), {}, meas)
     estimates = {}
-    for method in METHODS:
+    for method in methods:
         try:
             estimates[method] = calibrate_hand_eye(G, calib.board2cam_cv, method)
         except (RuntimeError, DegenerateGeometryError) as exc:
@@ -307,25 +325,30 @@ def run_chunk(
     true_X = scenes.CAM2FLANGE_DEFAULT
     true_K = scenes.HAND_INTRINSICS.K
     board_true = _board2base(config)
-    methods = (*METHODS, ORACLE)
+    run = selected_methods(config, METHOD_LABELS)
+    methods = tuple(m for m in METHOD_LABELS if m in run)
+    solvers = tuple(m for m in METHODS if m in run)
     names = BUDGET if budget else {v: None for v in SEAM_VARIANTS}
     n_seam = int(config["n_meas_poses"]) * int(config["n_points"])
     nan = np.full(n_trials, np.nan)
     calib_rms, spread = nan.copy(), nan.copy()
-    he = {(m, k): nan.copy() for m in METHODS for k in ("he_rot_deg", "he_trans_mm")}
+    he = {(m, k): nan.copy() for m in solvers for k in ("he_rot_deg", "he_trans_mm")}
     board = {
-        (m, k): nan.copy() for m in ("SHAH", "LI") for k in ("board_rot_deg", "board_trans_mm")
+        (m, k): nan.copy()
+        for m in ("SHAH", "LI")
+        if m in run
+        for k in ("board_rot_deg", "board_trans_mm")
     }
     seam = {(m, v): np.full((n_trials, n_seam), np.nan) for m in methods for v in names}
     reasons = {m: np.full(n_trials, "", dtype=object) for m in methods}
     calib_reason = np.full(n_trials, "", dtype=object)
 
     for t in range(n_trials):
-        trial = run_trial(config, cond, rng)
+        trial = run_trial(config, cond, rng, solvers)
         spread[t] = np.rad2deg(trial.spread)
         if trial.calibration is None:
             calib_reason[t] = trial.calib_failure
-            for m in METHODS:
+            for m in solvers:
                 reasons[m][t] = trial.calib_failure
         else:
             calib_rms[t] = trial.calibration.result.rms
