@@ -213,3 +213,23 @@ def test_a_handeye_method_subset_changes_none_of_their_numbers(sweep, x):
     assert set(full["method"]) == {*he_study.METHOD_LABELS, "calibration"}
     kept = full[full["method"].isin(["SHAH", "oracle", "calibration"])].reset_index(drop=True)
     pd.testing.assert_frame_equal(part.reset_index(drop=True), kept, check_exact=True)
+
+
+def test_eye_in_hand_failures_carry_the_cause_the_method_names():
+    """A known height so wrong that the plane lies above the camera: the cut is behind it."""
+    section = _section("eye_in_hand", known_error_mm=3000.0)
+    df = eye_in_hand.run_chunk(section, "sigma_px", 0.5, 0, 6, np.random.default_rng(1))
+    failed = df[df["failed"]]
+    assert set(failed["method"]) == {"paper", "opencv"} and len(failed) > 0
+    corrected = failed[failed["method"] == "paper"]["reason"]
+    assert (
+        corrected == "DegenerateGeometryError: the plane z = value lies behind the camera along "
+        "the ray"
+    ).all()
+    assert (
+        failed[failed["method"] == "opencv"]["reason"]
+        == "DegenerateGeometryError: locate_with_known: the plane z = value is cut behind the "
+        "camera"
+    ).all()
+    # the per-trial counts of the messages are dropped, so that equal causes count as one
+    assert not failed["reason"].str.contains("first at index").any()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 
 import numpy as np
@@ -140,13 +141,19 @@ def selected_methods(section: Mapping, labels: tuple[str, ...]) -> frozenset[str
     return frozenset(chosen)
 
 
+#: The per-call count that eyebench's failure messages end with (see eyebench._failures).
+_COUNT_SUFFIX = re.compile(r" \(\d+ of \d+ [a-z]+, first at index \d+\)")
+
+
 def trial_reasons(failed, rerun, default: str) -> np.ndarray:
     """The failure reason of every failed trial, from the method's own exception.
 
     The batched methods run with ``errors="mask"``, which flags failed points without saying
     why. ``rerun(t)`` runs the method on trial ``t`` alone with ``errors="raise"``; the message
-    of the ``ValueError`` (``DegenerateGeometryError`` is one) it raises is that trial's reason.
-    Failures are rare, so the reruns cost little.
+    of the ``ValueError`` (``DegenerateGeometryError`` is one) it raises is that trial's reason,
+    without the per-trial count the message ends with (``(3 of 20 points, first at index 0)``),
+    so that equal causes count as one in the summary's ``top_reason``. Failures are rare, so the
+    reruns cost little.
 
     Parameters
     ----------
@@ -168,7 +175,7 @@ def trial_reasons(failed, rerun, default: str) -> np.ndarray:
         try:
             rerun(int(t))
         except ValueError as exc:
-            out[t] = failure_reason(exc)
+            out[t] = _COUNT_SUFFIX.sub("", failure_reason(exc))
         else:
             out[t] = default
     return out

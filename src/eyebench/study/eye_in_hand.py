@@ -38,7 +38,14 @@ import numpy as np
 import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
-from eyebench.study._common import Rows, deg, first_trial, selected_methods, trial_rms
+from eyebench.study._common import (
+    Rows,
+    deg,
+    first_trial,
+    selected_methods,
+    trial_reasons,
+    trial_rms,
+)
 
 #: Robot poses shared by all jobs of the study.
 N_POSES = 8
@@ -149,17 +156,28 @@ def estimate(
     run: frozenset[str] = frozenset(METHOD_LABELS),
 ) -> dict[tuple[str, str], np.ndarray]:
     """The estimate of the seam by each method of ``run``, shape (N, 3) each, NaN where failed."""
-    out = {}
-    for method, variant, kw in VARIANTS:
-        if f"{method}/{variant}" in run:
-            out[method, variant] = paper.backproject(cam_est, uv, "z", z, errors="mask", **kw)[0]
-    if "opencv" in run:
+    keys = [(m, v) for m, v, _ in VARIANTS if f"{m}/{v}" in run]
+    keys += [("opencv", "")] if "opencv" in run else []
+    return {key: estimate_one(cam_est, uv, z, k1, *key)[0] for key in keys}
+
+
+def estimate_one(
+    cam_est: paper.PaperCamera,
+    uv: np.ndarray,
+    z: np.ndarray,
+    k1: float,
+    method: str,
+    variant: str,
+    errors: str = "mask",
+):
+    """One method's estimate of the seam: ``(points, ok)`` with ``errors="mask"``; with
+    ``errors="raise"`` the points, or the method's ``DegenerateGeometryError`` naming the cause."""
+    if method == "opencv":
         K, cam2base_cv = paper.opencv_from_paper(cam_est)
         dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
-        out["opencv", ""] = baselines.backproject_opencv(
-            K, dist, cam2base_cv, uv, "z", z, errors="mask"
-        )[0]
-    return out
+        return baselines.backproject_opencv(K, dist, cam2base_cv, uv, "z", z, errors=errors)
+    kw = next(kw for m, v, kw in VARIANTS if (m, v) == (method, variant))
+    return paper.backproject(cam_est, uv, "z", z, errors=errors, **kw)
 
 
 def crlb_rms(cam: paper.PaperCamera, X: np.ndarray, sigma: float, n: int) -> np.ndarray:
@@ -219,12 +237,16 @@ def run_chunk(
     keys += [("opencv", "")] if "opencv" in run else []
     err = {(k, metric): np.full((n_trials, n), np.nan) for k in keys for metric in METRICS}
     bound = {metric: np.full(n_trials, np.nan) for metric in METRICS}
+    inputs: dict[tuple[str, int], tuple] = {}  # (metric, trial) -> what its methods were given
     for key, ts in groups.items():
         cam, cam_est = cams[key]
         for metric in METRICS:
             X = seams[metric][ts].reshape(-1, 3)
             uv = measure(cam, X, k1, sigma, rng)
             z = scenes.perturb(X[:, 2], known_sigma, rng)
+            for i, t in enumerate(ts):
+                part = slice(i * n, (i + 1) * n)
+                inputs[metric, t] = (cam_est, uv[part], z[part])
             for mk, Xh in estimate(cam_est, uv, z, k1, run).items():
                 err[mk, metric][ts] = np.linalg.norm(Xh - X, axis=1).reshape(len(ts), n)
             if "crlb" in run:
@@ -233,8 +255,12 @@ def run_chunk(
     rows = Rows("eye_in_hand", sweep, x, chunk, first)
     for (method, variant), metric in err:
         value, failed = trial_rms(err[(method, variant), metric])
-        reason = f"{method}/{variant}: degenerate point (ray parallel to or behind the plane)"
-        rows.add(method, variant, metric, value, failed, reason)
+
+        def rerun(t, method=method, variant=variant, metric=metric):
+            estimate_one(*inputs[metric, t], k1, method, variant, errors="raise")
+
+        default = f"{method}/{variant}: degenerate point (ray parallel to or behind the plane)"
+        rows.add(method, variant, metric, value, failed, trial_reasons(failed, rerun, default))
     for metric in METRICS if "crlb" in run else ():
         rows.add("crlb", "", metric, bound[metric], None, "crlb: ray parallel to the plane")
     return rows.frame()
