@@ -48,13 +48,20 @@ def module_file(name: str, root: Path = PACKAGE_ROOT) -> Path | None:
     return None
 
 
-def _imports(name: str, path: Path) -> set[str]:
+def _imports(name: str, path: Path) -> frozenset[str]:
     """Names of the eyebench modules whose import the source of ``name`` may trigger.
 
     For ``from a.b import c`` both ``a.b`` and ``a.b.c`` are candidates (``c`` may be a module
     or a name); candidates that are not modules are dropped by the caller. Relative imports
-    are resolved against ``name``.
+    are resolved against ``name``. Parsed once per file version (the workflow asks for the
+    closure of every job's modules while it builds the DAG).
     """
+    return _parsed_imports(name, str(path), path.stat().st_mtime_ns)
+
+
+@functools.cache
+def _parsed_imports(name: str, path_text: str, mtime_ns: int) -> frozenset[str]:
+    path = Path(path_text)
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     out = set()
@@ -70,7 +77,7 @@ def _imports(name: str, path: Path) -> set[str]:
                 mod = node.module or ""
             out.add(mod)
             out.update(f"{mod}.{alias.name}" for alias in node.names)
-    return {m for m in out if m == PACKAGE or m.startswith(PACKAGE + ".")}
+    return frozenset(m for m in out if m == PACKAGE or m.startswith(PACKAGE + "."))
 
 
 def module_closure(name: str, root: Path = PACKAGE_ROOT) -> list[str]:

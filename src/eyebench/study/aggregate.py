@@ -274,6 +274,15 @@ def study_tables(
     return summary
 
 
+def read_summary(path: str | os.PathLike) -> pd.DataFrame:
+    """A summary CSV, verified against its checksum file, with empty variants kept as ''."""
+    verify_checksum(path)
+    s = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    s["variant"] = s["variant"].astype("string").fillna("").astype(str)
+    s["top_reason"] = s["top_reason"].astype("string").fillna("").astype(str)
+    return s
+
+
 def headline(
     tables: Sequence[str | os.PathLike],
     csv: str | os.PathLike,
@@ -298,9 +307,7 @@ def headline(
     """
     picked = []
     for path in tables:
-        verify_checksum(path)
-        s = pd.read_csv(path, keep_default_na=False, na_values=[""])
-        s["variant"] = s["variant"].astype("string").fillna("").astype(str)
+        s = read_summary(path)
         study = str(s["study"].iloc[0])
         h = config[study]["headline"]
         sel = s[(s["sweep"] == h["sweep"]) & np.isclose(s["x"], float(h["x"]), rtol=1e-12, atol=0)]

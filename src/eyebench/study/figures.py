@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-from eyebench.study.aggregate import method_label  # noqa: E402
+from eyebench.study.aggregate import method_label, read_summary  # noqa: E402
 from eyebench.study.tidy import atomic_write, verify_checksum  # noqa: E402
 
 #: label -> matplotlib style; the same method has the same look in every figure.
@@ -108,15 +108,6 @@ plt.rcParams.update({"font.size": 11, "axes.grid": True, "grid.alpha": 0.3, "fig
 def style(method: str, variant: str) -> dict:
     """Matplotlib keywords of a method (KeyError for an unknown method: add it to the dict)."""
     return dict(METHOD_STYLE[method_label(method, variant)])
-
-
-def read_summary(path: str | os.PathLike) -> pd.DataFrame:
-    """A summary CSV, verified against its checksum file, with empty variants kept as ''."""
-    verify_checksum(path)
-    s = pd.read_csv(path, keep_default_na=False, na_values=[""])
-    s["variant"] = s["variant"].astype("string").fillna("").astype(str)
-    s["top_reason"] = s["top_reason"].astype("string").fillna("").astype(str)
-    return s
 
 
 def _x_scale(ax, x: np.ndarray, sweep: str) -> None:

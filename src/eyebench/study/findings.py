@@ -14,8 +14,7 @@ import numpy as np
 import pandas as pd
 
 from eyebench import scenes
-from eyebench.study.aggregate import fmt
-from eyebench.study.figures import read_summary
+from eyebench.study.aggregate import fmt, read_summary
 from eyebench.study.tidy import verify_checksum, write_text
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from eyebench._code import code_sha256
 from eyebench.study.seeds import canonical_x, job_seed
-from eyebench.study.tidy import checksum_problem, discard_damaged
+from eyebench.study.tidy import damaged, discard_damaged
 
 #: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
 MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
@@ -362,13 +362,8 @@ def intermediate_files(config: Mapping) -> list[str]:
 
 def damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
     """``(path, problem)`` of every existing file of :func:`intermediate_files` that fails its
-    checksum (:func:`eyebench.study.tidy.checksum_problem`); changes nothing."""
-    out = []
-    for path in intermediate_files(config):
-        problem = checksum_problem(path)
-        if problem is not None and problem != "missing":
-            out.append((path, problem))
-    return out
+    checksum (:func:`eyebench.study.tidy.damaged`); changes nothing."""
+    return damaged(intermediate_files(config))
 
 
 def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:

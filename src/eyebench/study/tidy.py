@@ -343,6 +343,17 @@ def verify_checksum(path: str | os.PathLike) -> None:
         raise ValueError(f"{os.fspath(path)}: {problem}; delete it and rerun to rebuild it")
 
 
+def damaged(paths: list) -> list[tuple[str, str]]:
+    """``(path, problem)`` of every existing file of ``paths`` that fails its checksum
+    (:func:`checksum_problem`); missing files are skipped. Changes nothing."""
+    out = []
+    for path in paths:
+        problem = checksum_problem(path)
+        if problem is not None and problem != "missing":
+            out.append((os.fspath(path), problem))
+    return out
+
+
 def discard_damaged(paths: list) -> list[tuple[str, str]]:
     """Delete every existing file of ``paths`` that fails its checksum; note why in its place.
 
@@ -361,14 +372,10 @@ def discard_damaged(paths: list) -> list[tuple[str, str]]:
     list of (str, str)
         ``(path, problem)`` of every deleted file.
     """
-    out = []
-    for path in paths:
-        problem = checksum_problem(path)
-        if problem is None or problem == "missing":
-            continue
+    out = damaged(paths)
+    for path, problem in out:
         Path(path).unlink(missing_ok=True)
         write_text(f"damaged: {problem}\n", checksum_path(path))
-        out.append((os.fspath(path), problem))
     return out
 
 
