@@ -132,6 +132,40 @@ def test_decompose_projection_matches_the_pose_of_pytransform3d():
         bl.decompose_projection(np.hstack([np.ones((3, 3)), np.ones((3, 1))]))
 
 
+@pytest.mark.parametrize(
+    "M",
+    [
+        [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],  # a camera along the base axes
+        [[0.0, 1.0, 1.0], [1.0, 1.0, 1.0], [1.0, 0.0, 1.0]],
+    ],
+)
+def test_decompose_projection_of_blocks_with_exact_zeros(M):
+    """Found by the hostile test: cv2.decomposeProjectionMatrix put a 0 on K's diagonal here."""
+    P = np.hstack([np.asarray(M), [[4.5e15], [1.0], [1.0]]])
+    K2, R, t = bl.decompose_projection(P)
+    assert np.all(np.diag(K2) > 0) and K2[2, 2] == 1.0 and np.allclose(np.tril(K2, -1), 0)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    back = K2 @ np.hstack([R, t[:, None]])  # P up to a positive scale (det of the block > 0)
+    want = np.sign(np.linalg.det(P[:, :3])) * P
+    np.testing.assert_allclose(
+        back / np.linalg.norm(back), want / np.linalg.norm(want), rtol=1e-12, atol=1e-15
+    )
+
+
+def test_decompose_projection_agrees_with_opencv_on_a_generic_camera():
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(3, 4))
+    P *= np.sign(np.linalg.det(P[:, :3]))
+    K2, R, t = bl.decompose_projection(P)
+    Kc, Rc, C = cv2.decomposeProjectionMatrix(P)[:3]
+    D = np.diag(np.sign(np.diag(Kc)))
+    Kc, Rc = Kc @ D, D @ Rc
+    np.testing.assert_allclose(K2, Kc / Kc[2, 2], rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(R, Rc, atol=1e-12)
+    np.testing.assert_allclose(-R.T @ t, C[:3, 0] / C[3, 0], rtol=1e-10)
+
+
 def test_projection_from_calibration_agrees_with_cv2_project_points():
     rng = np.random.default_rng(7)
     rvec, tvec = camera()

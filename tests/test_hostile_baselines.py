@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 import pytest
 from _hostile import arrays, elements, hostile_or
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -179,6 +179,9 @@ def test_dlt_gold_standard_hostile(pair, max_nfev):
 
 @SETTINGS
 @given(P=matrices(P1))
+# found by this test: blocks with exact zeros, on which cv2's RQ put a 0 on K's diagonal
+@example(P=np.array([[0.0, 0.0, 1.0, 4.5e15], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]))
+@example(P=np.array([[0.0, 1.0, 1.0, 4.5e15], [1.0, 1.0, 1.0, 1.0], [1.0, 0.0, 1.0, 1.0]]))
 def test_decompose_projection_hostile(P):
     try:
         K, R, t = baselines.decompose_projection(P)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from scipy.linalg import rq
 from scipy.optimize import least_squares
 
 from eyebench._checks import (
@@ -254,7 +255,11 @@ def dlt_gold_standard(points, uv, *, max_nfev: int = 200) -> np.ndarray:
 
 
 def decompose_projection(P) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Split a finite projection matrix into ``K [R | t]`` (cv2.decomposeProjectionMatrix).
+    """Split a finite projection matrix into ``K [R | t]`` (RQ decomposition, scipy.linalg.rq).
+
+    ``cv2.decomposeProjectionMatrix`` is not used: its Givens-rotation RQ returns a zero on K's
+    diagonal for blocks with exact zeros in places (e.g. a permutation matrix, a camera whose
+    axes are the base axes), from which no positive diagonal can be made.
 
     Parameters
     ----------
@@ -286,13 +291,13 @@ def decompose_projection(P) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         )
     # P and -P are the same camera; the sign with det(M) > 0 puts the points in front (w > 0)
     P = P * np.sign(det)
-    K, R, C = cv2.decomposeProjectionMatrix(P)[:3]
-    # RQ is unique up to the signs of K's columns; make K's diagonal positive
-    D = np.diag(np.sign(np.diag(K)))
+    K, R = rq(P[:, :3])
+    # RQ is unique up to the signs of K's columns; make K's diagonal positive (M is regular, so
+    # no diagonal entry is 0, and det R = det M / det K > 0: a proper rotation)
+    D = np.diag(np.where(np.diag(K) < 0, -1.0, 1.0))
     K, R = K @ D, D @ R
-    K = K / K[2, 2]
-    c = C[:3, 0] / C[3, 0]
-    return K, R, -R @ c
+    t = np.linalg.solve(K, P[:, 3])  # P = K [R | t]
+    return K / K[2, 2], R, t
 
 
 def projection_from_calibration(K, rvec, tvec) -> np.ndarray:
