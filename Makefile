@@ -1,6 +1,8 @@
 # The two commands a fresh clone needs: `make report` and `make test`.
 # Both create .venv with the pinned dependencies (constraints.txt) when it is missing.
-PYTHON ?= python3.11
+# Python 3.12 (mrcal ships wheels for 3.12 and 3.13 only). A pyenv shim that does not serve 3.12
+# is skipped; set PYTHON=/path/to/python3.12 to choose one.
+PYTHON ?= $(firstword $(foreach p,python3.12 $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12) /usr/bin/python3.12 /usr/local/bin/python3.12,$(shell $(p) -c 'import sys; assert sys.version_info[:2] == (3, 12); print("$(p)")' 2>/dev/null)))
 VENV   := .venv
 BIN    := $(VENV)/bin
 CONFIG ?= configs/default.yaml
@@ -17,9 +19,15 @@ export MKL_NUM_THREADS ?= 1
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml constraints.txt
-	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
+	@if [ -x $(BIN)/python ] && ! $(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null; then \
+	  echo "$(VENV) is not a Python 3.12 venv (eyebench moved to 3.12 for mrcal): recreating it"; rm -rf $(VENV); fi
+	@if [ ! -x $(BIN)/python ]; then \
+	  if [ -z "$(PYTHON)" ]; then echo "eyebench needs Python 3.12 (mrcal has wheels for 3.12/3.13 only): none found on PATH or under ~/.pyenv; install it or run make PYTHON=/path/to/python3.12"; exit 1; fi; \
+	  $(PYTHON) -m venv $(VENV); fi
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check "pip==$$(sed -n 's/^pip==//p' constraints.txt)"
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'
+	@# mrcal without its GUI dependency pyfltk; its other dependencies come with the extras above
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -c constraints.txt mrcal
 	@touch $(STAMP)
 
 report: $(STAMP)
