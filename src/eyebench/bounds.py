@@ -36,10 +36,10 @@ from eyebench._checks import (
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS
 from eyebench.baselines._common import check_projection
+from eyebench.paper.fixed import MIN_DLT_POINTS
 
 # reciprocal condition number of a Fisher matrix below which the unknowns are not determined
 RCOND_TOL = 1e-12
-MIN_DLT_POINTS = 6
 
 
 def _homogeneous(points: np.ndarray) -> np.ndarray:

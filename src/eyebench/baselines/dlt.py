@@ -32,8 +32,8 @@ from eyebench._checks import (
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS, finish, quiet_numerics
 from eyebench.baselines._common import check_projection, homogeneous, scale_projection
+from eyebench.paper.fixed import MIN_DLT_POINTS
 
-MIN_DLT_POINTS = 6
 # Smallest over largest singular value of the centred (normalised) points below which the
 # points are coplanar or collinear, the same threshold as eyebench.paper.dlt_calibrate.
 COPLANAR_TOL = 1e-9

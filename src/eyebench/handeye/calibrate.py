@@ -15,8 +15,9 @@ PARK, HORAUD, ANDREFF, DANIILIDIS) or ``A X = Z B`` with ``cv2.calibrateRobotWor
 ``gripper2base`` (here ``flange2base``, the forward kinematics of the reported joints) and
 ``target2cam`` (``board2cam_cv``); the output is ``cam2gripper`` of the **OpenCV** camera frame.
 It is converted to the paper camera frame (optical axis +Y) by
-``cam2flange = cam2flange_cv @ [[PAPER_CAM_FROM_CV^T, 0], [0, 1]]`` (docs/conventions.md:
-``cam2base_cv = cam2base_paper @ [[PAPER_CAM_FROM_CV, 0], [0, 1]]``).
+``cam2flange = cam2flange_cv @ [[PAPER_CAM_FROM_CV^T, 0], [0, 1]]``, the converters
+:func:`eyebench.paper.paper_from_cv_pose` and :func:`eyebench.paper.cv_from_paper_pose`
+(docs/conventions.md; re-exported here).
 
 Failure modes, each raised (never returned as a plausible number):
 
@@ -46,7 +47,7 @@ from scipy.spatial.transform import Rotation
 from eyebench._checks import check_array, check_choice, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.baselines import CalibrationResult, calibrate_opencv
-from eyebench.paper import PAPER_CAM_FROM_CV
+from eyebench.paper import cv_from_paper_pose, paper_from_cv_pose
 from eyebench.scenes._validate import check_lengths
 
 __all__ = [
@@ -93,9 +94,6 @@ RMS_FLOOR_PX = 0.02
 #: Default largest relative deviation of the calibrated focal lengths from the datasheet.
 MAX_F_DEVIATION = 0.2
 
-_CV_FROM_PAPER_H = np.eye(4)
-_CV_FROM_PAPER_H[:3, :3] = PAPER_CAM_FROM_CV
-
 #: Largest ``|R^T R - I|`` of an input pose's rotation part. Poses from forward kinematics,
 #: ``cv2.Rodrigues`` or a matrix inverse are orthonormal to ~1e-15; OpenCV's hand-eye solvers
 #: and ``Rotation.from_matrix`` would silently re-orthonormalise anything else.
@@ -135,27 +133,6 @@ def check_poses(T, name: str, n: int = -1) -> np.ndarray:
 def _check_pose(T, name: str) -> np.ndarray:
     """One rigid transform, shape (4, 4) (see :func:`check_poses`)."""
     return check_poses(check_array(T, name, (4, 4))[None], name)[0]
-
-
-def paper_from_cv_pose(T_cv) -> np.ndarray:
-    """Pose of the paper camera frame from that of the OpenCV camera frame.
-
-    Parameters
-    ----------
-    T_cv : array-like, shape (..., 4, 4)
-        ``cam2X`` of the OpenCV camera frame (z optical axis), e.g. ``cam2flange_cv``.
-
-    Returns
-    -------
-    ndarray, shape (..., 4, 4)
-        ``cam2X`` of the paper camera frame (+Y optical axis): ``T_cv @ H^T``.
-    """
-    return check_array(T_cv, "T_cv", (4, 4), batch=True) @ _CV_FROM_PAPER_H.T
-
-
-def cv_from_paper_pose(T_paper) -> np.ndarray:
-    """The inverse of :func:`paper_from_cv_pose`: ``T_paper @ H``, shape (..., 4, 4)."""
-    return check_array(T_paper, "T_paper", (4, 4), batch=True) @ _CV_FROM_PAPER_H
 
 
 def pose_error(T_est, T_true) -> tuple[float, float]:

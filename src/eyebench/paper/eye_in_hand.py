@@ -31,8 +31,8 @@ from __future__ import annotations
 import numbers
 import warnings
 from dataclasses import dataclass
+from typing import Literal, overload
 
-import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -47,12 +47,16 @@ from eyebench._checks import (
     check_values,
 )
 from eyebench._failures import ERRORS, finish, finish_lazy, quiet_numerics
+from eyebench.paper import _kernels
 
 VARIANTS = ("printed", "corrected")
 
 # A ray is "parallel" to the known plane when its direction component along the plane normal
 # is below this fraction of its length: the cut would then lie ~1e12 ray lengths away.
 PARALLEL_TOL = 1e-12
+#: Largest number of pixels that :func:`backproject` ("corrected") cuts with the readable form
+#: :func:`corrected_ray_cut`; above it, the kernels (docs/performance.md).
+SMALL_PIXELS = 2048
 
 
 @dataclass(frozen=True)
@@ -190,8 +194,50 @@ def paper_camera_from_cam2base(cam2base, f: float, Ku: float, Kv: float, u0: flo
     return PaperCamera(theta, phi, psi, tuple(T[:3, 3]), f, Ku, Kv, u0, v0)
 
 
-# Columns: the OpenCV camera axes (x right, y down, z optical) in the paper camera frame.
+#: The rotation from the OpenCV camera frame (x right, y down, z optical axis) to the paper's
+#: camera frame (optical axis +Y, image x' along X, z' along Z): its columns are the OpenCV
+#: axes in the paper frame, cv x = paper X, cv y = -paper Z, cv z = paper Y (docs/conventions.md).
+#: The one place this fact is written; :func:`cv_from_paper_pose` and :func:`paper_from_cv_pose`
+#: apply it, and every other module (scenes, hand-eye) calls them.
 PAPER_CAM_FROM_CV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+PAPER_CAM_FROM_CV.setflags(write=False)
+
+
+def cv_from_paper_pose(T_paper) -> np.ndarray:
+    """Pose of the OpenCV camera frame from that of the paper camera frame.
+
+    Parameters
+    ----------
+    T_paper : array-like, shape (..., 4, 4)
+        ``cam2X`` of the paper camera frame (+Y optical axis), e.g. ``cam2base``; mm.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``cam2X`` of the OpenCV camera frame: the rotation ``R @ PAPER_CAM_FROM_CV``, the same
+        translation.
+    """
+    T = check_array(T_paper, "T_paper", (4, 4), batch=True)
+    T[..., :3, :3] = T[..., :3, :3] @ PAPER_CAM_FROM_CV
+    return T
+
+
+def paper_from_cv_pose(T_cv) -> np.ndarray:
+    """The inverse of :func:`cv_from_paper_pose`: the rotation ``R_cv @ PAPER_CAM_FROM_CV.T``.
+
+    Parameters
+    ----------
+    T_cv : array-like, shape (..., 4, 4)
+        ``cam2X`` of the OpenCV camera frame (z optical axis), e.g. ``cam2flange_cv``; mm.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``cam2X`` of the paper camera frame (+Y optical axis).
+    """
+    T = check_array(T_cv, "T_cv", (4, 4), batch=True)
+    T[..., :3, :3] = T[..., :3, :3] @ PAPER_CAM_FROM_CV.T
+    return T
 
 
 def opencv_from_paper(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray]:
@@ -202,12 +248,10 @@ def opencv_from_paper(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray]:
     K : ndarray, shape (3, 3)
         ``[[Ku f, 0, u0], [0, -Kv f, v0], [0, 0, 1]]``.
     cam2base_cv : ndarray, shape (4, 4)
-        Pose of the OpenCV camera frame in base.
+        Pose of the OpenCV camera frame in base (:func:`cv_from_paper_pose`).
     """
     K = np.array([[cam.Ku * cam.f, 0.0, cam.u0], [0.0, -cam.Kv * cam.f, cam.v0], [0.0, 0.0, 1.0]])
-    T = cam.cam2base
-    T[:3, :3] = T[:3, :3] @ PAPER_CAM_FROM_CV
-    return K, T
+    return K, cv_from_paper_pose(cam.cam2base)
 
 
 def paper_from_opencv(K, cam2base_cv, f: float) -> PaperCamera:
@@ -219,8 +263,7 @@ def paper_from_opencv(K, cam2base_cv, f: float) -> PaperCamera:
         raise ValueError(
             "K: the paper's model has no skew; expected K[0, 1] = 0 and K[2] = (0, 0, 1)"
         )
-    T = T.copy()
-    T[:3, :3] = T[:3, :3] @ PAPER_CAM_FROM_CV.T
+    T = paper_from_cv_pose(T)
     return paper_camera_from_cam2base(T, f, K[0, 0] / f, -K[1, 1] / f, K[0, 2], K[1, 2])
 
 
@@ -331,6 +374,12 @@ def image_point_in_base(cam: PaperCamera, uv, psi_zero: bool = False) -> np.ndar
     return p0
 
 
+@overload
+def project(cam: PaperCamera, points, errors: Literal["raise"] = ...) -> np.ndarray: ...
+@overload
+def project(
+    cam: PaperCamera, points, errors: Literal["mask"]
+) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def project(cam: PaperCamera, points, errors: str = "raise"):
     """Pixels of base points: the forward model of section 2.
@@ -358,6 +407,37 @@ def project(cam: PaperCamera, points, errors: str = "raise"):
     return finish(uv, errors, [(behind, "point behind the camera or on its lens plane")])
 
 
+@overload
+def backproject(
+    cam: PaperCamera,
+    uv,
+    axis: str,
+    value,
+    variant: str,
+    psi_zero: bool = False,
+    errors: Literal["raise"] = ...,
+) -> np.ndarray: ...
+@overload
+def backproject(
+    cam: PaperCamera,
+    uv,
+    axis: str,
+    value,
+    variant: str,
+    psi_zero: bool = False,
+    *,
+    errors: Literal["mask"],
+) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def backproject(
+    cam: PaperCamera,
+    uv,
+    axis: str,
+    value,
+    variant: str,
+    psi_zero: bool,
+    errors: Literal["mask"],
+) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def backproject(
     cam: PaperCamera,
@@ -404,13 +484,45 @@ def backproject(
     return _backproject_printed(p0, k, value, errors)
 
 
+def corrected_ray_cut(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, value):
+    """The corrected back-projection in plain numpy: the ray from the lens, cut by a plane.
+
+    Parameters
+    ----------
+    A : ndarray, shape (3, 3)
+        The ray direction as an affine map of the pixel, ``d = p0 - lens = A (u, v, 1)``: the
+        columns u, v and (f, 1) of ``mu T1 T2 T3 D`` (or of eq. 2-1), less the lens.
+    lens : ndarray, shape (3,), mm
+    uv : ndarray, shape (N, 2), pixels
+    k : int
+        The known axis (0, 1, 2 for x, y, z).
+    value : ndarray, shape (N,), mm
+        The known coordinate.
+
+    Returns
+    -------
+    X : ndarray, shape (N, 3), mm
+    parallel, behind : ndarrays of bool, shape (N,)
+        The ray is parallel to the plane (``|d_k| <= PARALLEL_TOL |d|``), or meets it behind
+        the lens (``t <= 0``).
+    """
+    # the true ray L + t (p0 - L) through the lens L and the image point p0 (erratum E8)
+    d = uv @ A[:, :2].T + A[:, 2]
+    t = (value - lens[k]) / d[:, k]  # the ray meets the plane axis_k = value at t
+    X = lens + t[:, None] * d
+    X[:, k] = value
+    parallel = d[:, k] ** 2 <= PARALLEL_TOL**2 * np.einsum("ij,ij->i", d, d)
+    return X, parallel, ~parallel & ~(t > 0)
+
+
 def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, errors: str):
     """The ray from the lens through the image point, cut by the plane ``axis = value``.
 
-    The ray direction ``d = p0 - lens = A (u, v, 1)`` is affine in the pixel, with ``A`` the
-    columns of ``mu T1 T2 T3 D`` (less the lens). For a scalar ``value`` the cut is a homography
-    of the pixel, :func:`_cut_plane` (one OpenCV pass); for per-point values, or inputs so large
-    or small that the homography's bounds do not hold, :func:`_cut_rays`.
+    Up to :data:`SMALL_PIXELS` pixels, :func:`corrected_ray_cut`. More pixels go to the
+    kernels: for a scalar ``value`` the cut is a homography of the pixel,
+    :func:`eyebench.paper._kernels.cut_plane` (one OpenCV pass); for per-point values, or inputs
+    so large or small that the homography's bounds do not hold,
+    :func:`eyebench.paper._kernels.cut_rays` (the readable form on contiguous rows).
     """
     uv = check_uv(uv)
     n = uv.shape[0]
@@ -419,10 +531,18 @@ def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, er
     M = pixel_to_base_matrix(cam, psi_zero)
     lens = cam.lens_array
     A = np.column_stack([M[:3, 0], M[:3, 2], cam.f * M[:3, 1] + M[:3, 3] - lens])
-    cut = None if scalar is None else _cut_plane(A, lens, uv, k, scalar)
-    if cut is None:
-        cut = _cut_rays(A, lens, uv, k, np.full(n, scalar) if values is None else values)
-    out, failed, masks = cut
+    if n <= SMALL_PIXELS:
+        out, parallel, behind = corrected_ray_cut(
+            A, lens, uv, k, np.full(n, scalar) if values is None else values
+        )
+        failed = parallel | behind
+        masks = lambda: (parallel, behind)  # noqa: E731
+    else:
+        cut = None if scalar is None else _kernels.cut_plane(A, lens, uv, k, scalar, PARALLEL_TOL)
+        if cut is None:
+            full = np.full(n, scalar) if values is None else values
+            cut = _kernels.cut_rays(A, lens, uv, k, full, PARALLEL_TOL)
+        out, failed, masks = cut
     return finish_lazy(
         out,
         errors,
@@ -445,102 +565,46 @@ def _scalar_value(value, n: int) -> float | None:
         raise
 
 
-def _ray_masks(D: np.ndarray, k: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(parallel, behind)`` of rays with directions ``D`` (3, m) and parameters ``t`` (m,)."""
-    dk = D[k]
-    parallel = dk * dk <= PARALLEL_TOL**2 * np.einsum("ij,ij->j", D, D)
-    return parallel, ~parallel & ~(t > 0)
+def printed_line_cut(p0: np.ndarray, k: int, value: np.ndarray):
+    """Eqs. (2-2)-(2-8) as printed: the line ``lambda (x0, y0, z0)`` cut by the known plane.
 
+    Parameters
+    ----------
+    p0 : ndarray, shape (N, 3), mm
+        The image points ``(x0, y0, z0)`` in base (:func:`image_point_in_base`; eq. 2-1 when
+        psi = 0, as in the paper).
+    k : int
+        The known axis (0, 1, 2 for x, y, z).
+    value : ndarray, shape (N,), mm
+        The known coordinate.
 
-def _cut_rays(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, value: np.ndarray):
-    """The cut of every ray with its own plane ``axis = value[p]``: ``(out, failed, masks)``.
-
-    All N directions are one BLAS product into a (3, N) array whose rows are contiguous, and the
-    cut works in place on those rows (numpy is several times slower on (N, 3) arrays broadcast
-    against (N, 1) than on contiguous rows). ``value`` is consumed (it becomes t).
+    Returns
+    -------
+    X : ndarray, shape (N, 3), mm
+    undefined : ndarray of bool, shape (N,)
+        ``lambda = value / p0_k`` is undefined: the image point lies on the plane through the
+        base origin, ``|p0_k| <= PARALLEL_TOL |p0|`` (and the value is not 0).
     """
-    n = uv.shape[0]
-    D = A[:, :2] @ uv.T
-    D += A[:, 2:]
-    out = np.empty((n, 3))
-    out[:, k] = value
-    t = value
-    t -= lens[k]
-    t /= D[k]
-    parallel, behind = _ray_masks(D, k, t)
-    for j in range(3):
-        if j != k:
-            row = D[j]
-            row *= t
-            row += lens[j]
-            out[:, j] = row
-    return out, parallel | behind, lambda: (parallel, behind)
-
-
-# Smallest |w| for which cv2.perspectiveTransform divides; it returns 0 below (FLT_EPSILON).
-_CV_MIN_W = float(np.finfo(np.float32).eps)
-
-
-def _cut_plane(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, value: float):
-    """The cut of every ray with the plane ``axis = value`` as a homography of the pixel.
-
-    With ``p = (u, v, 1)``, ``d = A p`` and ``t0 = value - lens_k``, the free coordinates are
-    ``X_i = lens_i + t0 d_i / d_k = (lens_i A_k + t0 A_i) p / (A_k p)``: one
-    ``cv2.perspectiveTransform`` pass. The failure tests need only ``d_k = A_k p``: a ray whose
-    ``d_k`` has the sign of t0 and exceeds ``2 PARALLEL_TOL |A|_F max|p|`` (>= twice the parallel
-    threshold ``PARALLEL_TOL |d|``) is neither parallel nor behind; the few others get the tests
-    and the cut of :func:`_cut_rays`, so that masks and results are those of the general path.
-    ``uv`` is overwritten (the caller's own copy). Returns ``(out, failed, masks)``, or None,
-    with ``uv`` untouched, when the bounds that this relies on may not hold (a plane through the
-    lens, pixels or camera so large or small that d or the homography's products could overflow
-    or underflow).
-    """
-    n = uv.shape[0]
-    t0 = value - lens[k]
-    if n == 0 or not t0:
-        return None
-    m = cv2.norm(uv, cv2.NORM_INF)  # max |u|, |v|
-    dmax = float(np.linalg.norm(A)) * np.sqrt(2.0 * m * m + 1.0)  # >= |d| for every pixel
-    scale = max(float(np.abs(lens).max()), abs(t0))
-    if not (1e-100 < dmax < 1e100 and abs(t0) > 1e-200 * dmax and scale < 1e200):
-        return None
-    threshold = 2.0 * PARALLEL_TOL * dmax
-    dk = uv @ A[k, :2]
-    dk += A[k, 2]
-    clear = dk > threshold if t0 > 0 else dk < -threshold
-    i, j = (c for c in range(3) if c != k)
-    rest = None if clear.all() else np.flatnonzero(~clear)
-    # the rays near the parallel threshold or behind: the tests and the cut of _cut_rays
-    sub = None if rest is None else _cut_rays(A, lens, uv[rest], k, np.full(rest.size, value))
-    # scaled so that |w| = s |d_k| > 2 FLT_EPSILON for every clear ray (and no product overflows)
-    H = np.stack([lens[i] * A[k] + t0 * A[i], lens[j] * A[k] + t0 * A[j], A[k]])
-    H *= 2.0 * _CV_MIN_W / threshold
-    free = uv.reshape(n, 1, 2)
-    cv2.perspectiveTransform(free, H, dst=free)  # in place: uv now holds (X_i, X_j)
-    out = np.empty((n, 3))
-    out[:, k] = value
-    cv2.mixChannels([free], [out.reshape(n, 1, 3)], [0, i, 1, j])
-    if sub is None:
-        none = np.zeros(n, bool)
-        return out, none, lambda: (none, none)
-    sub_out, sub_failed, sub_masks = sub
-    out[rest] = sub_out
-    failed = np.zeros(n, bool)
-    failed[rest] = sub_failed
-    parallel, behind = np.zeros(n, bool), np.zeros(n, bool)
-    parallel[rest], behind[rest] = sub_masks()
-    return out, failed, lambda: (parallel, behind)
+    x0, y0, z0 = p0[:, 0], p0[:, 1], p0[:, 2]
+    # (2-2): the points that image at (u, v) are taken as lambda (x0, y0, z0); the known
+    # coordinate fixes lambda. The paper's zero case keeps the image point's other two
+    # coordinates ("z = 0: x = x0, y = y0"), i.e. lambda = 1.
+    zero = value == 0
+    if k == 2:  # z known: lambda = z / z0, then x = lambda x0 (2-3), y = lambda y0 (2-4)
+        lam = np.where(zero, 1.0, value / z0)
+        X = np.column_stack([lam * x0, lam * y0, value])
+    elif k == 1:  # y known: lambda = y / y0, then x = lambda x0 (2-5), z = lambda z0 (2-6)
+        lam = np.where(zero, 1.0, value / y0)
+        X = np.column_stack([lam * x0, value, lam * z0])
+    else:  # x known: lambda = x / x0, then y = lambda y0 (2-7), z = lambda z0 (2-8)
+        lam = np.where(zero, 1.0, value / x0)
+        X = np.column_stack([value, lam * y0, lam * z0])
+    undefined = ~zero & (np.abs(p0[:, k]) <= PARALLEL_TOL * np.linalg.norm(p0, axis=1))
+    return X, undefined
 
 
 def _backproject_printed(p0: np.ndarray, k: int, value: np.ndarray, errors: str):
-    zero = value == 0
-    pk = p0[:, k]
-    # lambda = value / p0_k is undefined when the image point lies on the plane axis = 0
-    undefined = ~zero & (np.abs(pk) <= PARALLEL_TOL * np.linalg.norm(p0, axis=1))
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        lam = np.where(zero, 1.0, value / pk)
-        out = lam[:, None] * p0  # eqs (2-3)..(2-8); for value == 0 the paper keeps (x0, y0, z0)
-    out[:, k] = value
+    out, undefined = printed_line_cut(p0, k, value)
     return finish(
         out,
         errors,

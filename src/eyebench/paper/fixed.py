@@ -10,11 +10,21 @@
 A projection matrix ``P`` (3, 4) maps homogeneous base points to ``(t u, t v, t)``; the
 paper's image coordinates ``x', y'`` are the pixels ``u, v``. All functions accept any scale
 of P and are vectorised over points; :func:`dlt_calibrate` also over leading batch axes.
+
+How to read this module
+-----------------------
+:func:`dlt_equations` and :func:`triangulation_equations` are the paper's equations in plain
+numpy, line by line with the printed ones. The public functions check their input, solve
+small problems (one robot image: 10 to 10^3 points; a few DLT trials) with these readable
+forms, and large ones with the fast kernels of :mod:`eyebench.paper._kernels`, which compute
+the same numbers (tested to 1e-9 relative with identical failure masks,
+``tests/test_kernels_batched.py``). The sizes where the path changes, :data:`SMALL_POINTS`
+and :data:`SMALL_TRIALS`, were chosen by measurement (``docs/performance.md``).
 """
 
 from __future__ import annotations
 
-import functools
+from typing import Literal, overload
 
 import numpy as np
 
@@ -29,7 +39,9 @@ from eyebench._checks import (
 )
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS, finish, quiet_numerics
+from eyebench.paper import _kernels
 
+#: The 11 unknowns of eq. (3-1) with a34 = 1 need at least 6 points (two equations each).
 MIN_DLT_POINTS = 6
 # Smallest singular value of the centred points over the largest below which the points are
 # taken as coplanar (or collinear): the third column of P is then undetermined.
@@ -40,8 +52,90 @@ ORIGIN_DEPTH_TOL = 1e-9
 # Determinant of the column-equilibrated normal matrix below which two rays are taken as
 # parallel (about 1e-7 rad between them).
 PARALLEL_DET_TOL = 1e-14
+# Smallest over largest |diagonal| of the R of the DLT's system below which it is rank deficient.
+RANK_TOL = 1e-13
+
+#: Largest number of points that :func:`triangulate` solves with the readable form
+#: :func:`triangulation_equations`; above it, the kernel (docs/performance.md).
+SMALL_POINTS = 256
+#: Largest number of trials that :func:`dlt_calibrate` solves with the readable form
+#: :func:`dlt_equations`; above it, the blocked kernel (docs/performance.md).
+SMALL_TRIALS = 4
+
+# ---------------------------------------------------------------------------------------------
+# 3.1: calibration, eq. (3-1)
+# ---------------------------------------------------------------------------------------------
 
 
+def dlt_equations(points: np.ndarray, uv: np.ndarray):
+    """Eq. (3-1) with ``a34 = 1``, as printed: the least-squares solution and its failure masks.
+
+    Parameters
+    ----------
+    points : ndarray, shape (T, N, 3), mm
+        T trials of N >= 6 base points (checked, float64).
+    uv : ndarray, shape (T, N, 2), pixels
+        Their images, the paper's ``(x', y')``.
+
+    Returns
+    -------
+    P : ndarray, shape (T, 3, 4)
+        ``[[a11 .. a14], [a21 .. a24], [a31, a32, a33, 1]]``.
+    masks : tuple of 4 ndarrays of bool, shape (T,)
+        ``(coplanar, rank_deficient, origin_on_plane, overflow)``: the points are coplanar or
+        collinear (smallest over largest singular value of the centred points <=
+        :data:`COPLANAR_TOL`); the system is rank deficient (smallest over largest ``|diag|``
+        of its R <= :data:`RANK_TOL`); the world origin lies on the camera's principal plane
+        (median of ``|a31 x + a32 y + a33 z + 1|`` >= ``1 / ORIGIN_DEPTH_TOL``, so the
+        normalisation ``a34 = 1`` blows every a_ij up); P is not finite.
+    """
+    x, y, z = points[..., 0], points[..., 1], points[..., 2]
+    xp, yp = uv[..., 0], uv[..., 1]  # the paper's x', y'
+    one, zero = np.ones_like(x), np.zeros_like(x)
+    # (3-1) with t eliminated and a34 = 1 (erratum E5: "a32 y x'", "a33 z x'" in the first):
+    #   a11 x + a12 y + a13 z + a14 - a31 x x' - a32 y x' - a33 z x' = a34 x'
+    #   a21 x + a22 y + a23 z + a24 - a31 x y' - a32 y y' - a33 z y' = a34 y'
+    # unknowns a11 a12 a13 a14 a21 a22 a23 a24 a31 a32 a33
+    first = np.stack([x, y, z, one, zero, zero, zero, zero, -x * xp, -y * xp, -z * xp], axis=-1)
+    second = np.stack([zero, zero, zero, zero, x, y, z, one, -x * yp, -y * yp, -z * yp], axis=-1)
+    A = np.concatenate([first, second], axis=-2)  # (T, 2N, 11)
+    b = np.concatenate([xp, yp], axis=-1)  # (T, 2N)
+    # "given at least six points the matrix is determined": least squares, by the QR of [A | b]
+    # (then R a = Q^T b, the last column of R)
+    R = np.linalg.qr(np.concatenate([A, b[..., None]], axis=-1), mode="r")  # (T, 12, 12)
+    diag = np.abs(np.diagonal(R[..., :11, :11], axis1=-2, axis2=-1))
+    rank_deficient = diag.min(axis=-1) <= RANK_TOL * diag.max(axis=-1)
+    centred = points - points.mean(axis=-2, keepdims=True)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    coplanar = sv[..., 2] <= COPLANAR_TOL * sv[..., 0]
+    bad = coplanar | rank_deficient
+    # a unit triangle for the trials that will be reported failed keeps the solve finite
+    R_a = np.where(bad[:, None, None], np.eye(11), R[..., :11, :11])
+    a = np.linalg.solve(R_a, R[..., :11, 11:])[..., 0]
+    P = np.concatenate([a, np.ones((a.shape[0], 1))], axis=-1).reshape(-1, 3, 4)
+    # t = a31 x + a32 y + a33 z + a34: the depth of each point, in units of the origin's depth
+    depth = np.abs(np.einsum("tnj,tj->tn", points, P[:, 2, :3]) + 1.0)
+    origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
+    overflow = ~(bad | origin_on_plane) & ~np.isfinite(P).all(axis=(-2, -1))
+    return P, (coplanar, rank_deficient, origin_on_plane, overflow)
+
+
+_DLT_FAILURES = (
+    "dlt_calibrate: the calibration points are coplanar or collinear; the "
+    "11-parameter DLT needs a non-coplanar rig",
+    "dlt_calibrate: the linear system of eq. (3-1) is rank deficient: "
+    "the world origin lies on the camera's principal plane (a34 = 0, so a34 = 1 "
+    "cannot be imposed) or the points are in a critical configuration",
+    "dlt_calibrate: the world origin lies on the camera's principal "
+    "plane, so a34 = 0 and the normalisation a34 = 1 is impossible",
+    "dlt_calibrate: result not finite (coordinates too large or too small)",
+)
+
+
+@overload
+def dlt_calibrate(points, uv, errors: Literal["raise"] = ...) -> np.ndarray: ...
+@overload
+def dlt_calibrate(points, uv, errors: Literal["mask"]) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def dlt_calibrate(points, uv, errors: str = "raise"):
     """Calibrate a fixed camera by the paper's DLT, eq. (3-1), with a34 = 1.
@@ -68,31 +162,13 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
 
     Notes
     -----
-    Solved by orthogonal reductions only (no normal equations). With the rows regrouped (which
-    changes no least-squares solution), ``A = [[Xh, 0, -Zu'], [0, Xh, -Zv']]`` with
-    ``Xh = [1, X]``, ``Zu' = u X``, ``Zv' = v X`` and the right-hand side ``(u, v)``. One
-    Householder QR (LAPACK, R only) per trial of the N x 12 matrix ``M = [Xh | u X, u | v X, v]
-    = Q R`` reduces the u rows and the v rows alike (``Q^T`` applied to each block is orthogonal),
-    which leaves a problem of at most 24 rows made of R's entries:
-
-    - rows 0..3 of each block, ``R1 a1 = R[:4, u] + R[:4, u X] a3`` (likewise a2), with
-      ``R1 = R[:4, :4]`` the R of Xh: exactly solvable for a1, a2 once a3 is known;
-    - the other rows involve a3 alone: a3 is the least-squares solution of the stacked
-      ``[R[4:, u X]; R[4:, v X]] a3 = -[R[4:, u]; R[4:, v]]`` (at most 12 x 3: the zero rows of
-      R below its diagonal are left out), solved by a Householder QR vectorised across the batch.
-
-    The result is the OLS solution to the accuracy of an orthogonal QR of the whole A (the tests
-    compare it with a QR of A to 1e-9 relative, also in the ill-conditioned cases that the DLT
-    study sweeps). Tests and failure masks:
-
-    - rank: the smallest over the largest ``|diag|`` of R1 and of the reduced problem's R, as
-      for a QR of A (column order [1, X] inside the a1 block), <= 1e-13;
-    - coplanarity: ``R1[1:, 1:]`` is the R of the centred points, and the ratio of its extreme
-      singular values is computed in closed form (``s3 / s1 = |det| / (s_max(adj) s_max)``, see
-      ``_coplanar``), to a relative accuracy of ~1e-8 or better at any ratio, so that it agrees
-      with an SVD of the centred points except within ~1e-8 relative of ``COPLANAR_TOL``;
-    - origin on the principal plane: the median of ``|P[2] . X|`` over the points, computed only
-      for the trials that a bound from R1's column norms does not clear.
+    The equations and the failure tests are :func:`dlt_equations`, which solves up to
+    :data:`SMALL_TRIALS` trials. Larger batches go to :func:`eyebench.paper._kernels.dlt_blocks`:
+    one LAPACK QR per trial of the N x 12 matrix ``[1, X | u X, u | v X, v]``, which reduces the
+    u rows and the v rows alike, then a Householder QR of the remaining 12 x 3 problem in a3,
+    vectorised across the trials, closed-form back substitutions and a closed-form coplanarity
+    test. It is the OLS solution to the accuracy of a QR of the whole system, with the same
+    failure masks (docs/performance.md).
     """
     check_choice(errors, "errors", ERRORS)
     points = check_points(points, batch=True)
@@ -105,244 +181,29 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
         )
     flat_points = points.reshape(-1, n, 3)
     flat_uv = uv.reshape(-1, n, 2)
-    # blocks of DLT_BLOCK trials: the vectorised steps run on arrays over a block
-    parts = [
-        _dlt_block(flat_points[i : i + DLT_BLOCK], flat_uv[i : i + DLT_BLOCK])
-        for i in range(0, max(flat_points.shape[0], 1), DLT_BLOCK)
-    ]
-    P = np.concatenate([part[0] for part in parts]).reshape(*batch, 3, 4)
-    coplanar, rank_deficient, origin_on_plane, overflow = (
-        np.concatenate([part[1][j] for part in parts]).reshape(batch) for j in range(4)
-    )
-    bad = coplanar | rank_deficient
-    ok = ~(bad | origin_on_plane | overflow)
+    if flat_points.shape[0] <= SMALL_TRIALS:
+        P, masks = dlt_equations(flat_points, flat_uv)
+    else:
+        P, masks = _kernels.dlt_blocks(
+            flat_points, flat_uv, COPLANAR_TOL, ORIGIN_DEPTH_TOL, RANK_TOL
+        )
+    P = P.reshape(*batch, 3, 4)
+    masks = [mask.reshape(batch) for mask in masks]
     if errors == "raise":
-        checks = [
-            (
-                coplanar,
-                "dlt_calibrate: the calibration points are coplanar or collinear; the "
-                "11-parameter DLT needs a non-coplanar rig",
-            ),
-            (
-                rank_deficient,
-                "dlt_calibrate: the linear system of eq. (3-1) is rank deficient: "
-                "the world origin lies on the camera's principal plane (a34 = 0, so a34 = 1 "
-                "cannot be imposed) or the points are in a critical configuration",
-            ),
-            (
-                origin_on_plane,
-                "dlt_calibrate: the world origin lies on the camera's principal "
-                "plane, so a34 = 0 and the normalisation a34 = 1 is impossible",
-            ),
-            (overflow, "dlt_calibrate: result not finite (coordinates too large or too small)"),
-        ]
-        for mask, message in checks:
-            if np.any(mask):
+        for mask, message in zip(masks, _DLT_FAILURES, strict=True):
+            if mask.any():
                 where = (
                     "" if mask.ndim == 0 else f" (batch items {np.flatnonzero(mask)[:5].tolist()})"
                 )
                 raise DegenerateGeometryError(message + where)
         return P
+    ok = ~(masks[0] | masks[1] | masks[2] | masks[3])
     return np.where(ok[..., None, None], P, np.nan), ok
 
 
-#: Trials per block of :func:`dlt_calibrate`: large enough that the few dozen vectorised steps
-#: on arrays over the trials cost little per trial (the block's arrays are small: R is
-#: T x 12 x 12); chosen by measurement, docs/performance.md.
-DLT_BLOCK = 2048
-#: Trials per LAPACK call of :func:`_dlt_block`: for N ~ 100 points its (12, T, N) input (and
-#: numpy's copy of it) then stays in the L2 cache.
-_QR_BLOCK = 64
-# Columns of the per-trial matrix M = [Xh | Zu | Zv] factorised by _dlt_block.
-_XH, _ZU, _ZV = slice(0, 4), slice(4, 8), slice(8, 12)
-
-
-def _dlt_block(points: np.ndarray, uv: np.ndarray):
-    """The core of :func:`dlt_calibrate` on (T, N, 3), (T, N, 2): P (T, 3, 4) and the masks.
-
-    One LAPACK QR per trial of ``M = [1, x, y, z, u x, u y, u z, u, v x, v y, v z, v]``
-    (N, 12); everything after it is a few vectorised steps on arrays over the trials (see the
-    Notes of :func:`dlt_calibrate`). Returns ``P`` and the masks ``(coplanar, rank_deficient,
-    origin_on_plane, overflow)``, each of shape (T,).
-    """
-    T, n, _ = points.shape
-    k = min(n, 12)
-    R = np.empty((T, k, 12))  # R[:, i, j] for i <= j (below: LAPACK's Householder vectors)
-    for s in range(0, T, _QR_BLOCK):
-        R[s : s + _QR_BLOCK] = _qr_raw(points[s : s + _QR_BLOCK], uv[s : s + _QR_BLOCK])[:, :k]
-    # the reduced problem in a3: the R of [R[4:, Zu]; R[4:, Zv]] (rows 4..k-1), without the zero
-    # rows of the Zu triangle; scaled per trial by a power of 2 (exact) for its sums of squares
-    ku = min(k, 8) - 4
-    S = np.empty((4, ku + k - 4, T))
-    np.copyto(S[:, :ku], R[:, 4 : 4 + ku, _ZU].transpose(2, 1, 0))
-    np.copyto(S[:, ku:], R[:, 4:k, _ZV].transpose(2, 1, 0))
-    S[~_reduced_mask(n)] = 0.0  # the entries below the diagonals of R
-    _, exponent = np.frexp(np.abs(S).max(axis=(0, 1)))
-    S *= np.ldexp(1.0, -exponent)
-    R2 = _householder_r(S)  # (3, 4, T): [R2 | Q2^T rhs] of the scaled reduced problem
-    top = np.ascontiguousarray(R[:, :4].transpose(1, 2, 0))  # rows 0..3 of R, (4, 12, T)
-    r1 = {(i, j): top[i, j] for j in range(12) for i in range(min(j + 1, 4))}
-    coplanar = _coplanar(*(r1[ij] for ij in ((1, 1), (1, 2), (1, 3), (2, 2), (2, 3), (3, 3))))
-    unscale = np.ldexp(1.0, exponent)
-    diag = [np.abs(r1[i, i]) for i in range(4)] + [np.abs(R2[i, i]) * unscale for i in range(3)]
-    rank_deficient = np.minimum.reduce(diag) <= 1e-13 * np.maximum.reduce(diag)
-    bad = coplanar | rank_deficient
-    # back substitution; unit diagonals keep it finite for the items that will be reported failed.
-    # M holds +u X, so the unknown of the reduced problem is b = -a3.
-    r = [np.where(bad, 1.0, R2[i, i]) for i in range(3)]
-    b2 = R2[2, 3] / r[2]
-    b1 = (R2[1, 3] - R2[1, 2] * b2) / r[1]
-    b0 = (R2[0, 3] - R2[0, 1] * b1 - R2[0, 2] * b2) / r[0]
-    d = [np.where(bad, 1.0, r1[i, i]) for i in range(4)]
-    P = np.empty((T, 3, 4))
-    for row, off in ((0, 4), (1, 8)):
-        # R1 (a_i4, a_i1, a_i2, a_i3) = Q1^T (rhs) - Q1^T (columns x, y, z) b, rows 0..3 of R
-        c = [r1[i, off + 3] - r1[i, off] * b0 - r1[i, off + 1] * b1 - r1[i, off + 2] * b2
-             for i in range(4)]  # fmt: skip
-        x3 = c[3] / d[3]
-        x2 = (c[2] - r1[2, 3] * x3) / d[2]
-        x1 = (c[1] - r1[1, 2] * x2 - r1[1, 3] * x3) / d[1]
-        x0 = (c[0] - r1[0, 1] * x1 - r1[0, 2] * x2 - r1[0, 3] * x3) / d[0]
-        P[:, row, 0], P[:, row, 1], P[:, row, 2], P[:, row, 3] = x1, x2, x3, x0
-    P[:, 2, 0], P[:, 2, 1], P[:, 2, 2], P[:, 2, 3] = -b0, -b1, -b2, 1.0
-    # the norms of the columns x, y, z of [1, X] (those of R1's columns) bound every |X_ij|
-    colnorm = np.sqrt(np.stack([sum(r1[i, j] ** 2 for i in range(j + 1)) for j in (1, 2, 3)], -1))
-    origin_on_plane = _origin_on_plane(P[:, 2, :3], points, colnorm, bad)
-    overflow = ~(bad | origin_on_plane) & ~np.isfinite(P.reshape(T, 12)).all(axis=-1)
-    return P, (coplanar, rank_deficient, origin_on_plane, overflow)
-
-
-def _qr_raw(points: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    """LAPACK's QR of ``M = [1, x, y, z, u x, u y, u z, u, v x, v y, v z, v]``, per trial.
-
-    Returns (T, N, 12): R is the upper triangle of the result (its first min(N, 12) rows); the
-    entries below it hold the Householder vectors (``mode="raw"`` skips zeroing them). M is built
-    as (12, T, N), each of its columns a contiguous row, so that building it takes a few flat
-    passes.
-    """
-    t, n, _ = points.shape
-    M = np.empty((12, t, n))
-    M[0] = 1.0
-    np.copyto(M[1:4], points.transpose(2, 0, 1))
-    np.copyto(M[7], uv[:, :, 0])
-    np.copyto(M[11], uv[:, :, 1])
-    np.multiply(M[1:4], M[7], out=M[4:7])
-    np.multiply(M[1:4], M[11], out=M[8:11])
-    h, _ = np.linalg.qr(M.transpose(1, 2, 0), mode="raw")  # h: (T, 12, N), R transposed
-    return h.transpose(0, 2, 1)
-
-
-@functools.cache
-def _reduced_mask(n: int) -> np.ndarray:
-    """(4, rows) boolean mask of the entries of the reduced problem of :func:`_dlt_block`
-    (columns first) that lie on or above the diagonals of R (the others hold LAPACK's
-    Householder vectors)."""
-    k = min(n, 12)
-    ku = min(k, 8) - 4
-    rows_u = np.arange(4, 4 + ku)[:, None]  # rows of R, Zu columns 4..7
-    rows_v = np.arange(4, k)[:, None]  # rows of R, Zv columns 8..11
-    mask = np.vstack([rows_u <= np.arange(4, 8), rows_v <= np.arange(8, 12)]).T
-    mask.flags.writeable = False
-    return mask
-
-
-def _householder_r(S: np.ndarray) -> np.ndarray:
-    """Householder QR of the (m, 4) matrices ``S[:, :, t]`` across the batch, m >= 3, in place.
-
-    ``S`` is (4, m, T): column j of trial t is ``S[j, :, t]``, so every step is a flat pass over
-    the trials. Returns the first three rows of R, shape (3, 4, T) (the last column: the first
-    three entries of ``Q^T S[3]``, the right-hand side of a least-squares problem).
-    """
-    m, T = S.shape[1], S.shape[2]
-    R = np.zeros((3, 4, T))
-    tmp = np.empty((m, T))
-    for j in range(3):
-        x = S[j, j:]
-        norm = np.sqrt(np.einsum("mt,mt->t", x, x))
-        x0 = x[0]
-        alpha = np.where(x0 >= 0, -norm, norm)
-        half = norm * (norm + np.abs(x0))  # v^T v / 2 for v = x - alpha e1
-        null = ~(half > 0)
-        half[null] = 1.0
-        R[j, j] = alpha
-        t = tmp[: m - j]
-        for col in range(j + 1, 4):
-            y = S[col, j:]
-            # y -= v (v^T y) / half, with v = x except v[0] = x0 - alpha
-            f = (np.einsum("mt,mt->t", x, y) - alpha * y[0]) / half
-            f[null] = 0.0
-            np.multiply(x, f, out=t)
-            y -= t
-            y[0] += f * alpha
-            R[j, col] = y[0]
-    return R
-
-
-def _smax_upper(a, b, c, d, e, f):
-    """Largest singular value of the upper triangular ``[[a, b, c], [0, d, e], [0, 0, f]]``.
-
-    The square root of the largest eigenvalue of its Gram matrix, in closed form
-    (trigonometric solution of the characteristic cubic); the largest eigenvalue is computed to
-    a relative accuracy of about 1e-8 at worst (two equal largest eigenvalues), 1e-15 typically.
-    """
-    g00, g11, g22 = a * a, b * b + d * d, c * c + e * e + f * f
-    g01, g02, g12 = a * b, a * c, b * c + d * e
-    q = (g00 + g11 + g22) / 3.0
-    h00, h11, h22 = g00 - q, g11 - q, g22 - q
-    p = np.sqrt(
-        (h00 * h00 + h11 * h11 + h22 * h22 + 2.0 * (g01 * g01 + g02 * g02 + g12 * g12)) / 6.0
-    )
-    det = (h00 * (h11 * h22 - g12 * g12) - g01 * (g01 * h22 - g12 * g02)
-           + g02 * (g01 * g12 - h11 * g02))  # fmt: skip
-    cos3 = np.clip(det / (2.0 * p * p * p), -1.0, 1.0)
-    cos3[~(p > 0)] = 1.0
-    return np.sqrt(q + 2.0 * p * np.cos(np.arccos(cos3) / 3.0))
-
-
-def _coplanar(a, b, c, d, e, f) -> np.ndarray:
-    """``s3 <= COPLANAR_TOL s1`` for the singular values of ``[[a, b, c], [0, d, e], [0, 0, f]]``.
-
-    The arguments are (T,) arrays: the R of the centred points (same singular values).
-    ``s3 / s1 = |det| / (s_max(adj) s_max)``, since ``adj = det R^-1`` has the singular values
-    ``s1 s2 >= s1 s3 >= s2 s3``; neither factor loses relative accuracy when the points are
-    nearly coplanar (unlike the smallest eigenvalue of ``R^T R``, which resolves ratios only down
-    to ~1e-8). The Frobenius norm bounds each largest singular value within a factor sqrt(3), so
-    ``g = |det| / (|adj|_F |R|_F)`` gives ``g <= s3 / s1 <= 3 g``; only the items whose g falls in
-    that band around the tolerance get the closed-form largest singular values.
-    """
-    scale = np.maximum.reduce([np.abs(x) for x in (a, b, c, d, e, f)])
-    scale[~(scale > 0)] = 1.0
-    a, b, c, d, e, f = (x / scale for x in (a, b, c, d, e, f))
-    det = np.abs(a * d * f)
-    adj = (d * f, -b * f, b * e - c * d, a * f, -a * e, a * d)  # its upper triangle, row-major
-    g = det / (np.sqrt(sum(x * x for x in adj)) * np.sqrt(sum(x * x for x in (a, b, c, d, e, f))))
-    coplanar = (det == 0) | (3.0 * g < COPLANAR_TOL * (1.0 - 1e-6))
-    band = ~coplanar & ~(g > COPLANAR_TOL * (1.0 + 1e-6))  # NaN (overflow) stays undecided
-    if band.any():
-        i = np.flatnonzero(band)
-        ratio = det[i] / (
-            _smax_upper(*(x[i] for x in adj)) * _smax_upper(*(x[i] for x in (a, b, c, d, e, f)))
-        )
-        coplanar[i] = ratio <= COPLANAR_TOL
-    return coplanar
-
-
-def _origin_on_plane(a3, X, colnorm, bad) -> np.ndarray:
-    """The median over the points of ``|1 + a3 . X|`` is at least ``1 / ORIGIN_DEPTH_TOL``.
-
-    ``a3`` (T, 3); ``X`` (T, N, 3) the points; ``colnorm`` (T, 3) the norms of the columns x, y,
-    z of the points, which bound every ``|X_ij|``. The bound ``1 + sum_j |a3_j| colnorm_j`` clears
-    almost every trial without a pass over its points; the others get the median itself. Items
-    in ``bad`` are False.
-    """
-    bound = 1.0 + np.einsum("tj,tj->t", np.abs(a3), colnorm)
-    out = np.zeros(a3.shape[0], bool)
-    check = ~bad & ~(bound * ORIGIN_DEPTH_TOL < 0.5)
-    if check.any():
-        i = np.flatnonzero(check)
-        depth = np.abs(np.einsum("tj,tnj->tn", a3[i], X[i]) + 1.0)
-        out[i] = np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0
-    return out
+# ---------------------------------------------------------------------------------------------
+# 3.2: location from one image with one known coordinate
+# ---------------------------------------------------------------------------------------------
 
 
 def _image_rows(P: np.ndarray, uv: np.ndarray) -> np.ndarray:
@@ -350,6 +211,12 @@ def _image_rows(P: np.ndarray, uv: np.ndarray) -> np.ndarray:
     return P[None, :2, :] - uv[:, :, None] * P[None, 2:3, :]
 
 
+@overload
+def locate_with_known(P, uv, axis: str, value, errors: Literal["raise"] = ...) -> np.ndarray: ...
+@overload
+def locate_with_known(
+    P, uv, axis: str, value, errors: Literal["mask"]
+) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     """Locate points from one image when one base coordinate is known (section 3.2).
@@ -366,6 +233,7 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     axis : "x" | "y" | "z"
     value : float or array-like, shape (N,), mm
     errors : "raise" | "mask"
+        With "mask", return ``(points, ok)``; failed rows are NaN.
 
     Returns
     -------
@@ -407,12 +275,69 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
     )
 
 
-# The six distinct entries of a symmetric 3x3 matrix and the three of its last column in a 4x4,
-# in the order m00 m01 m02 m11 m12 m22 g03 g13 g23.
-_SYM_ROWS = np.array([0, 0, 0, 1, 1, 2, 0, 1, 2])
-_SYM_COLS = np.array([0, 1, 2, 1, 2, 2, 3, 3, 3])
+# ---------------------------------------------------------------------------------------------
+# 3.2: two images, eq. (3-2)
+# ---------------------------------------------------------------------------------------------
+
+# cyclic index pairs of a cross product, a x b = a[_C1] b[_C2] - a[_C2] b[_C1]
+_C1, _C2 = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (N, 3) arrays (numpy's ``np.cross`` costs ~10 us a call)."""
+    return a[:, _C1] * b[:, _C2] - a[:, _C2] * b[:, _C1]
+
+
+def triangulation_equations(A: np.ndarray, B: np.ndarray, uv1: np.ndarray, uv2: np.ndarray):
+    """Eq. (3-2), ``P V = F``, as printed, and its least-squares solution, for every point.
+
+    Parameters
+    ----------
+    A, B : ndarray, shape (3, 4)
+        The projection matrices ``a_ij`` and ``b_ij`` of the two images (checked, float64).
+    uv1, uv2 : ndarray, shape (N, 2), pixels
+        The paper's ``(x', y')`` and ``(x'', y'')``.
+
+    Returns
+    -------
+    V : ndarray, shape (N, 3), mm
+    parallel : ndarray of bool, shape (N,)
+        The two rays are parallel: the determinant of the normal matrix of the
+        column-equilibrated system is not above :data:`PARALLEL_DET_TOL`.
+    """
+    n = uv1.shape[0]
+    # the rows of (3-2), each written as (p_r1, p_r2, p_r3, -f_r) (erratum E6: a11 in row 1):
+    #   (a11 - a31 x') x + (a12 - a32 x') y + (a13 - a33 x') z = a34 x' - a14
+    #   (a21 - a31 y') x + (a22 - a32 y') y + (a23 - a33 y') z = a34 y' - a24
+    #   (b11 - b31 x'') x + (b12 - b32 x'') y + (b13 - b33 x'') z = b34 x'' - b14
+    #   (b21 - b31 y'') x + (b22 - b32 y'') y + (b23 - b33 y'') z = b34 y'' - b24
+    rows = np.empty((n, 4, 4))
+    rows[:, 0:2] = A[:2] - uv1[:, :, None] * A[2]
+    rows[:, 2:4] = B[:2] - uv2[:, :, None] * B[2]
+    # "V = P^-1 F": P is 4x3 (erratum E7), V is its least-squares solution: the normal
+    # equations (P^T P) V = P^T F of the column-equilibrated system (unit columns), by the adjugate
+    s = 1.0 / np.sqrt(np.add.reduce(rows[:, :, :3] * rows[:, :, :3], axis=1))  # (N, 3)
+    rows[:, :, :3] *= s[:, None, :]
+    G = rows.transpose(0, 2, 1) @ rows  # [[P^T P, -P^T F], [., .]] of the equilibrated P
+    M, PtF = G[:, :3, :3], -G[:, :3, 3]
+    c0, c1, c2 = M[:, :, 0], M[:, :, 1], M[:, :, 2]
+    adjugate = np.stack([_cross(c1, c2), _cross(c2, c0), _cross(c0, c1)], axis=1)
+    det = np.add.reduce(c0 * adjugate[:, 0], axis=1)
+    V = s * (adjugate @ PtF[:, :, None])[:, :, 0] / det[:, None]
+    return V, ~(det > PARALLEL_DET_TOL)
+
+
+def _orientation(P: np.ndarray) -> float:
+    """The sign of ``det P[:, :3]`` (+1, -1 or 0), from the scaled 3x3 expansion."""
+    (a, b, c, _), (d, e, f, _), (g, h, i, _) = (P / np.abs(P[:, :3]).max()).tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return float(det > 0) - float(det < 0)
+
+
+@overload
+def triangulate(P1, P2, uv1, uv2, errors: Literal["raise"] = ...) -> np.ndarray: ...
+@overload
+def triangulate(P1, P2, uv1, uv2, errors: Literal["mask"]) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     """Two-image triangulation by the paper's 4x3 linear least squares, eq. (3-2).
@@ -423,6 +348,7 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
         Projection matrices of the two images (any scale).
     uv1, uv2 : array-like, shape (N, 2), pixels
     errors : "raise" | "mask"
+        With "mask", return ``(points, ok)``; failed rows are NaN.
 
     Returns
     -------
@@ -436,16 +362,11 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
 
     Notes
     -----
-    The least-squares solution is that of the 3x3 normal equations of the column-equilibrated
-    system, solved in closed form (adjugate) for all points at once.
-    Each point's four rows are ``g = P[r] - w P[2]`` (w its u or v), and its normal matrix
-    ``G = sum g g^T`` (whose upper 3x3 is ``A^T A`` and last column ``-A^T F``) is a quadratic
-    polynomial in the four pixel coordinates: ``G = C + sum_w w S_w + (u^2 + v^2) Q`` per image.
-    So all N systems are one (N, 7) x (7, 9) matrix product, solved by the adjugate of the
-    column-equilibrated matrix exactly as before (same determinant threshold). The pixels are
-    centred first (``P[r] -= c P[2]``, which leaves every row unchanged) so that the expansion
-    loses no more digits than the direct sum.
-
+    The system and its solution are :func:`triangulation_equations`, which solves up to
+    :data:`SMALL_POINTS` points. More points go to
+    :func:`eyebench.paper._kernels.triangulate_normal`: the same normal equations, whose
+    matrices are a quadratic polynomial in the pixels, so all N of them are one (N, 7) x (7, 9)
+    matrix product (docs/performance.md).
     """
     check_choice(errors, "errors", ERRORS)
     P1 = check_matrix(P1, "P1", (3, 4))
@@ -453,41 +374,14 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     uv1 = check_uv(uv1, "uv1")
     uv2 = check_uv(uv2, "uv2")
     check_same_rows(uv1, uv2, "uv1", "uv2")
-    n = uv1.shape[0]
-    features = [np.ones(n)]
-    C = np.zeros((4, 4))
-    linear = []
-    for P, uv in ((P1, uv1), (P2, uv2)):
-        centre = uv.mean(axis=0) if n else np.zeros(2)
-        Pc = P.copy()
-        Pc[:2] -= centre[:, None] * P[2]
-        q = Pc[2]
-        C += np.outer(Pc[0], Pc[0]) + np.outer(Pc[1], Pc[1])
-        for r in (0, 1):
-            S = np.outer(Pc[r], q)
-            linear.append(-(S + S.T))
-        linear.append(np.outer(q, q))
-        du, dv = uv[:, 0] - centre[0], uv[:, 1] - centre[1]
-        features += [du, dv, du * du + dv * dv]
-    W = np.stack([C] + linear)[:, _SYM_ROWS, _SYM_COLS]  # (7, 9)
-    G = np.column_stack(features) @ W  # (N, 9)
-    m00, m01, m02, m11, m12, m22 = (G[:, i] for i in range(6))
-    s0, s1, s2 = 1.0 / np.sqrt(m00), 1.0 / np.sqrt(m11), 1.0 / np.sqrt(m22)
-    # column-equilibrated system: unit diagonal
-    e01, e02, e12 = m01 * (s0 * s1), m02 * (s0 * s2), m12 * (s1 * s2)
-    r0, r1, r2 = -G[:, 6] * s0, -G[:, 7] * s1, -G[:, 8] * s2
-    c00, c11, c22 = 1.0 - e12 * e12, 1.0 - e02 * e02, 1.0 - e01 * e01
-    c01, c02, c12 = e02 * e12 - e01, e01 * e12 - e02, e01 * e02 - e12
-    det = c00 + e01 * c01 + e02 * c02
-    parallel = ~(det > PARALLEL_DET_TOL)
-    out = np.empty((n, 3))
-    out[:, 0] = (c00 * r0 + c01 * r1 + c02 * r2) / det * s0
-    out[:, 1] = (c01 * r0 + c11 * r1 + c12 * r2) / det * s1
-    out[:, 2] = (c02 * r0 + c12 * r1 + c22 * r2) / det * s2
+    if uv1.shape[0] <= SMALL_POINTS:
+        out, parallel = triangulation_equations(P1, P2, uv1, uv2)
+    else:
+        out, parallel = _kernels.triangulate_normal(P1, P2, uv1, uv2, PARALLEL_DET_TOL)
     # cheirality, as in locate_with_known: in front iff det(M) * (P[2] . X) > 0, any scale of P
-    front = np.ones(n, bool)
-    for P in (P1, P2):
-        front &= np.sign(np.linalg.det(P[:, :3])) * (out @ P[2, :3] + P[2, 3]) > 0
+    front = (_orientation(P1) * (out @ P1[2, :3] + P1[2, 3]) > 0) & (
+        _orientation(P2) * (out @ P2[2, :3] + P2[2, 3]) > 0
+    )
     behind = ~parallel & ~front
     return finish(
         out,

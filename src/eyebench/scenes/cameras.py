@@ -31,7 +31,12 @@ from numpy.typing import ArrayLike
 
 from eyebench._checks import check_array, check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
-from eyebench.paper import PaperCamera, image_distance, paper_camera_from_cam2base
+from eyebench.paper import (
+    PaperCamera,
+    cv_from_paper_pose,
+    image_distance,
+    paper_camera_from_cam2base,
+)
 from eyebench.scenes._validate import (
     check_camera,
     check_count,
@@ -53,11 +58,6 @@ __all__ = [
     "stereo_rig",
     "true_pixels",
 ]
-
-#: Rotation taking OpenCV camera axes to paper camera axes (columns: cv x = paper X,
-#: cv y = -paper Z, cv z = paper Y), docs/conventions.md.
-_PAPER_CAM_FROM_CV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
-_PAPER_CAM_FROM_CV.setflags(write=False)
 
 # Smallest focal length in pixels (|Ku f|, |Kv f|) an Intrinsics accepts.
 _MIN_FOCAL_PX = 1e-9
@@ -321,8 +321,7 @@ def camera_points(cam: PaperCamera, points: ArrayLike) -> np.ndarray:
 
 
 def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    cam2base_cv = np.asarray(cam.cam2base, dtype=float).copy()
-    cam2base_cv[:3, :3] = cam2base_cv[:3, :3] @ _PAPER_CAM_FROM_CV
+    cam2base_cv = cv_from_paper_pose(cam.cam2base)
     base2cam_cv = pt.invert_transform(cam2base_cv)
     rvec, _ = cv2.Rodrigues(base2cam_cv[:3, :3])
     K = _K_from(cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0)

@@ -23,6 +23,7 @@ from scipy.interpolate import make_interp_spline
 from eyebench._checks import check_array, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera
+from eyebench.paper.fixed import MIN_DLT_POINTS
 from eyebench.scenes._validate import (
     MAX_COUNT,
     check_camera,
@@ -302,7 +303,7 @@ def rig_3d(rng: np.random.Generator, n: int, center: ArrayLike, extent: ArrayLik
     ----------
     rng : numpy.random.Generator
     n : int
-        Number of points, >= 6 (the DLT's minimum, eq. 3-1).
+        Number of points, >= MIN_DLT_POINTS = 6 (the DLT's minimum, eq. 3-1).
     center : array-like, shape (3,), mm
         Box centre in base.
     extent : float or array-like, shape (3,), mm
@@ -315,7 +316,7 @@ def rig_3d(rng: np.random.Generator, n: int, center: ArrayLike, extent: ArrayLik
         least 5 % of ``sqrt(n) * min(extent) / sqrt(12)`` (a uniform box gives about 100 %).
     """
     rng = check_rng(rng)
-    n = check_count(n, "n", 6)
+    n = check_count(n, "n", MIN_DLT_POINTS)
     center = vector3(center, "center")
     if np.ndim(extent) == 0:
         extent = np.full(3, check_length(extent, "extent"))
