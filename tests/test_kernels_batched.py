@@ -4,10 +4,12 @@
   against the truth at zero noise;
 - eyebench.paper.dlt_calibrate on a batch of trials (one call) against one call per trial and
   against np.linalg.lstsq per trial; baselines.dlt_normalized batched against per trial;
-- the fast paper kernels against the direct reference implementations of
-  tests/_reference_kernels.py, including their failure masks;
-- the paths that the fast kernels take for some items only, against the reference and against
-  the general path: the closed-form coplanarity test near its tolerance, the median-depth test of
+- the fast kernels of eyebench.paper._kernels against the readable forms of the equations that
+  the public functions hold (eyebench.paper.fixed.dlt_equations, triangulation_equations,
+  eye_in_hand.corrected_ray_cut), including their failure masks and messages: each public
+  function is run twice on the same input, once forced onto each path (:func:`on_path`);
+- the paths that the fast kernels take for some items only, against the readable form and
+  against the general path: the closed-form coplanarity test near its tolerance, the median-depth test of
   the DLT, fewer than 12 DLT points, batches mixing well- and ill-conditioned trials, the rays of
   the scalar-plane back-projection that its bound does not clear, and its fallbacks;
 - the benchmark harness: its peers compute the same thing, its table has the promised columns,
@@ -16,15 +18,52 @@
 
 from __future__ import annotations
 
-import _reference_kernels as ref
+import contextlib
+
 import numpy as np
 import pandas as pd
 import pytest
 
 from eyebench import DegenerateGeometryError, baselines, bench, paper, scenes
-from eyebench.paper import fixed
+from eyebench.paper import _kernels, eye_in_hand, fixed
 
+# The issue's tolerance between the readable and the fast path: both solve the same
+# least-squares problems by backward-stable methods, so they differ by ~cond * 1e-16; the
+# conditioning swept here (world origin 5 mm from the principal plane, metres) stays below ~1e6.
 REL = 1e-9
+
+
+@contextlib.contextmanager
+def on_path(which: str):
+    """Force the public functions of eyebench.paper onto one path: "readable" or "fast"."""
+    readable = which == "readable"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(fixed, "SMALL_TRIALS", 10**12 if readable else 0)
+        mp.setattr(fixed, "SMALL_POINTS", 10**12 if readable else -1)
+        mp.setattr(eye_in_hand, "SMALL_PIXELS", 10**12 if readable else -1)
+        yield
+
+
+def readable(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` on the readable path of the equations."""
+    with on_path("readable"):
+        return fn(*args, **kwargs)
+
+
+def fast(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` on the fast kernels."""
+    with on_path("fast"):
+        return fn(*args, **kwargs)
+
+
+@pytest.fixture
+def fast_path():
+    """The test's calls of the public functions take the fast kernels (``readable`` inside)."""
+    with on_path("fast"):
+        yield
+
+
+TOLS = (fixed.COPLANAR_TOL, fixed.ORIGIN_DEPTH_TOL, fixed.RANK_TOL)
 
 
 def _rel(a, b) -> float:
@@ -110,7 +149,7 @@ def test_dlt_normalized_batch_equals_per_trial():
 
 @pytest.mark.parametrize("convergence_deg", [None, 2.0, 90.0])
 @pytest.mark.parametrize("sigma", [0.0, 1.0])
-def test_fast_triangulate_equals_reference(convergence_deg, sigma):
+def test_fast_triangulate_equals_readable(convergence_deg, sigma):
     rng = np.random.default_rng(5)
     conv = None if convergence_deg is None else np.deg2rad(convergence_deg)
     cam1, cam2 = scenes.stereo_rig(300.0, conv, 2000.0, scenes.FIXED_INTRINSICS)
@@ -118,52 +157,51 @@ def test_fast_triangulate_equals_reference(convergence_deg, sigma):
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     uv1 = scenes.add_pixel_noise(scenes.true_pixels(cam1, X), sigma, rng)
     uv2 = scenes.add_pixel_noise(scenes.true_pixels(cam2, X), sigma, rng)
-    ours = paper.triangulate(P1, P2, uv1, uv2)
-    theirs = ref.triangulate(P1, P2, uv1, uv2)
+    ours = fast(paper.triangulate, P1, P2, uv1, uv2)
+    theirs = readable(paper.triangulate, P1, P2, uv1, uv2)
     assert _rel(ours, theirs) < REL
     if sigma == 0.0:
         assert _rel(ours, X) < REL
 
 
-def test_fast_triangulate_parallel_rays_fail_like_reference():
+def test_fast_triangulate_parallel_rays_fail_like_readable():
     rng = np.random.default_rng(9)
     d = bench.stereo_scene(10, rng)
     P = d["P1"]
-    with pytest.raises(DegenerateGeometryError, match="parallel"):
-        paper.triangulate(P, P, d["uv1"], d["uv1"])
-    with pytest.raises(DegenerateGeometryError, match="parallel"):
-        ref.triangulate(P, P, d["uv1"], d["uv1"])
-    X, ok = paper.triangulate(P, P, d["uv1"], d["uv1"], errors="mask")
-    assert not ok.any() and np.all(np.isnan(X))
-    assert paper.triangulate(P, P, np.zeros((0, 2)), np.zeros((0, 2))).shape == (0, 3)
+    for path in (readable, fast):
+        with pytest.raises(DegenerateGeometryError, match="parallel"):
+            path(paper.triangulate, P, P, d["uv1"], d["uv1"])
+        X, ok = path(paper.triangulate, P, P, d["uv1"], d["uv1"], errors="mask")
+        assert not ok.any() and np.all(np.isnan(X))
+        assert path(paper.triangulate, P, P, np.zeros((0, 2)), np.zeros((0, 2))).shape == (0, 3)
 
 
 @pytest.mark.parametrize("axis", ["x", "y", "z"])
-def test_fast_backproject_equals_reference(axis):
+def test_fast_backproject_equals_readable(axis):
     rng = np.random.default_rng(21)
     cam = scenes.fixed_camera(
         (50.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS, roll=0.1
     )
     uv = rng.uniform(0.0, 1280.0, (300, 2))
     value = rng.uniform(-50.0, 50.0, 300)
-    ours, ok1 = paper.backproject(cam, uv, axis, value, "corrected", errors="mask")
-    theirs, ok2 = ref.backproject_corrected(cam, uv, axis, value, errors="mask")
+    ours, ok1 = fast(paper.backproject, cam, uv, axis, value, "corrected", errors="mask")
+    theirs, ok2 = readable(paper.backproject, cam, uv, axis, value, "corrected", errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     assert ok1.any()
     np.testing.assert_allclose(ours[ok1], theirs[ok2], rtol=1e-10, atol=1e-9)
-    a, ok_a = paper.backproject(cam, uv, axis, value, "corrected", True, errors="mask")
-    b, ok_b = ref.backproject_corrected(cam, uv, axis, value, True, errors="mask")
+    a, ok_a = fast(paper.backproject, cam, uv, axis, value, "corrected", True, errors="mask")
+    b, ok_b = readable(paper.backproject, cam, uv, axis, value, "corrected", True, errors="mask")
     np.testing.assert_array_equal(ok_a, ok_b)
     np.testing.assert_allclose(a[ok_a], b[ok_b], rtol=1e-10, atol=1e-9)
 
 
-def test_fast_backproject_failures_match_reference():
+def test_fast_backproject_failures_match_readable():
     cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
     uv = np.array([[cam.u0, cam.v0], [10.0, 10.0]])
     # the plane z = 2000 is above the camera, which looks down: behind along every ray
     for fn in (
-        lambda e: paper.backproject(cam, uv, "z", 2000.0, "corrected", errors=e),
-        lambda e: ref.backproject_corrected(cam, uv, "z", 2000.0, errors=e),
+        lambda e: fast(paper.backproject, cam, uv, "z", 2000.0, "corrected", errors=e),
+        lambda e: readable(paper.backproject, cam, uv, "z", 2000.0, "corrected", errors=e),
     ):
         with pytest.raises(DegenerateGeometryError, match="behind"):
             fn("raise")
@@ -173,29 +211,29 @@ def test_fast_backproject_failures_match_reference():
 
 @pytest.mark.parametrize("depth", [1000.0, 5.0, 0.0])
 @pytest.mark.parametrize("scale", [1.0, 1e-3])
-def test_fast_dlt_equals_reference(depth, scale):
+def test_fast_dlt_equals_readable(depth, scale):
     rng = np.random.default_rng(int(depth) + 3)
     d = bench.dlt_scene(30, rng, 12)
     cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
     origin = cam.lens_array + depth * scenes.optical_axis(cam)
     world = scale * (d["points"] - origin)
     uv = scenes.add_pixel_noise(d["uv"].reshape(-1, 2), 0.5, rng).reshape(d["uv"].shape)
-    ours, ok1 = paper.dlt_calibrate(world, uv, errors="mask")
-    theirs, ok2 = ref.dlt_calibrate(world, uv, errors="mask")
+    ours, ok1 = fast(paper.dlt_calibrate, world, uv, errors="mask")
+    theirs, ok2 = readable(paper.dlt_calibrate, world, uv, errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     if ok1.any():
         assert _rel(ours[ok1], theirs[ok2]) < REL
 
 
-def test_fast_dlt_coplanar_fails_like_paper():
+def test_fast_dlt_coplanar_and_too_few_points_fail_like_readable():
     rng = np.random.default_rng(4)
     d = bench.dlt_scene(3, rng, 10)
     d["points"][..., 2] = 7.0
-    for fn in (paper.dlt_calibrate, ref.dlt_calibrate):
+    for path in (readable, fast):
         with pytest.raises(DegenerateGeometryError, match="coplanar"):
-            fn(d["points"], d["uv"])
-    with pytest.raises(DegenerateGeometryError, match="at least 6"):
-        paper.dlt_calibrate(d["points"][:, :5], d["uv"][:, :5])
+            path(paper.dlt_calibrate, d["points"], d["uv"])
+        with pytest.raises(DegenerateGeometryError, match="at least 6"):
+            path(paper.dlt_calibrate, d["points"][:, :5], d["uv"][:, :5])
 
 
 # --- the harness ---------------------------------------------------------------------------------
@@ -243,14 +281,15 @@ def test_main_writes_the_table_and_the_figure(tmp_path):
 
 def test_fast_dlt_blocks_and_shapes():
     rng = np.random.default_rng(12)
-    d = bench.dlt_scene(fixed.DLT_BLOCK + 37, rng, 8)
+    d = bench.dlt_scene(_kernels.DLT_BLOCK + 37, rng, 8)
     uv = scenes.add_pixel_noise(d["uv"].reshape(-1, 2), 0.3, rng).reshape(d["uv"].shape)
-    ours = paper.dlt_calibrate(d["points"], uv)
-    assert _rel(ours, ref.dlt_calibrate(d["points"], uv)) < REL
-    one = paper.dlt_calibrate(d["points"][0], uv[0])
+    ours = paper.dlt_calibrate(d["points"], uv)  # more than SMALL_TRIALS: the fast kernel
+    assert _rel(ours, readable(paper.dlt_calibrate, d["points"], uv)) < REL
+    one = fast(paper.dlt_calibrate, d["points"][0], uv[0])
     assert one.shape == (3, 4)
     assert _rel(one, ours[0]) < 1e-12
-    P, ok = paper.dlt_calibrate(
+    P, ok = fast(
+        paper.dlt_calibrate,
         d["points"][:4].reshape(2, 2, 8, 3), uv[:4].reshape(2, 2, 8, 2), errors="mask"
     )
     assert P.shape == (2, 2, 3, 4) and ok.shape == (2, 2) and ok.all()
@@ -279,14 +318,15 @@ def test_fast_dlt_coplanarity_near_the_tolerance_like_svd():
     sv = np.linalg.svd(X - X.mean(axis=1, keepdims=True), compute_uv=False)
     svd_coplanar = sv[:, 2] <= fixed.COPLANAR_TOL * sv[:, 0]
     assert svd_coplanar.tolist() == [False] * 4 + [True] * 4
-    _, (coplanar, *_) = fixed._dlt_block(X, uv)
+    _, (coplanar, *_) = _kernels.dlt_block(X, uv, *TOLS)
     np.testing.assert_array_equal(coplanar, svd_coplanar)
-    ours, ok1 = paper.dlt_calibrate(X, uv, errors="mask")
-    theirs, ok2 = ref.dlt_calibrate(X, uv, errors="mask")
+    ours, ok1 = fast(paper.dlt_calibrate, X, uv, errors="mask")
+    theirs, ok2 = readable(paper.dlt_calibrate, X, uv, errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     assert _rel(ours[:2], theirs[:2]) < REL  # the well-conditioned ones
-    with pytest.raises(DegenerateGeometryError, match="coplanar"):
-        paper.dlt_calibrate(X[4], uv[4])
+    for path in (readable, fast):
+        with pytest.raises(DegenerateGeometryError, match="coplanar"):
+            path(paper.dlt_calibrate, X[4], uv[4])
 
 
 @pytest.mark.parametrize("depth", [1e-9, 1e-7])
@@ -299,28 +339,30 @@ def test_fast_dlt_origin_on_principal_plane_in_a_mixed_batch(depth):
     world = d["points"].copy()
     near = cam.lens_array + depth * scenes.optical_axis(cam)
     world[1::2] -= near
-    _, (coplanar, rank_deficient, origin_on_plane, overflow) = fixed._dlt_block(world, d["uv"])
+    _, masks = _kernels.dlt_block(world, d["uv"], *TOLS)
+    coplanar, rank_deficient, origin_on_plane, overflow = masks
     assert origin_on_plane[1::2].all() and not origin_on_plane[::2].any()
     assert not (coplanar | rank_deficient | overflow).any()
-    ours, ok1 = paper.dlt_calibrate(world, d["uv"], errors="mask")
-    theirs, ok2 = ref.dlt_calibrate(world, d["uv"], errors="mask")
+    ours, ok1 = fast(paper.dlt_calibrate, world, d["uv"], errors="mask")
+    theirs, ok2 = readable(paper.dlt_calibrate, world, d["uv"], errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     assert _rel(ours[ok1], theirs[ok2]) < REL
-    with pytest.raises(DegenerateGeometryError, match="principal plane"):
-        paper.dlt_calibrate(world, d["uv"])
+    for path in (readable, fast):
+        with pytest.raises(DegenerateGeometryError, match="principal plane"):
+            path(paper.dlt_calibrate, world, d["uv"])
 
 
 @pytest.mark.parametrize("n_points", [6, 7, 8, 11])
 @pytest.mark.parametrize(("depth", "scale"), [(1000.0, 1.0), (5.0, 1.0), (1000.0, 1e-3)])
-def test_fast_dlt_few_points_equals_reference(n_points, depth, scale):
+def test_fast_dlt_few_points_equals_readable(n_points, depth, scale):
     # fewer than 12 points: LAPACK's R of the N x 12 matrix is trapezoidal
     rng = np.random.default_rng(n_points)
     d = bench.dlt_scene(40, rng, n_points)
     cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
     world = scale * (d["points"] - (cam.lens_array + depth * scenes.optical_axis(cam)))
     uv = scenes.add_pixel_noise(d["uv"].reshape(-1, 2), 0.5, rng).reshape(d["uv"].shape)
-    ours, ok1 = paper.dlt_calibrate(world, uv, errors="mask")
-    theirs, ok2 = ref.dlt_calibrate(world, uv, errors="mask")
+    ours, ok1 = fast(paper.dlt_calibrate, world, uv, errors="mask")
+    theirs, ok2 = readable(paper.dlt_calibrate, world, uv, errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     assert ok1.all()
     assert _rel(ours, theirs) < REL
@@ -344,12 +386,12 @@ def test_fast_dlt_mixed_conditioning_in_one_batch():
     world, uv = np.concatenate(worlds), np.concatenate(pixels)
     order = rng.permutation(len(world))
     world, uv = world[order], uv[order]
-    ours, ok1 = paper.dlt_calibrate(world, uv, errors="mask")
-    theirs, ok2 = ref.dlt_calibrate(world, uv, errors="mask")
+    ours, ok1 = fast(paper.dlt_calibrate, world, uv, errors="mask")
+    theirs, ok2 = readable(paper.dlt_calibrate, world, uv, errors="mask")
     np.testing.assert_array_equal(ok1, ok2)
     assert _rel(ours[ok1], theirs[ok2]) < REL
     for t in range(len(world)):
-        one, ok = paper.dlt_calibrate(world[t], uv[t], errors="mask")
+        one, ok = fast(paper.dlt_calibrate, world[t], uv[t], errors="mask")
         assert ok == ok1[t]
         if ok:
             np.testing.assert_allclose(one, ours[t], rtol=1e-12, atol=1e-12 * np.abs(one).max())
@@ -378,7 +420,7 @@ def _message(*args, **kwargs):
     return None
 
 
-def test_fast_backproject_scalar_plane_equals_array_path_and_reference():
+def test_fast_backproject_scalar_plane_equals_array_path_and_readable(fast_path):
     # a scalar value takes the homography path; the same plane as an (N,) array the ray path
     rng = np.random.default_rng(33)
     for cam, uv, axis, value in _backproject_cases(rng, 60):
@@ -386,7 +428,9 @@ def test_fast_backproject_scalar_plane_equals_array_path_and_reference():
         for psi_zero in (False, True):
             a, ok_a = paper.backproject(cam, uv, axis, value, "corrected", psi_zero, errors="mask")
             b, ok_b = paper.backproject(cam, uv, axis, full, "corrected", psi_zero, errors="mask")
-            c, ok_c = ref.backproject_corrected(cam, uv, axis, value, psi_zero, errors="mask")
+            c, ok_c = readable(
+                paper.backproject, cam, uv, axis, value, "corrected", psi_zero, errors="mask"
+            )
             np.testing.assert_array_equal(ok_a, ok_b)
             np.testing.assert_array_equal(ok_a, ok_c)
             np.testing.assert_allclose(a[ok_a], b[ok_b], rtol=1e-10, atol=1e-9)
@@ -397,7 +441,7 @@ def test_fast_backproject_scalar_plane_equals_array_path_and_reference():
             )
 
 
-def test_fast_backproject_scalar_plane_near_parallel_rays():
+def test_fast_backproject_scalar_plane_near_parallel_rays(fast_path):
     # a horizontal camera and pixels on and near the horizon of the plane z = value: the rays
     # that the bound does not clear get the tests of the ray path
     cam = paper.PaperCamera(0.0, 0.0, 0.0, (0.0, -800.0, 100.0), 16.0, 90.0, -95.0, 320.0, 240.0)
@@ -408,16 +452,14 @@ def test_fast_backproject_scalar_plane_near_parallel_rays():
         b, ok_b = paper.backproject(
             cam, uv, "z", np.full(len(uv), value), "corrected", errors="mask"
         )
-        c, ok_c = ref.backproject_corrected(cam, uv, "z", value, errors="mask")
+        c, ok_c = readable(paper.backproject, cam, uv, "z", value, "corrected", errors="mask")
         np.testing.assert_array_equal(ok_a, ok_b)
         np.testing.assert_array_equal(ok_a, ok_c)
         assert 0 < ok_a.sum() < len(uv) // 2  # the lower half of the image sees z = 0, and so on
         np.testing.assert_allclose(a[ok_a], b[ok_b], rtol=1e-10, atol=1e-9)
-        # the reference's p0 - lens cancels digits on nearly parallel rays (cut ~1e12 mm away):
-        # its values only where the ray is well away from parallel
-        far = ok_a & (np.abs(dv) > 1.0)
-        assert far.any()
-        np.testing.assert_allclose(a[far], c[far], rtol=1e-10, atol=1e-9)
+        # the readable form computes the direction as A (u, v, 1), as the kernels do, so it
+        # agrees also on the nearly parallel rays (cut up to ~1e12 mm away)
+        np.testing.assert_allclose(a[ok_a], c[ok_c], rtol=1e-10, atol=1e-9)
         with pytest.raises(DegenerateGeometryError, match="ray parallel to the known plane z"):
             paper.backproject(cam, uv, "z", value, "corrected")
     # the plane through the lens: every ray that is not parallel is cut behind (t = 0)
@@ -425,7 +467,7 @@ def test_fast_backproject_scalar_plane_near_parallel_rays():
     assert not ok.any() and np.isnan(X).all()
 
 
-def test_fast_backproject_scalar_value_checks_and_fallbacks():
+def test_fast_backproject_scalar_value_checks_and_fallbacks(fast_path):
     cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
     uv = np.array([[300.0, 200.0], [640.0, 480.0], [10.0, 900.0]])
     # the messages of the broadcast (N,) array, as before

@@ -8,12 +8,19 @@ from __future__ import annotations
 
 import numbers
 
+import cv2
 import numpy as np
 
 AXES = {"x": 0, "y": 1, "z": 2}
+_FLOAT64 = np.dtype(np.float64)
+# Arrays up to this size (and 2-D) are checked for finiteness by cv2.checkRange, whose fixed cost
+# is a fraction of numpy's np.isfinite(...).all(); above it numpy's pass is the faster.
+_SMALL_CHECK = 4096
 
 
 def _as_float_array(a, name: str) -> np.ndarray:
+    if type(a) is np.ndarray and a.dtype is _FLOAT64:  # the common case, without the checks
+        return a.copy()
     try:
         arr = np.asarray(a)
     except Exception as exc:  # ragged lists and the like
@@ -27,8 +34,14 @@ def _as_float_array(a, name: str) -> np.ndarray:
     return np.array(arr, dtype=np.float64, copy=True)
 
 
+def _all_finite(arr: np.ndarray) -> bool:
+    if arr.ndim <= 2 and 0 < arr.size <= _SMALL_CHECK and arr.flags.c_contiguous:
+        return cv2.checkRange(arr)[0]
+    return bool(np.isfinite(arr).all())
+
+
 def check_finite(arr: np.ndarray, name: str) -> np.ndarray:
-    if not np.all(np.isfinite(arr)):
+    if not _all_finite(arr):
         bad = int(np.size(arr) - np.count_nonzero(np.isfinite(arr)))
         raise ValueError(f"{name}: contains {bad} NaN or infinite value(s)")
     return arr
@@ -42,15 +55,18 @@ def check_array(
     With ``batch=True`` any number of leading batch axes is accepted in front of ``shape``.
     """
     arr = _as_float_array(a, name)
-    want = "(" + ", ".join("N" if s == -1 else str(s) for s in shape) + ")"
     if batch:
         ok = arr.ndim >= len(shape)
         tail = arr.shape[arr.ndim - len(shape) :] if ok else ()
     else:
         ok = arr.ndim == len(shape)
         tail = arr.shape
-    ok = ok and all(s == -1 or s == t for s, t in zip(shape, tail, strict=True))
+    if ok:
+        for s, t in zip(shape, tail, strict=True):
+            if s != -1 and s != t:
+                ok = False
     if not ok:
+        want = "(" + ", ".join("N" if s == -1 else str(s) for s in shape) + ")"
         prefix = "(..., " + want[1:] if batch else want
         raise ValueError(f"{name}: expected shape {prefix}, got {arr.shape}")
     if min_rows and arr.shape[-len(shape)] < min_rows:

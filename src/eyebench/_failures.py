@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from eyebench._checks import _all_finite
 from eyebench._errors import DegenerateGeometryError
 
 ERRORS = ("raise", "mask")
@@ -48,16 +49,21 @@ def finish(result: np.ndarray, errors: str, checks: list[tuple[np.ndarray, str]]
     failed = np.zeros(n, bool)
     for bad, _ in checks:
         failed |= bad
-    flat = result.reshape(n, int(np.prod(result.shape[1:])))
-    finite = np.ones(n, bool)
-    for j in range(flat.shape[1]):
-        finite &= np.isfinite(flat[:, j])
-    overflow = ~failed & ~finite
+    if _all_finite(result):
+        overflow = np.zeros(n, bool)
+    else:
+        flat = result.reshape(n, int(np.prod(result.shape[1:])))
+        finite = np.ones(n, bool)
+        for j in range(flat.shape[1]):
+            finite &= np.isfinite(flat[:, j])
+        overflow = ~failed & ~finite
+        failed |= overflow
     checks = [*checks, (overflow, "result not finite (coordinates too large or too small)")]
-    failed |= overflow
     if errors == "raise":
+        if not np.count_nonzero(failed):
+            return result
         for bad, message in checks:
-            if np.any(bad):
+            if np.count_nonzero(bad):
                 idx = np.flatnonzero(bad)
                 raise DegenerateGeometryError(
                     f"{message} ({idx.size} of {n} points, first at index {idx[0]})"
@@ -73,8 +79,8 @@ def finish_lazy(result: np.ndarray, errors: str, failed: np.ndarray, checks: Cal
 
     The row-wise finiteness check is skipped when every entry is finite (one flat pass).
     """
-    if np.isfinite(result).all():
-        if errors == "raise" and not failed.any():
+    if _all_finite(result):
+        if errors == "raise" and not np.count_nonzero(failed):
             return result
         if errors == "mask":
             result = result.copy()

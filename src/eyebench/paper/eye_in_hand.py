@@ -28,6 +28,7 @@ the closed form of their difference.
 
 from __future__ import annotations
 
+import math
 import numbers
 import warnings
 from dataclasses import dataclass
@@ -56,7 +57,7 @@ VARIANTS = ("printed", "corrected")
 PARALLEL_TOL = 1e-12
 #: Largest number of pixels that :func:`backproject` ("corrected") cuts with the readable form
 #: :func:`corrected_ray_cut`; above it, the kernels (docs/performance.md).
-SMALL_PIXELS = 2048
+SMALL_PIXELS = 512
 
 
 @dataclass(frozen=True)
@@ -530,7 +531,8 @@ def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, er
     values = check_values(value, n) if scalar is None else None
     M = pixel_to_base_matrix(cam, psi_zero)
     lens = cam.lens_array
-    A = np.column_stack([M[:3, 0], M[:3, 2], cam.f * M[:3, 1] + M[:3, 3] - lens])
+    A = np.empty((3, 3))
+    A[:, 0], A[:, 1], A[:, 2] = M[:3, 0], M[:3, 2], cam.f * M[:3, 1] + M[:3, 3] - lens
     if n <= SMALL_PIXELS:
         out, parallel, behind = corrected_ray_cut(
             A, lens, uv, k, np.full(n, scalar) if values is None else values
@@ -556,6 +558,8 @@ def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, er
 
 def _scalar_value(value, n: int) -> float | None:
     """``value`` as a float if it is a real scalar, else None; the errors of ``check_values``."""
+    if type(value) is float and math.isfinite(value):  # the common case, without the checks
+        return value
     if not isinstance(value, numbers.Real | np.ndarray) or np.ndim(value) != 0:
         return None
     try:

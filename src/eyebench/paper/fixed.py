@@ -27,6 +27,7 @@ from __future__ import annotations
 from typing import Literal, overload
 
 import numpy as np
+from scipy.linalg import lapack
 
 from eyebench._checks import (
     check_axis,
@@ -57,10 +58,10 @@ RANK_TOL = 1e-13
 
 #: Largest number of points that :func:`triangulate` solves with the readable form
 #: :func:`triangulation_equations`; above it, the kernel (docs/performance.md).
-SMALL_POINTS = 256
+SMALL_POINTS = 1024
 #: Largest number of trials that :func:`dlt_calibrate` solves with the readable form
 #: :func:`dlt_equations`; above it, the blocked kernel (docs/performance.md).
-SMALL_TRIALS = 4
+SMALL_TRIALS = 6
 
 # ---------------------------------------------------------------------------------------------
 # 3.1: calibration, eq. (3-1)
@@ -68,56 +69,67 @@ SMALL_TRIALS = 4
 
 
 def dlt_equations(points: np.ndarray, uv: np.ndarray):
-    """Eq. (3-1) with ``a34 = 1``, as printed: the least-squares solution and its failure masks.
+    """Eq. (3-1) with ``a34 = 1``, as printed: the least-squares solution and its failure tests.
 
     Parameters
     ----------
-    points : ndarray, shape (T, N, 3), mm
-        T trials of N >= 6 base points (checked, float64).
-    uv : ndarray, shape (T, N, 2), pixels
+    points : ndarray, shape (N, 3), mm
+        One calibration's N >= 6 base points (checked, float64).
+    uv : ndarray, shape (N, 2), pixels
         Their images, the paper's ``(x', y')``.
 
     Returns
     -------
-    P : ndarray, shape (T, 3, 4)
+    P : ndarray, shape (3, 4)
         ``[[a11 .. a14], [a21 .. a24], [a31, a32, a33, 1]]``.
-    masks : tuple of 4 ndarrays of bool, shape (T,)
+    failures : tuple of 4 bool
         ``(coplanar, rank_deficient, origin_on_plane, overflow)``: the points are coplanar or
         collinear (smallest over largest singular value of the centred points <=
         :data:`COPLANAR_TOL`); the system is rank deficient (smallest over largest ``|diag|``
         of its R <= :data:`RANK_TOL`); the world origin lies on the camera's principal plane
-        (median of ``|a31 x + a32 y + a33 z + 1|`` >= ``1 / ORIGIN_DEPTH_TOL``, so the
+        (median of ``|a31 x + a32 y + a33 z + 1|`` >= ``1 / ORIGIN_DEPTH_TOL``, so that the
         normalisation ``a34 = 1`` blows every a_ij up); P is not finite.
     """
-    x, y, z = points[..., 0], points[..., 1], points[..., 2]
-    xp, yp = uv[..., 0], uv[..., 1]  # the paper's x', y'
-    one, zero = np.ones_like(x), np.zeros_like(x)
-    # (3-1) with t eliminated and a34 = 1 (erratum E5: "a32 y x'", "a33 z x'" in the first):
+    n = points.shape[0]
+    xp, yp = uv[:, 0:1], uv[:, 1:2]  # the paper's x', y'
+    # (3-1) with t eliminated and a34 = 1, one row per equation, [A | b] (erratum E5: the
+    # first equation has "a32 y x'" and "a33 z x'"); unknowns a11 .. a14, a21 .. a24, a31 .. a33
     #   a11 x + a12 y + a13 z + a14 - a31 x x' - a32 y x' - a33 z x' = a34 x'
     #   a21 x + a22 y + a23 z + a24 - a31 x y' - a32 y y' - a33 z y' = a34 y'
-    # unknowns a11 a12 a13 a14 a21 a22 a23 a24 a31 a32 a33
-    first = np.stack([x, y, z, one, zero, zero, zero, zero, -x * xp, -y * xp, -z * xp], axis=-1)
-    second = np.stack([zero, zero, zero, zero, x, y, z, one, -x * yp, -y * yp, -z * yp], axis=-1)
-    A = np.concatenate([first, second], axis=-2)  # (T, 2N, 11)
-    b = np.concatenate([xp, yp], axis=-1)  # (T, 2N)
-    # "given at least six points the matrix is determined": least squares, by the QR of [A | b]
-    # (then R a = Q^T b, the last column of R)
-    R = np.linalg.qr(np.concatenate([A, b[..., None]], axis=-1), mode="r")  # (T, 12, 12)
-    diag = np.abs(np.diagonal(R[..., :11, :11], axis1=-2, axis2=-1))
-    rank_deficient = diag.min(axis=-1) <= RANK_TOL * diag.max(axis=-1)
-    centred = points - points.mean(axis=-2, keepdims=True)
-    sv = np.linalg.svd(centred, compute_uv=False)
-    coplanar = sv[..., 2] <= COPLANAR_TOL * sv[..., 0]
-    bad = coplanar | rank_deficient
-    # a unit triangle for the trials that will be reported failed keeps the solve finite
-    R_a = np.where(bad[:, None, None], np.eye(11), R[..., :11, :11])
-    a = np.linalg.solve(R_a, R[..., :11, 11:])[..., 0]
-    P = np.concatenate([a, np.ones((a.shape[0], 1))], axis=-1).reshape(-1, 3, 4)
-    # t = a31 x + a32 y + a33 z + a34: the depth of each point, in units of the origin's depth
-    depth = np.abs(np.einsum("tnj,tj->tn", points, P[:, 2, :3]) + 1.0)
-    origin_on_plane = ~bad & (np.median(depth, axis=-1) * ORIGIN_DEPTH_TOL >= 1.0)
-    overflow = ~(bad | origin_on_plane) & ~np.isfinite(P).all(axis=(-2, -1))
-    return P, (coplanar, rank_deficient, origin_on_plane, overflow)
+    Ab = np.zeros((2 * n, 12))
+    Ab[:n, 0:3], Ab[:n, 3], Ab[:n, 8:11], Ab[:n, 11:] = points, 1.0, -xp * points, xp
+    Ab[n:, 4:7], Ab[n:, 7], Ab[n:, 8:11], Ab[n:, 11:] = points, 1.0, -yp * points, yp
+    # "given at least six points the matrix is determined": least squares, by a Householder QR
+    # [A | b] = Q [R | c], then R a = c (LAPACK's dgeqrf and dtrtrs: numpy's qr and solve cost
+    # several times more on one small matrix)
+    QR = lapack.dgeqrf(Ab)[0]
+    R, c = QR[:11, :11], QR[:11, 11]
+    diag = np.abs(R.diagonal())
+    rank_deficient = bool(diag.min() <= RANK_TOL * diag.max())
+    sv = lapack.dgesdd(points - np.add.reduce(points, axis=0) / n, compute_uv=0)[1]
+    coplanar = bool(sv[2] <= COPLANAR_TOL * sv[0])
+    bad = coplanar or rank_deficient
+    a = np.zeros(11) if bad else lapack.dtrtrs(R, c)[0]
+    P = np.append(a, 1.0).reshape(3, 4)
+    # t = a31 x + a32 y + a33 z + a34, the depth of each point in units of the origin's depth;
+    # the largest |t| bounds the median, so the median is only needed when it is large
+    depth = np.abs(points @ P[2, :3] + 1.0)
+    origin_on_plane = (
+        not bad
+        and depth.max() * ORIGIN_DEPTH_TOL >= 1.0
+        and np.median(depth) * ORIGIN_DEPTH_TOL >= 1.0
+    )
+    overflow = not (bad or origin_on_plane) and not np.isfinite(P).all()
+    return P, (coplanar, rank_deficient, bool(origin_on_plane), bool(overflow))
+
+
+def _dlt_readable(points: np.ndarray, uv: np.ndarray):
+    """:func:`dlt_equations` for each of (T, N, 3), (T, N, 2) trials: P (T, 3, 4), 4 masks (T,)."""
+    P = np.empty((points.shape[0], 3, 4))
+    masks = np.empty((4, points.shape[0]), bool)
+    for t in range(points.shape[0]):
+        P[t], masks[:, t] = dlt_equations(points[t], uv[t])
+    return P, tuple(masks)
 
 
 _DLT_FAILURES = (
@@ -182,14 +194,17 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
     flat_points = points.reshape(-1, n, 3)
     flat_uv = uv.reshape(-1, n, 2)
     if flat_points.shape[0] <= SMALL_TRIALS:
-        P, masks = dlt_equations(flat_points, flat_uv)
+        P, masks = _dlt_readable(flat_points, flat_uv)
     else:
         P, masks = _kernels.dlt_blocks(
             flat_points, flat_uv, COPLANAR_TOL, ORIGIN_DEPTH_TOL, RANK_TOL
         )
     P = P.reshape(*batch, 3, 4)
     masks = [mask.reshape(batch) for mask in masks]
+    failed = masks[0] | masks[1] | masks[2] | masks[3]
     if errors == "raise":
+        if not failed.any():
+            return P
         for mask, message in zip(masks, _DLT_FAILURES, strict=True):
             if mask.any():
                 where = (
@@ -197,7 +212,7 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
                 )
                 raise DegenerateGeometryError(message + where)
         return P
-    ok = ~(masks[0] | masks[1] | masks[2] | masks[3])
+    ok = ~failed
     return np.where(ok[..., None, None], P, np.nan), ok
 
 
@@ -279,13 +294,13 @@ def locate_with_known(P, uv, axis: str, value, errors: str = "raise"):
 # 3.2: two images, eq. (3-2)
 # ---------------------------------------------------------------------------------------------
 
-# cyclic index pairs of a cross product, a x b = a[_C1] b[_C2] - a[_C2] b[_C1]
-_C1, _C2 = np.array([1, 2, 0]), np.array([2, 0, 1])
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of (N, 3) arrays (numpy's ``np.cross`` costs ~10 us a call)."""
-    return a[:, _C1] * b[:, _C2] - a[:, _C2] * b[:, _C1]
+# The cofactors of a 3x3 matrix M, the upper left of a 4x4 flattened row-major:
+# C_ij = M[i+1, j+1] M[i+2, j+2] - M[i+1, j+2] M[i+2, j+1], indices mod 3.
+_NEXT, _AFTER = (1, 2, 0), (2, 0, 1)
+_COF = [
+    np.array([4 * r[i] + c[j] for i in range(3) for j in range(3)])
+    for r, c in ((_NEXT, _NEXT), (_AFTER, _AFTER), (_NEXT, _AFTER), (_AFTER, _NEXT))
+]
 
 
 def triangulation_equations(A: np.ndarray, B: np.ndarray, uv1: np.ndarray, uv2: np.ndarray):
@@ -304,32 +319,43 @@ def triangulation_equations(A: np.ndarray, B: np.ndarray, uv1: np.ndarray, uv2: 
     parallel : ndarray of bool, shape (N,)
         The two rays are parallel: the determinant of the normal matrix of the
         column-equilibrated system is not above :data:`PARALLEL_DET_TOL`.
+
+    Notes
+    -----
+    Every array has the points last (``rows[r, j]`` is the (N,) row of entry j of equation r),
+    so that each step is one pass over contiguous rows.
     """
     n = uv1.shape[0]
+    image = np.concatenate([uv1, uv2], axis=1).T  # x', y', x'', y''
     # the rows of (3-2), each written as (p_r1, p_r2, p_r3, -f_r) (erratum E6: a11 in row 1):
     #   (a11 - a31 x') x + (a12 - a32 x') y + (a13 - a33 x') z = a34 x' - a14
     #   (a21 - a31 y') x + (a22 - a32 y') y + (a23 - a33 y') z = a34 y' - a24
     #   (b11 - b31 x'') x + (b12 - b32 x'') y + (b13 - b33 x'') z = b34 x'' - b14
     #   (b21 - b31 y'') x + (b22 - b32 y'') y + (b23 - b33 y'') z = b34 y'' - b24
-    rows = np.empty((n, 4, 4))
-    rows[:, 0:2] = A[:2] - uv1[:, :, None] * A[2]
-    rows[:, 2:4] = B[:2] - uv2[:, :, None] * B[2]
+    AB = np.concatenate([A, B])
+    first = AB.take([0, 1, 3, 4], axis=0)[:, :, None]  # a_1j, a_2j, b_1j, b_2j
+    third = AB.take([2, 2, 5, 5], axis=0)[:, :, None]  # a_3j, a_3j, b_3j, b_3j
+    rows = first - third * image[:, None, :]  # (4 equations, 4 entries, N)
     # "V = P^-1 F": P is 4x3 (erratum E7), V is its least-squares solution: the normal
-    # equations (P^T P) V = P^T F of the column-equilibrated system (unit columns), by the adjugate
-    s = 1.0 / np.sqrt(np.add.reduce(rows[:, :, :3] * rows[:, :, :3], axis=1))  # (N, 3)
-    rows[:, :, :3] *= s[:, None, :]
-    G = rows.transpose(0, 2, 1) @ rows  # [[P^T P, -P^T F], [., .]] of the equilibrated P
-    M, PtF = G[:, :3, :3], -G[:, :3, 3]
-    c0, c1, c2 = M[:, :, 0], M[:, :, 1], M[:, :, 2]
-    adjugate = np.stack([_cross(c1, c2), _cross(c2, c0), _cross(c0, c1)], axis=1)
-    det = np.add.reduce(c0 * adjugate[:, 0], axis=1)
-    V = s * (adjugate @ PtF[:, :, None])[:, :, 0] / det[:, None]
-    return V, ~(det > PARALLEL_DET_TOL)
+    # equations (P^T P) V = P^T F of the column-equilibrated system (unit columns), solved by
+    # the adjugate, (P^T P)^-1 = C / det with C the (symmetric) cofactors
+    s = 1.0 / np.sqrt(np.add.reduce(rows[:, :3] * rows[:, :3], axis=0))  # (3, N)
+    rows[:, :3] *= s
+    G = np.add.reduce(rows[:, :, None] * rows[:, None, :], axis=0).reshape(16, n)
+    # G = [[P^T P, -P^T F], [., .]] per point; C (9, N) the cofactors of P^T P
+    C = G.take(_COF[0], axis=0) * G.take(_COF[1], axis=0)
+    C -= G.take(_COF[2], axis=0) * G.take(_COF[3], axis=0)
+    det = np.add.reduce(G[0:3] * C[0:3], axis=0)
+    PtF = -G.take([3, 7, 11], axis=0)
+    V = np.add.reduce(C.reshape(3, 3, n) * PtF, axis=1) * (s / det)
+    return V.T.copy(), ~(det > PARALLEL_DET_TOL)
 
 
 def _orientation(P: np.ndarray) -> float:
     """The sign of ``det P[:, :3]`` (+1, -1 or 0), from the scaled 3x3 expansion."""
-    (a, b, c, _), (d, e, f, _), (g, h, i, _) = (P / np.abs(P[:, :3]).max()).tolist()
+    rows = P.tolist()
+    m = max(abs(x) for row in rows for x in row[:3]) or 1.0
+    (a, b, c, _), (d, e, f, _), (g, h, i, _) = ([x / m for x in row] for row in rows)
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     return float(det > 0) - float(det < 0)
 
@@ -379,9 +405,10 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     else:
         out, parallel = _kernels.triangulate_normal(P1, P2, uv1, uv2, PARALLEL_DET_TOL)
     # cheirality, as in locate_with_known: in front iff det(M) * (P[2] . X) > 0, any scale of P
-    front = (_orientation(P1) * (out @ P1[2, :3] + P1[2, 3]) > 0) & (
-        _orientation(P2) * (out @ P2[2, :3] + P2[2, 3]) > 0
-    )
+    depth = np.concatenate([_orientation(P1) * P1[2:], _orientation(P2) * P2[2:]])  # (2, 4)
+    w = out @ depth[:, :3].T
+    w += depth[:, 3]
+    front = np.logical_and.reduce(w > 0, axis=1)
     behind = ~parallel & ~front
     return finish(
         out,
