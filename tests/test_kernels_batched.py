@@ -9,9 +9,10 @@
   eye_in_hand.corrected_ray_cut), including their failure masks and messages: each public
   function is run twice on the same input, once forced onto each path (:func:`on_path`);
 - the paths that the fast kernels take for some items only, against the readable form and
-  against the general path: the closed-form coplanarity test near its tolerance, the median-depth test of
-  the DLT, fewer than 12 DLT points, batches mixing well- and ill-conditioned trials, the rays of
-  the scalar-plane back-projection that its bound does not clear, and its fallbacks;
+  against the general path: the closed-form coplanarity test near its tolerance, the
+  median-depth test of the DLT, fewer than 12 DLT points, batches mixing well- and
+  ill-conditioned trials, the rays of the scalar-plane back-projection that its bound does not
+  clear, and its fallbacks;
 - the benchmark harness: its peers compute the same thing, its table has the promised columns,
   and the study timing skips cleanly without a Snakefile.
 """
@@ -258,9 +259,29 @@ def test_bench_kernels_table():
     assert set(table["kernel"]) == {"triangulate", "backproject", "dlt_calibrate"}
     np.testing.assert_allclose(table["ratio"], table["eyebench_s"] / table["peer_s"])
     assert (table["max_abs_diff"] < 1e-6).all()
-    assert table.loc[table["kernel"] == "dlt_calibrate", "n"].item() == 200 // bench.DLT_POINTS
+    dlt = table[table["kernel"] == "dlt_calibrate"]
+    assert dlt["n"].item() == 200 // bench.DLT_POINTS and dlt["points"].item() == 200
     targets = bench.check_targets(table)
     assert set(targets["kernel"]) == set(table["kernel"])
+    assert set(targets["scope"]) == {"largest n", "every n"}
+
+
+def test_bench_small_sizes_time_one_dlt_of_all_points():
+    # below DLT_POINTS points a DLT item is one trial of all the points (at least 6)
+    assert bench._dlt_items(10) == (1, 10)
+    assert bench._dlt_items(3) == (1, 6)
+    assert bench._dlt_items(300) == (3, 300)
+    table = bench.bench_kernels(np.random.default_rng(5), sizes=[10], repeats=1, log=lambda _: None)
+    assert (table["points"] == 10).all() and (table["n"] == [10, 10, 1]).all()
+    assert (table["max_abs_diff"] < 1e-6).all()
+
+
+def test_time_pair_reports_seconds_per_call():
+    calls = []
+    t_f, t_g = bench.time_pair(lambda: calls.append("f"), lambda: calls.append("g"), 3)
+    # fast calls are repeated within a run, the same number of times for both sides
+    assert calls.count("f") == calls.count("g") > 3
+    assert 0 < t_f < bench.MIN_RUN_S and 0 < t_g < bench.MIN_RUN_S
 
 
 def test_time_study_skips_without_snakefile(tmp_path):
@@ -290,7 +311,9 @@ def test_fast_dlt_blocks_and_shapes():
     assert _rel(one, ours[0]) < 1e-12
     P, ok = fast(
         paper.dlt_calibrate,
-        d["points"][:4].reshape(2, 2, 8, 3), uv[:4].reshape(2, 2, 8, 2), errors="mask"
+        d["points"][:4].reshape(2, 2, 8, 3),
+        uv[:4].reshape(2, 2, 8, 2),
+        errors="mask",
     )
     assert P.shape == (2, 2, 3, 4) and ok.shape == (2, 2) and ok.all()
 

@@ -2,7 +2,7 @@
 
 Kernels. Each kernel of eyebench is timed against a peer computing the same thing, in the same
 process, on the same data (realistic scenes of :mod:`eyebench.scenes`, exact pixels), for work
-sizes from 10^2 to 10^6 points:
+sizes from 10 to 10^6 points (a robot measures one seam of 20 to 100 points per image):
 
 - ``triangulate``: :func:`eyebench.paper.triangulate` against ``cv2.triangulatePoints`` (plus the
   division by the homogeneous coordinate), one stereo rig, N points;
@@ -10,13 +10,16 @@ sizes from 10^2 to 10^6 points:
   OpenCV route, ``cv2.undistortPoints`` with zero distortion followed by the ray-plane cut, N
   pixels;
 - ``dlt_calibrate``: :func:`eyebench.paper.dlt_calibrate` on a batch of trials of
-  :data:`DLT_POINTS` points each, one call, against a Python loop over the trials that builds each
-  trial's system of eq. (3-1) and calls ``np.linalg.lstsq``; ``n`` counts trials.
+  :data:`DLT_POINTS` points each (one trial of all the points below :data:`DLT_POINTS` points),
+  one call, against a Python loop over the trials that builds each trial's system of eq. (3-1)
+  and calls ``np.linalg.lstsq``; ``n`` counts trials, ``points`` the points processed.
 
 Every timing is the median of ``repeats`` runs after one warm-up run; eyebench and its peer are
-run alternately, so that a load change on a shared machine hits both. ``ratio`` is
-``eyebench_s / peer_s`` (below 1: eyebench is faster); ``max_abs_diff`` is the largest absolute
-difference between the two outputs (mm for points, the entries of P for the DLT).
+run alternately, so that a load change on a shared machine hits both. A run of a call that takes
+less than :data:`MIN_RUN_S` repeats it until the run lasts that long (the same count for both
+sides) and reports the time per call. ``ratio`` is ``eyebench_s / peer_s`` (below 1: eyebench is
+faster); ``max_abs_diff`` is the largest absolute difference between the two outputs (mm for
+points, the entries of P for the DLT).
 
 Study. :func:`time_study` runs ``snakemake --configfile <config>`` cold (a fresh copy of the
 workflow in a temporary directory, no ``--config`` overrides, so the user's ``results/`` is never
@@ -51,13 +54,19 @@ from eyebench._checks import (
 #: Points per trial of the batched DLT benchmark.
 DLT_POINTS = 100
 #: Work sizes (points) of the kernel benchmark.
-SIZES = (100, 1_000, 10_000, 100_000, 1_000_000)
+SIZES = (10, 30, 100, 300, 1_000, 10_000, 100_000, 1_000_000)
 #: Columns of ``kernels.csv``.
-KERNEL_COLUMNS = ["kernel", "n", "eyebench_s", "peer", "peer_s", "ratio", "max_abs_diff"]
+KERNEL_COLUMNS = [
+    "kernel", "n", "points", "eyebench_s", "peer", "peer_s", "ratio", "max_abs_diff"
+]  # fmt: skip
+#: Shortest timed run (s): calls faster than this are repeated within a run.
+MIN_RUN_S = 2e-3
 #: Columns of ``study.csv``.
 STUDY_COLUMNS = ["config", "cores", "seconds", "speedup", "jobs"]
 #: The speed targets of issue 6 at 10^6 points: ``(kernel, largest allowed ratio)``.
 TARGETS = {"triangulate": 0.5, "backproject": 1.0, "dlt_calibrate": 0.2}
+#: The target of issue 12 at every size: no kernel slower than its peer.
+EVERY_SIZE_TARGET = 1.0
 #: Files and folders of the workflow copied for a cold study run.
 WORKFLOW_FILES = ("Snakefile", "workflow", "configs", "report", "profiles")
 
@@ -158,8 +167,9 @@ def dlt_loop(points: np.ndarray, uv: np.ndarray) -> np.ndarray:
 class Kernel:
     """A kernel of eyebench, its peer and the scene they run on.
 
-    ``setup(n, rng)`` builds the data of size n; ``run`` and ``peer_run`` map that data to
-    arrays of the same shape; ``points_per_item`` converts n to points (for the throughput).
+    ``setup(size, rng)`` builds the data of a work size of ``size`` points; ``run`` and
+    ``peer_run`` map that data to arrays of the same shape; ``items(size)`` gives ``(n,
+    points)``: the items (points, or DLT trials) and the points processed at that size.
     """
 
     name: str
@@ -167,7 +177,21 @@ class Kernel:
     setup: Callable[[int, np.random.Generator], dict]
     run: Callable[[dict], np.ndarray]
     peer_run: Callable[[dict], np.ndarray]
-    points_per_item: int = 1
+    items: Callable[[int], tuple[int, int]] = lambda size: (size, size)
+
+
+def _dlt_items(size: int) -> tuple[int, int]:
+    """Trials of :data:`DLT_POINTS` points, or one trial of ``size`` (>= 6) points below that."""
+    if size < DLT_POINTS:
+        points = max(size, paper.fixed.MIN_DLT_POINTS)
+        return 1, points
+    trials = size // DLT_POINTS
+    return trials, trials * DLT_POINTS
+
+
+def _dlt_setup(size: int, rng: np.random.Generator) -> dict:
+    trials, points = _dlt_items(size)
+    return dlt_scene(trials, rng, points // trials)
 
 
 def _kernels() -> list[Kernel]:
@@ -189,10 +213,10 @@ def _kernels() -> list[Kernel]:
         Kernel(
             "dlt_calibrate",
             f"loop over trials of np.linalg.lstsq ({DLT_POINTS} points per trial)",
-            dlt_scene,
+            _dlt_setup,
             lambda d: paper.dlt_calibrate(d["points"], d["uv"]),
             lambda d: dlt_loop(d["points"], d["uv"]),
-            DLT_POINTS,
+            _dlt_items,
         ),
     ]
     return kernels
@@ -201,23 +225,31 @@ def _kernels() -> list[Kernel]:
 def time_pair(
     f: Callable[[], object], g: Callable[[], object], repeats: int
 ) -> tuple[float, float]:
-    """Median wall times (s) of ``f`` and ``g`` over ``repeats`` alternating runs, after a warm-up.
+    """Median wall times (s per call) of ``f`` and ``g`` over ``repeats`` alternating runs.
 
-    Alternating keeps a change of load on a shared machine from favouring either side.
+    One warm-up run of each comes first. Calls that take less than :data:`MIN_RUN_S` are
+    repeated within a run, the same number of times for both, so that a run lasts at least that
+    long. Alternating keeps a change of load on a shared machine from favouring either side.
     """
     if repeats < 1:
         raise ValueError(f"repeats: expected at least 1, got {repeats}")
+    t0 = time.perf_counter()
     f()
+    t1 = time.perf_counter()
     g()
+    t2 = time.perf_counter()
+    number = max(1, int(np.ceil(MIN_RUN_S / max(min(t1 - t0, t2 - t1), 1e-7))))
     tf, tg = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        f()
+        for _ in range(number):
+            f()
         t1 = time.perf_counter()
-        g()
+        for _ in range(number):
+            g()
         t2 = time.perf_counter()
-        tf.append(t1 - t0)
-        tg.append(t2 - t1)
+        tf.append((t1 - t0) / number)
+        tg.append((t2 - t1) / number)
     return float(np.median(tf)), float(np.median(tg))
 
 
@@ -236,7 +268,7 @@ def bench_kernels(
         Draws the scenes.
     sizes : sequence of int
         Work sizes in points (a DLT item is a trial of :data:`DLT_POINTS` points, so its n is
-        ``size // DLT_POINTS`` trials, at least 1).
+        ``size // DLT_POINTS`` trials; below :data:`DLT_POINTS`, one trial of ``size`` points).
     repeats : int
         Timed runs per measurement (the median is kept), >= 1; one warm-up run comes first.
     kernels : sequence of str or None
@@ -252,8 +284,8 @@ def bench_kernels(
         if kernels is not None and kernel.name not in kernels:
             continue
         for size in sizes:
-            n = max(1, int(size) // kernel.points_per_item)
-            data = kernel.setup(n, rng)
+            n, points = kernel.items(int(size))
+            data = kernel.setup(int(size), rng)
             ours, theirs = kernel.run(data), kernel.peer_run(data)
             diff = float(np.max(np.abs(np.asarray(ours) - np.asarray(theirs))))
             t_ours, t_peer = time_pair(
@@ -261,50 +293,88 @@ def bench_kernels(
                 functools.partial(kernel.peer_run, data),
                 repeats,
             )
-            rows.append([kernel.name, n, t_ours, kernel.peer, t_peer, t_ours / t_peer, diff])
+            rows.append(
+                [kernel.name, n, points, t_ours, kernel.peer, t_peer, t_ours / t_peer, diff]
+            )
             log(
-                f"{kernel.name:>24} n={n:>8}  eyebench {t_ours:9.4f} s  peer {t_peer:9.4f} s  "
-                f"ratio {t_ours / t_peer:6.3f}  max|diff| {diff:.2e}"
+                f"{kernel.name:>24} n={n:>8} points={points:>8}  eyebench {t_ours:.3e} s  "
+                f"peer {t_peer:.3e} s  ratio {t_ours / t_peer:6.3f}  max|diff| {diff:.2e}"
             )
     return pd.DataFrame(rows, columns=KERNEL_COLUMNS)
 
 
 def check_targets(table: pd.DataFrame) -> pd.DataFrame:
-    """The issue's speed targets at the largest n of each kernel: kernel, ratio, target, met."""
+    """The speed targets: issue 6's at the largest n, issue 12's (ratio <= 1) at every n.
+
+    Returns one row per (kernel, target): ``kernel, scope, n, ratio, target, met``, where
+    ``scope`` is "largest n" (``n`` that size) or "every n" (``n`` the size of the worst ratio).
+    """
     rows = []
     for name, limit in TARGETS.items():
         sub = table[table["kernel"] == name]
         if len(sub):
             last = sub.loc[sub["n"].idxmax()]
             rows.append(
-                [name, int(last["n"]), float(last["ratio"]), limit, bool(last["ratio"] <= limit)]
+                [
+                    name,
+                    "largest n",
+                    int(last["n"]),
+                    float(last["ratio"]),
+                    limit,
+                    bool(last["ratio"] <= limit),
+                ]
             )
-    return pd.DataFrame(rows, columns=["kernel", "n", "ratio", "target", "met"])
+            worst = sub.loc[sub["ratio"].idxmax()]
+            rows.append(
+                [
+                    name,
+                    "every n",
+                    int(worst["n"]),
+                    float(worst["ratio"]),
+                    EVERY_SIZE_TARGET,
+                    bool(worst["ratio"] <= EVERY_SIZE_TARGET),
+                ]
+            )
+    return pd.DataFrame(rows, columns=["kernel", "scope", "n", "ratio", "target", "met"])
 
 
 def plot_throughput(table: pd.DataFrame, path: Path) -> None:
-    """Throughput (points per second) against the points processed, log-log.
+    """Throughput (points per second) against the points processed, log-log; and the ratio.
 
-    One panel per kernel, eyebench and its peer.
+    Top row: one panel per kernel, eyebench and its peer. Bottom row: eyebench's time over the
+    peer's at each size, with the line of parity (1.0: the target of issue 12 at every size).
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    points_per_item = {k.name: k.points_per_item for k in _kernels()}
     names = list(dict.fromkeys(table["kernel"]))
-    fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 3.8), squeeze=False)
-    for ax, name in zip(axes[0], names, strict=True):
-        sub = table[table["kernel"] == name].sort_values("n")
-        work = sub["n"].to_numpy() * points_per_item[name]
+    fig, axes = plt.subplots(
+        2,
+        len(names),
+        figsize=(4.8 * len(names), 6.6),
+        squeeze=False,
+        sharex="col",
+        gridspec_kw={"height_ratios": [3, 2]},
+    )
+    for col, name in enumerate(names):
+        ax, rax = axes[0, col], axes[1, col]
+        sub = table[table["kernel"] == name].sort_values("points")
+        work = sub["points"].to_numpy()
         ax.loglog(work, work / sub["eyebench_s"], "o-", label=f"eyebench {name}")
         ax.loglog(work, work / sub["peer_s"], "s--", label=sub["peer"].iloc[0])
         ax.set_title(name)
-        ax.set_xlabel("points processed")
         ax.set_ylabel("points per second")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
+        rax.semilogx(work, sub["ratio"], "o-", color="C2")
+        rax.axhline(EVERY_SIZE_TARGET, color="k", lw=0.8, ls=":", label="parity (target)")
+        rax.set_xlabel("points processed")
+        rax.set_ylabel("eyebench time / peer time")
+        rax.set_ylim(0.0, max(2.0, float(sub["ratio"].max()) * 1.1))
+        rax.grid(True, which="both", alpha=0.3)
+        rax.legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -439,7 +509,7 @@ def main(argv: Sequence[str] | None = None, reexec: bool = False) -> int:
         type=int,
         nargs="+",
         default=list(SIZES),
-        help="work sizes in points (default 10^2 .. 10^6)",
+        help="work sizes in points (default 10 .. 10^6)",
     )
     parser.add_argument("--repeats", type=int, default=5, help="timed runs per point (median kept)")
     parser.add_argument("--seed", type=int, default=20260601, help="seed of the benchmark scenes")
