@@ -193,6 +193,10 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
         )
     flat_points = points.reshape(-1, n, 3)
     flat_uv = uv.reshape(-1, n, 2)
+    if flat_points.shape[0] == 1 and errors == "raise":  # one calibration: no batch bookkeeping
+        P, failures = dlt_equations(flat_points[0], flat_uv[0])
+        if not any(failures):
+            return P.reshape(*batch, 3, 4)
     if flat_points.shape[0] <= SMALL_TRIALS:
         P, masks = _dlt_readable(flat_points, flat_uv)
     else:
