@@ -61,6 +61,10 @@ KERNEL_COLUMNS = [
 ]  # fmt: skip
 #: Shortest timed run (s): calls faster than this are repeated within a run.
 MIN_RUN_S = 2e-3
+#: Timed runs of a fast pair are added beyond ``repeats`` until they take about this long (s),
+#: up to :data:`MAX_REPEATS`: on a shared machine the median of a few 2 ms runs still scatters.
+SMALL_TOTAL_S = 0.3
+MAX_REPEATS = 51
 #: Columns of ``study.csv``.
 STUDY_COLUMNS = ["config", "cores", "seconds", "speedup", "jobs"]
 #: The speed targets of issue 6 at 10^6 points: ``(kernel, largest allowed ratio)``.
@@ -229,7 +233,9 @@ def time_pair(
 
     One warm-up run of each comes first. Calls that take less than :data:`MIN_RUN_S` are
     repeated within a run, the same number of times for both, so that a run lasts at least that
-    long. Alternating keeps a change of load on a shared machine from favouring either side.
+    long; pairs of fast runs are repeated more than ``repeats`` times, until they take about
+    :data:`SMALL_TOTAL_S` (at most :data:`MAX_REPEATS` runs). Alternating keeps a change of
+    load on a shared machine from favouring either side.
     """
     if repeats < 1:
         raise ValueError(f"repeats: expected at least 1, got {repeats}")
@@ -239,8 +245,10 @@ def time_pair(
     g()
     t2 = time.perf_counter()
     number = max(1, int(np.ceil(MIN_RUN_S / max(min(t1 - t0, t2 - t1), 1e-7))))
+    pair_s = number * max(t2 - t0, 1e-7)
+    runs = max(repeats, min(MAX_REPEATS, int(SMALL_TOTAL_S / pair_s)))
     tf, tg = [], []
-    for _ in range(repeats):
+    for _ in range(runs):
         t0 = time.perf_counter()
         for _ in range(number):
             f()
@@ -368,11 +376,12 @@ def plot_throughput(table: pd.DataFrame, path: Path) -> None:
         ax.set_ylabel("points per second")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-        rax.semilogx(work, sub["ratio"], "o-", color="C2")
+        rax.loglog(work, sub["ratio"], "o-", color="C2", label="eyebench / peer")
         rax.axhline(EVERY_SIZE_TARGET, color="k", lw=0.8, ls=":", label="parity (target)")
         rax.set_xlabel("points processed")
         rax.set_ylabel("eyebench time / peer time")
-        rax.set_ylim(0.0, max(2.0, float(sub["ratio"].max()) * 1.1))
+        low, high = float(sub["ratio"].min()), float(sub["ratio"].max())
+        rax.set_ylim(min(0.1, low / 1.5), max(2.0, high * 1.5))
         rax.grid(True, which="both", alpha=0.3)
         rax.legend(fontsize=7)
     fig.tight_layout()

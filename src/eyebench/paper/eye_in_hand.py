@@ -512,7 +512,7 @@ def corrected_ray_cut(A: np.ndarray, lens: np.ndarray, uv: np.ndarray, k: int, v
     t = (value - lens[k]) / d[:, k]  # the ray meets the plane axis_k = value at t
     X = lens + t[:, None] * d
     X[:, k] = value
-    parallel = d[:, k] ** 2 <= PARALLEL_TOL**2 * np.einsum("ij,ij->i", d, d)
+    parallel = d[:, k] ** 2 <= PARALLEL_TOL**2 * np.add.reduce(d * d, axis=1)
     return X, parallel, ~parallel & ~(t > 0)
 
 

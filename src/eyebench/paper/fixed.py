@@ -24,6 +24,7 @@ and :data:`SMALL_TRIALS`, were chosen by measurement (``docs/performance.md``).
 
 from __future__ import annotations
 
+import math
 from typing import Literal, overload
 
 import numpy as np
@@ -93,24 +94,28 @@ def dlt_equations(points: np.ndarray, uv: np.ndarray):
     n = points.shape[0]
     xp, yp = uv[:, 0:1], uv[:, 1:2]  # the paper's x', y'
     # (3-1) with t eliminated and a34 = 1, one row per equation, [A | b] (erratum E5: the
-    # first equation has "a32 y x'" and "a33 z x'"); unknowns a11 .. a14, a21 .. a24, a31 .. a33
+    # first equation has "a32 y x'" and "a33 z x'"):
     #   a11 x + a12 y + a13 z + a14 - a31 x x' - a32 y x' - a33 z x' = a34 x'
     #   a21 x + a22 y + a23 z + a24 - a31 x y' - a32 y y' - a33 z y' = a34 y'
+    # with the unknowns in the order a14 a11 a12 a13, a24 a21 a22 a23, a31 a32 a33 (the constant
+    # column first, so that R[1:4, 1:4] below is the R of the centred points)
     Ab = np.zeros((2 * n, 12))
-    Ab[:n, 0:3], Ab[:n, 3], Ab[:n, 8:11], Ab[:n, 11:] = points, 1.0, -xp * points, xp
-    Ab[n:, 4:7], Ab[n:, 7], Ab[n:, 8:11], Ab[n:, 11:] = points, 1.0, -yp * points, yp
+    Ab[:n, 0], Ab[:n, 1:4], Ab[:n, 8:11], Ab[:n, 11:] = 1.0, points, -xp * points, xp
+    Ab[n:, 4], Ab[n:, 5:8], Ab[n:, 8:11], Ab[n:, 11:] = 1.0, points, -yp * points, yp
     # "given at least six points the matrix is determined": least squares, by a Householder QR
     # [A | b] = Q [R | c], then R a = c (LAPACK's dgeqrf and dtrtrs: numpy's qr and solve cost
     # several times more on one small matrix)
     QR = lapack.dgeqrf(Ab)[0]
     R, c = QR[:11, :11], QR[:11, 11]
     diag = np.abs(R.diagonal())
-    rank_deficient = bool(diag.min() <= RANK_TOL * diag.max())
-    sv = lapack.dgesdd(points - np.add.reduce(points, axis=0) / n, compute_uv=0)[1]
-    coplanar = bool(sv[2] <= COPLANAR_TOL * sv[0])
+    rank_deficient = diag.min() <= RANK_TOL * diag.max()
+    # the columns 1, x, y, z of the first equations: R[1:4, 1:4] is the R of the points less
+    # their mean, with the same singular values
+    sv = lapack.dgesdd(np.triu(R[1:4, 1:4]), compute_uv=0)[1]
+    coplanar = sv[2] <= COPLANAR_TOL * sv[0]
     bad = coplanar or rank_deficient
     a = np.zeros(11) if bad else lapack.dtrtrs(R, c)[0]
-    P = np.append(a, 1.0).reshape(3, 4)
+    P = np.append(a.take(_DLT_UNKNOWNS), 1.0).reshape(3, 4)
     # t = a31 x + a32 y + a33 z + a34, the depth of each point in units of the origin's depth;
     # the largest |t| bounds the median, so the median is only needed when it is large
     depth = np.abs(points @ P[2, :3] + 1.0)
@@ -120,7 +125,11 @@ def dlt_equations(points: np.ndarray, uv: np.ndarray):
         and np.median(depth) * ORIGIN_DEPTH_TOL >= 1.0
     )
     overflow = not (bad or origin_on_plane) and not np.isfinite(P).all()
-    return P, (coplanar, rank_deficient, bool(origin_on_plane), bool(overflow))
+    return P, (bool(coplanar), bool(rank_deficient), bool(origin_on_plane), bool(overflow))
+
+
+# a11 .. a14, a21 .. a24, a31 .. a33 in the order of the unknowns of dlt_equations' system
+_DLT_UNKNOWNS = np.array([1, 2, 3, 0, 5, 6, 7, 4, 8, 9, 10])
 
 
 def _dlt_readable(points: np.ndarray, uv: np.ndarray):
@@ -357,10 +366,12 @@ def triangulation_equations(A: np.ndarray, B: np.ndarray, uv1: np.ndarray, uv2: 
 
 def _orientation(P: np.ndarray) -> float:
     """The sign of ``det P[:, :3]`` (+1, -1 or 0), from the scaled 3x3 expansion."""
-    rows = P.tolist()
-    m = max(abs(x) for row in rows for x in row[:3]) or 1.0
-    (a, b, c, _), (d, e, f, _), (g, h, i, _) = ([x / m for x in row] for row in rows)
+    (a, b, c, _), (d, e, f, _), (g, h, i, _) = P.tolist()
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if not math.isfinite(det) or abs(det) < 1e-200:  # scaled when the products over/underflow
+        m = max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f), abs(g), abs(h), abs(i)) or 1.0
+        a, b, c, d, e, f, g, h, i = (x / m for x in (a, b, c, d, e, f, g, h, i))
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     return float(det > 0) - float(det < 0)
 
 
