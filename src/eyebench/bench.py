@@ -356,6 +356,7 @@ def plot_throughput(table: pd.DataFrame, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     names = list(dict.fromkeys(table["kernel"]))
     fig, axes = plt.subplots(
@@ -382,6 +383,8 @@ def plot_throughput(table: pd.DataFrame, path: Path) -> None:
         rax.set_ylabel("eyebench time / peer time")
         low, high = float(sub["ratio"].min()), float(sub["ratio"].max())
         rax.set_ylim(min(0.1, low / 1.5), max(2.0, high * 1.5))
+        rax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        rax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         rax.grid(True, which="both", alpha=0.3)
         rax.legend(fontsize=7)
     fig.tight_layout()
