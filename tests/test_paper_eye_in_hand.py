@@ -329,3 +329,42 @@ def test_property_project_backproject_round_trip(theta, phi, psi, lens, u, v, de
     k = int(np.argmax(np.abs(d)))  # cut the ray with its best-conditioned plane
     got = paper.backproject(cam, [[u, v]], "xyz"[k], X[0, k], "corrected")
     np.testing.assert_allclose(got, X, atol=1e-9 * (np.abs(X).max() + 1))
+
+
+def test_frame_converter_round_trip_and_opencv_pose():
+    # cv_from_paper_pose is the one paper -> OpenCV converter: it maps the paper's optical axis
+    # (+Y) to OpenCV's z, and paper_from_cv_pose undoes it, for a batch of poses
+    rng = np.random.default_rng(7)
+    cams = [
+        paper.PaperCamera(*rng.uniform(-1, 1, 3), tuple(rng.uniform(-500, 500, 3)), 16.0, 90.0,
+                          -95.0, 320.0, 240.0)
+        for _ in range(5)
+    ]  # fmt: skip
+    T = np.stack([c.cam2base for c in cams])
+    T_cv = paper.cv_from_paper_pose(T)
+    np.testing.assert_allclose(T_cv[:, :3, 2], T[:, :3, 1], atol=1e-15)  # optical axes
+    np.testing.assert_allclose(T_cv[:, :3, 1], -T[:, :3, 2], atol=1e-15)  # image down
+    np.testing.assert_array_equal(T_cv[:, :, 3], T[:, :, 3])
+    np.testing.assert_allclose(paper.paper_from_cv_pose(T_cv), T, atol=1e-15)
+    for c, t in zip(cams, T_cv, strict=True):
+        np.testing.assert_array_equal(paper.opencv_from_paper(c)[1], t)
+    with pytest.raises(ValueError, match=r"T_paper: expected shape \(\.\.\., 4, 4\)"):
+        paper.cv_from_paper_pose(np.eye(3))
+
+
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+def test_printed_line_cut_is_eqs_2_3_to_2_8(axis):
+    # x = z x0 / z0, y = z y0 / z0 (2-3, 2-4) and the other two pairs; value 0: the image point
+    from eyebench.paper import eye_in_hand
+
+    rng = np.random.default_rng(8)
+    p0 = rng.uniform(-500.0, 500.0, (6, 3))
+    k = "xyz".index(axis)
+    value = np.array([120.0, -40.0, 0.0, 7.0, 0.0, 300.0])
+    X, undefined = eye_in_hand.printed_line_cut(p0, k, value)
+    assert not undefined.any()
+    for i in range(6):
+        expect = p0[i] if value[i] == 0 else value[i] / p0[i, k] * p0[i]
+        expect = expect.copy()
+        expect[k] = value[i]
+        np.testing.assert_allclose(X[i], expect, rtol=1e-15)

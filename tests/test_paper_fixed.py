@@ -200,3 +200,77 @@ def test_triangulate_bad_input():
         paper.triangulate(P, P[:, :3], np.zeros((2, 2)), np.zeros((2, 2)))
     with pytest.raises(ValueError, match="row counts differ"):
         paper.triangulate(P, P, np.zeros((2, 2)), np.zeros((3, 2)))
+
+
+def test_errors_overloads_give_the_return_types():
+    # the typed overloads of errors= (for type checkers): "raise" -> ndarray, "mask" -> tuple
+    import typing
+
+    for fn in (paper.dlt_calibrate, paper.triangulate, paper.locate_with_known):
+        hints = [typing.get_type_hints(o) for o in typing.get_overloads(fn)]
+        assert [h["errors"] for h in hints] == [
+            typing.Literal["raise"],
+            typing.Literal["mask"],
+        ], fn.__name__
+        assert hints[0]["return"] is np.ndarray
+        assert hints[1]["return"] == tuple[np.ndarray, np.ndarray]
+
+
+def test_dlt_equations_are_the_least_squares_of_eq_3_1():
+    # the readable form against numpy's lstsq of the system typed row by row (as in the paper)
+    from eyebench.paper import fixed
+
+    rng = np.random.default_rng(41)
+    cam = fixed_camera()
+    X = rig(rng, 25)
+    uv = paper.project(cam, X) + rng.normal(0, 0.5, (25, 2))
+    P, failures = fixed.dlt_equations(X, uv)
+    assert failures == (False, False, False, False)
+    A, b = [], []
+    for (x, y, z), (xp, yp) in zip(X, uv, strict=True):
+        A.append([x, y, z, 1, 0, 0, 0, 0, -x * xp, -y * xp, -z * xp])
+        A.append([0, 0, 0, 0, x, y, z, 1, -x * yp, -y * yp, -z * yp])
+        b += [xp, yp]
+    a = np.linalg.lstsq(np.array(A), np.array(b), rcond=None)[0]
+    # raw mm and px coordinates: cond(A) ~ 1e7, so two backward-stable solvers (QR here, SVD in
+    # lstsq) agree per entry to ~cond * eps ~ 1e-9; 1e-8 as in test_dlt_batched_equals_unbatched
+    np.testing.assert_allclose(P.ravel()[:11], a, rtol=1e-8)
+    assert P[2, 3] == 1.0
+
+
+def test_triangulation_equations_are_the_least_squares_of_eq_3_2():
+    from eyebench.paper import fixed
+
+    rng = np.random.default_rng(42)
+    c1 = fixed_camera(theta=0.3, lens=(-400.0, -1500.0, 900.0))
+    c2 = fixed_camera(theta=-0.3, lens=(500.0, -1500.0, 900.0))
+    X = rig(rng, 15)
+    A, B = paper.projection_matrix(c1), paper.projection_matrix(c2)
+    uv1 = paper.project(c1, X) + rng.normal(0, 1, (15, 2))
+    uv2 = paper.project(c2, X) + rng.normal(0, 1, (15, 2))
+    V, parallel = fixed.triangulation_equations(A, B, uv1, uv2)
+    assert not parallel.any()
+    for i in range(15):
+        (x1, y1), (x2, y2) = uv1[i], uv2[i]
+        M = np.array([A[0, :3] - A[2, :3] * x1, A[1, :3] - A[2, :3] * y1,
+                      B[0, :3] - B[2, :3] * x2, B[1, :3] - B[2, :3] * y2])  # fmt: skip
+        F = np.array([A[2, 3] * x1 - A[0, 3], A[2, 3] * y1 - A[1, 3],
+                      B[2, 3] * x2 - B[0, 3], B[2, 3] * y2 - B[1, 3]])  # fmt: skip
+        np.testing.assert_allclose(V[i], np.linalg.lstsq(M, F, rcond=None)[0], rtol=1e-9)
+
+
+def test_each_fact_once_in_the_source():
+    # issue 12: one paper-to-OpenCV frame matrix and one MIN_DLT_POINTS in the package
+    from pathlib import Path
+
+    import eyebench
+
+    sources = [p.read_text() for p in Path(eyebench.__file__).parent.rglob("*.py")]
+    frame = "[[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]"
+    assert sum(s.count(frame) for s in sources) == 1
+    assert sum(s.count("\nMIN_DLT_POINTS = ") for s in sources) == 1
+    from eyebench import baselines, bounds, handeye
+
+    assert baselines.dlt.MIN_DLT_POINTS is paper.fixed.MIN_DLT_POINTS is bounds.MIN_DLT_POINTS
+    assert handeye.cv_from_paper_pose is paper.cv_from_paper_pose
+    assert handeye.paper_from_cv_pose is paper.paper_from_cv_pose
