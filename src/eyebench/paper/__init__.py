@@ -7,6 +7,12 @@ point (2-2) and the base coordinates of a point with one known coordinate (2-3)-
 Section 3, fixed camera (:mod:`eyebench.paper.fixed`): the 11-parameter DLT (3-1), location
 from one image with one known coordinate, and two-image triangulation (3-2).
 
+Each public function shows its equation in plain numpy with the equation number (the readable
+forms ``fixed.dlt_equations``, ``fixed.triangulation_equations``,
+``eye_in_hand.printed_line_cut`` and ``eye_in_hand.corrected_ray_cut``) and solves small inputs
+with it; large inputs go to the private fast kernels of ``eyebench.paper._kernels``, tested
+equal to the readable forms.
+
 Conventions: ``docs/conventions.md`` and the docstring of :mod:`eyebench.paper.eye_in_hand`.
 Errata: ``docs/paper-errata.md`` and :mod:`eyebench.paper.errata`.
 """

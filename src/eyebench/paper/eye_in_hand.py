@@ -24,6 +24,16 @@ image point, with the paper's separate cases for a known coordinate equal to zer
 ``variant="corrected"`` is the ray from the lens through the image point. See
 ``docs/paper-errata.md`` for each erratum, the condition under which the variants agree, and
 the closed form of their difference.
+
+How to read the back-projection
+-------------------------------
+:func:`printed_line_cut` is eqs. (2-2)-(2-8) line by line, axis by axis, and
+:func:`corrected_ray_cut` the corrected ray, both in plain numpy. :func:`backproject` uses them
+up to :data:`SMALL_PIXELS` pixels (one robot image); for more pixels the corrected variant takes
+the kernels of :mod:`eyebench.paper._kernels` (the cut as one homography of the pixel), which
+compute the same numbers (tested to 1e-9 with identical failure masks,
+``tests/test_kernels_batched.py``). The frame change to OpenCV's camera is written once,
+:data:`PAPER_CAM_FROM_CV`, and applied by :func:`cv_from_paper_pose` / :func:`paper_from_cv_pose`.
 """
 
 from __future__ import annotations
