@@ -31,6 +31,8 @@ $(STAMP): pyproject.toml constraints.txt
 	@touch $(STAMP)
 
 report: $(STAMP)
+	@# delete truncated or corrupt intermediate files (checksum mismatch), so that this run rebuilds them
+	$(BIN)/python -m eyebench.workflow repair results
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) --printshellcmds
 	$(BIN)/snakemake --configfile $(CONFIG) --cores 1 --report results/report.html
 	@echo "report: results/report.html"

@@ -14,7 +14,6 @@ include: "workflow/rules/methods.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
-include: "workflow/rules/handeye.smk"
 
 
 rule all:

@@ -28,8 +28,8 @@ from eyebench.handeye import (
     rms_flagged,
     rotation_spread,
 )
-from eyebench.handeye import study as he_study
-from eyebench.handeye.budget import BUDGETS, budget_figure, budget_table
+from eyebench.handeye.budget import BUDGETS, budget_table
+from eyebench.study import handeye as he_study
 from eyebench.study.tidy import COLUMNS, check_frame
 
 ROWS, COLS, SQUARE = 8, 11, 8.0
@@ -343,6 +343,8 @@ def test_budget_table_shares_from_known_values(tmp_path):
     assert table.loc[("noise", "handeye"), "rss_mm"] == pytest.approx(np.sqrt(noise_sum))
     assert table.loc[("paper", "printed"), "share"] == pytest.approx(100.0 / (noise_sum + 100.25))
     assert (table["n"] == 3).all() and (table["n_failed"] == 1).all()
+    from eyebench.study.figures import budget_figure
+
     path = tmp_path / "budget.png"
     budget_figure(table.reset_index(), path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

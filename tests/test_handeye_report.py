@@ -1,4 +1,8 @@
-"""Tests of the handeye report products: method summary, findings, budget files, figures."""
+"""Tests of the handeye study's report products: method summary, findings, budget, figures.
+
+They read the study's summary table (the bootstrap summary of every study) and its budget
+table, as the workflow does.
+"""
 
 from __future__ import annotations
 
@@ -6,17 +10,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eyebench.handeye import METHODS
-from eyebench.handeye import study as he_study
-from eyebench.handeye.report import (
-    findings_lines,
-    method_summary,
-    write_budget,
-    write_findings,
-    write_method_figures,
+from eyebench.handeye import METHODS, budget_table
+from eyebench.study import handeye as he_study
+from eyebench.study.aggregate import summarize_tidy
+from eyebench.study.budget import budget_tables
+from eyebench.study.figures import handeye_figures
+from eyebench.study.findings import (
+    _jitter_lines,
+    _which_method_lines,
+    handeye_lines,
+    handeye_method_summary,
 )
 from eyebench.study.seeds import job_seed
-from eyebench.study.tidy import write_tidy
+from eyebench.study.tidy import write_checksum, write_csv, write_tidy
 
 SECTION = {
     "trials": 3,
@@ -60,8 +66,18 @@ def tidy() -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def test_method_summary_counts_failures_and_takes_medians(tidy):
-    s = method_summary(tidy)
+@pytest.fixture(scope="module")
+def summary(tidy) -> pd.DataFrame:
+    return summarize_tidy(tidy, 20, 0.95, 1)
+
+
+def findings_lines(tidy, summary, nominal):
+    budget = budget_table(tidy) if "budget" in set(tidy["sweep"]) else None
+    return handeye_lines(summary, nominal, budget)
+
+
+def test_method_summary_counts_failures_and_takes_medians(tidy, summary):
+    s = handeye_method_summary(summary)
     assert set(s["method"]) == set(METHODS)
     assert (s["n"] == SECTION["trials"]).all()
     tsai = s[(s["sweep"] == "rot_spread_deg") & (s["method"] == "TSAI")].set_index("x")
@@ -81,8 +97,8 @@ def test_method_summary_counts_failures_and_takes_medians(tidy):
     assert np.isfinite(s.loc[s["sweep"] == "budget", "seam_mm"]).all()
 
 
-def test_findings_name_the_methods_and_numbers(tidy):
-    lines = findings_lines(tidy, SECTION["nominal"])
+def test_findings_name_the_methods_and_numbers(tidy, summary):
+    lines = findings_lines(tidy, summary, SECTION["nominal"])
     text = "\n".join(lines)
     for method in METHODS:
         assert method in text
@@ -91,30 +107,28 @@ def test_findings_name_the_methods_and_numbers(tidy):
     assert not any("nan" in line for line in lines)
 
 
-def test_report_files(tidy, tmp_path):
+def test_report_files(tidy, summary, tmp_path):
     path = tmp_path / "handeye.parquet"
     write_tidy(tidy, path, sidecar=False)
-    table = write_budget(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
+    table = budget_tables(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
     assert set(table["budget"]) == {"paper", "noise", "psi0"}
     back = pd.read_csv(tmp_path / "b.csv")
     assert len(back) == len(table)
     assert "<table" in (tmp_path / "b.html").read_text()
     assert (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"
-    written = write_method_figures(path, tmp_path / "figs")
-    assert sorted(p.rsplit("/", 1)[-1] for p in written) == [
+    csv = tmp_path / "handeye.csv"
+    write_csv(summary, csv)
+    write_checksum(csv)
+    handeye_figures(csv, list(SECTION["sweeps"]), tmp_path / "figs")
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [
         "jitter_mm.png",
         "n_poses.png",
         "rot_spread_deg.png",
     ]
-    text = write_findings(path, tmp_path / "f.rst", SECTION["nominal"])
-    assert text.startswith("Eye-in-hand end to end")
-    assert (tmp_path / "f.rst").read_text() == text
 
 
 def test_which_method_is_computed_from_the_summary():
     """The ranking, the ratios and the failure-free spreads come from the numbers, not text."""
-    from eyebench.handeye.report import _which_method_lines
-
     nom = pd.DataFrame(
         {"seam_mm": [0.5, 0.25, 1.0, 0.3], "failure_rate": [0.0, 0.0, 0.0, 0.5]},
         index=pd.Index(["PARK", "SHAH", "LI", "TSAI"], name="method"),
@@ -137,8 +151,6 @@ def test_which_method_is_computed_from_the_summary():
 
 
 def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers():
-    from eyebench.handeye.report import _jitter_lines
-
     rows = []
     for x, errs in {0.0: [1.0, 1.2, 50.0, 80.0], 30.0: [1.0, 1.1, 2.0, 40.0]}.items():
         for m, e in zip(["PARK", "SHAH", "ANDREFF", "LI"], errs, strict=True):
@@ -157,12 +169,17 @@ def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers()
 def test_the_report_copes_with_a_method_subset(tidy, tmp_path):
     """Rows of a few methods only (config handeye.methods): findings, budget and figures."""
     part = tidy[tidy["method"].isin(["SHAH", "LI", "oracle", "calibration"])]
-    lines = findings_lines(part, SECTION["nominal"])
+    part_summary = summarize_tidy(part, 20, 0.95, 1)
+    lines = findings_lines(part, part_summary, SECTION["nominal"])
     text = "\n".join(lines)
     assert "SHAH" in text and "PARK" not in text and "TSAI" not in text
     assert not any("nan" in line for line in lines)
     path = tmp_path / "handeye.parquet"
     write_tidy(part, path, sidecar=False)
-    table = write_budget(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
+    table = budget_tables(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
     assert set(table["method"]) == {"SHAH", "LI", "oracle"}
-    assert write_method_figures(path, tmp_path / "figs")
+    csv = tmp_path / "handeye.csv"
+    write_csv(part_summary, csv)
+    write_checksum(csv)
+    handeye_figures(csv, list(SECTION["sweeps"]), tmp_path / "figs")
+    assert len(list((tmp_path / "figs").iterdir())) == 3

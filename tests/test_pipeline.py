@@ -19,6 +19,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from eyebench.study import plan, registry
+
 ROOT = Path(__file__).resolve().parents[1]
 EXPECTED = ROOT / "tests" / "expected" / "smoke_headline.json"
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -38,6 +40,8 @@ HEADLINE_STATS = [
 KEY = ["study", "sweep", "x", "method", "variant", "metric"]
 # biased by construction even without noise: the printed line through the base origin, psi = 0
 NOT_EXACT = {("paper", "printed"), ("paper", "corrected_psi0")}
+# the studies with the generic sweep figures: every metric at every sweep point
+GENERIC = [s.name for s in registry.monte_carlo_studies() if s.figures == registry.SWEEP_FIGURES]
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
 
@@ -96,7 +100,7 @@ def test_headline_matches_expected(smoke):
 
 def test_noise_free_rows_are_exact(smoke):
     checked = 0
-    for study in ("eye_in_hand", "dlt", "locate", "triangulation"):
+    for study in GENERIC:
         s = pd.read_csv(
             smoke / "results" / "tables" / f"{study}.csv", keep_default_na=False, na_values=[""]
         )
@@ -115,7 +119,7 @@ def test_noise_free_rows_are_exact(smoke):
 def test_tidy_tables_keep_the_contract(smoke):
     from eyebench.study.tidy import read_provenance, read_tidy
 
-    for study in ("eye_in_hand", "dlt", "locate", "triangulation"):
+    for study in GENERIC:
         path = smoke / "results" / "tidy" / f"{study}.parquet"
         df = read_tidy(path)
         section = __import__("yaml").safe_load((smoke / "configs" / "smoke.yaml").read_text())[
@@ -144,15 +148,7 @@ def test_every_table_carries_a_provenance_record(smoke):
         assert len(prov["code_sha256"]) == 64 and prov["eyebench_version"], csv.name
         assert prov["dependencies"]["opencv-python-headless"], csv.name
     headline = json.loads((smoke / "results" / "tables" / "headline.provenance.json").read_text())
-    assert headline["config_keys"] == [
-        "base_seed",
-        "bootstrap",
-        "dlt",
-        "eye_in_hand",
-        "handeye",
-        "locate",
-        "triangulation",
-    ]
+    assert headline["config_keys"] == ["base_seed", "bootstrap", *sorted(plan.MC_STUDIES)]
 
 
 def test_figures_and_report_inputs_exist(smoke):
@@ -185,7 +181,7 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_pa
     smoke_cfg = yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text())
     default = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
     narrow = {}
-    for study in ("eye_in_hand", "dlt", "locate", "triangulation", "handeye"):
+    for study in plan.MC_STUDIES:
         sweep = default[study]["headline"]["sweep"]
         narrow[study] = {"sweeps": {sweep: smoke_cfg[study]["sweeps"][sweep]}}
     (work / "configs" / "narrow.yaml").write_text(yaml.safe_dump(narrow))

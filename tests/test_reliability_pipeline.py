@@ -15,10 +15,12 @@ Issue 7 asks for (section "Determinism and resumption"):
   aggregated;
 - aggregation refuses to mix results of different configs or code versions.
 
-Every intermediate parquet file has a checksum file (``<file>.sha256``): the workflow deletes
-(and so rebuilds) a damaged one before it builds its DAG, and every read verifies it. Tests of
-requirements the pipeline does not meet yet would be strict xfails naming what is missing;
-there are none left.
+Every intermediate parquet file has a checksum file (``<file>.sha256``): every read verifies it,
+Snakemake lists a damaged file while it reads the workflow (changing nothing on disk), and the
+one documented command ``python -m eyebench.workflow repair`` (which ``make report`` runs
+before Snakemake) deletes it, so that the next run rebuilds it.
+Tests of requirements the pipeline does not meet yet would be strict xfails naming what is
+missing; there are none left.
 """
 
 import io
@@ -120,6 +122,17 @@ def run(
         text=True,
         timeout=RUN_TIMEOUT,
         env=env,
+    )
+
+
+def repair(work: Path) -> subprocess.CompletedProcess:
+    """``python -m eyebench.workflow repair`` in ``work``, as ``make report`` runs it."""
+    return subprocess.run(
+        [sys.executable, "-m", "eyebench.workflow", "repair"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=RUN_TIMEOUT,
     )
 
 
@@ -321,7 +334,8 @@ def _clone(baseline, dst: Path) -> Path:
     ["truncated", "corrupted", "no-checksum", "truncated-tidy-table", "truncated-summary-table"],
 )
 def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
-    """A damaged chunk (or tidy table) is deleted at DAG time, with a warning, and rebuilt."""
+    """A damaged chunk (or tidy or summary table): a run refuses it, naming it and the repair
+    command; after ``python -m eyebench.workflow repair`` a run rebuilds it."""
     work = _clone(baseline, tmp_path / "damaged")
     victim = {"truncated-tidy-table": work / TABLES[0], "truncated-summary-table": work / TABLES[3]}
     victim = victim.get(damage, chunk_files(work)[1])
@@ -333,8 +347,17 @@ def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
     else:  # killed between the chunk and its checksum file
         tidy.checksum_path(victim).unlink()
     res = run(work)
-    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    assert f"{victim.relative_to(work)}: " in res.stderr and "rebuilt" in res.stderr
+    name = str(victim.relative_to(work))
+    assert f"WARNING {name}: " in res.stderr and "eyebench.workflow repair" in res.stderr
+    if res.returncode != 0:  # a reader refused it, naming it and the command that repairs it
+        logs = "".join(p.read_text() for p in (work / "logs").rglob("*.log"))
+        assert f"{name}: " in logs and "eyebench.workflow repair" in logs
+    still = tidy.checksum_problem(victim) not in (None, "missing")
+    assert still or damage == "no-checksum"  # a missing checksum file is a missing output
+    fixed = repair(work)
+    assert fixed.returncode == 0, fixed.stderr[-3000:]
+    assert (f"{name}: " in fixed.stderr) == still, fixed.stderr[-3000:]
+    run_ok(work)
     assert victim.read_bytes() == data, "the damaged file was not rebuilt"
     assert tidy.checksum_problem(victim) is None
     assert_same_tables(work, baseline[1])
@@ -390,13 +413,16 @@ def test_a_code_edit_rebuilds_the_chunks_that_run_it(baseline, tmp_path):
     for path in [*chunk_files(work), work / TABLES[0]]:
         assert tidy.read_provenance(path)["code_sha256"] == want, path.name
     assert want != tidy.read_provenance(chunk_files(baseline[0])[0])["code_sha256"]
-    # the same numbers; the parquet files differ from the baseline's only in their provenance
+    # the same numbers; the tidy files differ from the baseline's only in their provenance's
+    # code hash; the summary's code (eyebench.study.aggregate) does not run paper/fixed.py, so
+    # its record is the baseline's
     for name in TABLES:
         new, old = work / name, baseline[0] / name
+        differ = set() if name.startswith("results/tables/") else {"code_sha256"}
         if name.endswith(".parquet"):
             pd.testing.assert_frame_equal(pd.read_parquet(new), pd.read_parquet(old))
             a, b = tidy.read_provenance(new), tidy.read_provenance(old)
-            assert {k for k in a if a[k] != b[k]} == {"code_sha256"}, name
+            assert {k for k in a if a[k] != b[k]} == differ, name
         elif name.endswith(".json"):
             a, b = json.loads(new.read_text()), json.loads(old.read_text())
             assert {k for k in a if a[k] != b[k]} == {"code_sha256"}, name
@@ -455,18 +481,23 @@ def test_a_chunk_of_other_code_is_refused_not_merged(baseline, tmp_path):
 
 
 def test_a_dry_run_or_lint_changes_nothing_on_disk(baseline, tmp_path):
-    """A damaged chunk is listed by -n and --lint, not deleted; the next real run rebuilds it."""
+    """A damaged chunk is listed by -n, --lint and --report, not touched; a real run rebuilds it."""
     work = _clone(baseline, tmp_path / "dry")
     victim = chunk_files(work)[2]
     data = victim.read_bytes()
     victim.write_bytes(data[: len(data) // 2])
     side = tidy.checksum_path(victim).read_bytes()
-    for args in (["-n"], ["--lint"]):
+    before = sorted(p.relative_to(work) for p in work.rglob("*") if ".snakemake" not in p.parts)
+    for args in (["-n"], ["--lint"], ["--report", "report.html"]):
         res = run(work, *args)
         assert f"{victim.relative_to(work)}: checksum mismatch" in res.stderr, res.stderr[-3000:]
-        assert "a run (not this command) will delete and rebuild it" in res.stderr
+        assert "eyebench.workflow repair" in res.stderr
         assert victim.read_bytes() == data[: len(data) // 2], f"{args} changed the chunk"
         assert tidy.checksum_path(victim).read_bytes() == side, f"{args} changed its checksum"
+    (work / "report.html").unlink(missing_ok=True)  # the one file --report is asked to write
+    after = sorted(p.relative_to(work) for p in work.rglob("*") if ".snakemake" not in p.parts)
+    assert after == before, "a command that runs no job created or deleted files"
+    assert repair(work).returncode == 0
     run_ok(work)
     assert victim.read_bytes() == data
     assert_same_tables(work, baseline[1])
@@ -525,6 +556,7 @@ def test_editing_another_study_keeps_the_chunks_mergeable(baseline, tmp_path):
     lost.write_bytes(lost.read_bytes()[:100])
     before = {p: p.stat().st_mtime_ns for p in kept}
     write_tiny(work, {"dlt": {"trials": 7}})
+    assert repair(work).returncode == 0
     run_ok(work)
     assert {p: p.stat().st_mtime_ns for p in kept} == before, "unedited chunks were rerun"
     assert_same_tables(work, baseline[1])

@@ -112,8 +112,8 @@ def test_merge_checks_the_config_and_keeps_the_chunks_provenance(tmp_path):
         merge_chunks(paths, tmp_path / "n.parquet", tmp_path / "n.csv", config=edited)
     # the summary refuses a tidy table of another config and hashes the scope with bootstrap
     with pytest.raises(ValueError, match="m.parquet: provenance field config_sha256"):
-        study_tables(out, tmp_path / "s.csv", tmp_path / "s.html", edited)
-    study_tables(out, tmp_path / "s.csv", tmp_path / "s.html", config)
+        study_tables(out, tmp_path / "s.csv", tmp_path / "s.parquet", tmp_path / "s.html", edited)
+    study_tables(out, tmp_path / "s.csv", tmp_path / "s.parquet", tmp_path / "s.html", config)
     prov = read_provenance(tmp_path / "s.parquet")
     assert prov["config_sha256"] == config_hash(
         config_scope(config, "triangulation", bootstrap=True)
@@ -148,7 +148,7 @@ def test_findings_of_all_methods_are_generated(tmp_path):
     from eyebench.study.findings import findings_rst
 
     path, config = _triangulation_summary(tmp_path)
-    text = findings_rst([path], None, config)
+    text = findings_rst({"triangulation": path}, {}, config)
     assert "Triangulation, nominal (sigma_px = 0.5): paper (eq. 3-2)" in text
     assert "Not generated" not in text
 
@@ -157,7 +157,7 @@ def test_findings_say_which_methods_a_subset_leaves_out(tmp_path):
     from eyebench.study.findings import findings_rst
 
     path, config = _triangulation_summary(tmp_path, ["paper", "midpoint"])
-    text = findings_rst([path], None, config)
+    text = findings_rst({"triangulation": path}, {}, config)
     assert "Not generated: triangulation: no unique row sigma_px=0.5 crlb" in text
     assert "This config runs only paper, midpoint (``triangulation.methods``)" in text
 
@@ -169,7 +169,7 @@ def test_a_missing_row_without_a_method_subset_is_an_error(tmp_path):
     path, config = _triangulation_summary(tmp_path, ["paper", "midpoint"])
     del config["triangulation"]["methods"]
     with pytest.raises(KeyError, match="crlb"):
-        findings_rst([path], None, config)
+        findings_rst({"triangulation": path}, {}, config)
 
 
 def test_summary_tables_are_checksummed_and_verified_by_every_reader(tmp_path):
@@ -193,7 +193,13 @@ def test_study_tables_write_checksums(tmp_path):
     config["triangulation"] = {"trials": 4, "chunks": 2}
     paths = _chunks(tmp_path, config)
     merge_chunks(paths, tmp_path / "m.parquet", tmp_path / "m.csv", config=config)
-    study_tables(tmp_path / "m.parquet", tmp_path / "s.csv", tmp_path / "s.html", config)
+    study_tables(
+        tmp_path / "m.parquet",
+        tmp_path / "s.csv",
+        tmp_path / "s.parquet",
+        tmp_path / "s.html",
+        config,
+    )
     assert checksum_problem(tmp_path / "s.csv") is None
     assert checksum_problem(tmp_path / "s.parquet") is None
 

@@ -159,9 +159,38 @@ def test_discard_damaged_deletes_only_damaged_files(tmp_path):
     assert tidy.discard_damaged([ok, truncated, flipped, unchecked]) == []
 
 
+def test_repair_deletes_the_damaged_files_of_any_config(tmp_path):
+    """``python -m eyebench.workflow repair``: every checksummed file under results/."""
+    results = tmp_path / "results"
+    chunk = results / "raw" / "dlt" / "sigma_px" / "0.5" / "chunk0.parquet"
+    chunk.parent.mkdir(parents=True)
+    rows = Rows("dlt", "sigma_px", 0.5, 0, first=0)
+    rows.add("paper", "", "err3d_mm", [0.1, 0.2])
+    tidy.write_tidy(rows.frame(), chunk, sidecar=False)
+    summary = results / "tables" / "dlt.parquet"
+    summary.parent.mkdir(parents=True)
+    tidy.write_parquet(rows.frame(), summary, None)
+    tidy.write_checksum(summary)
+    tidy.write_csv(rows.frame(), summary.with_suffix(".csv"))
+    tidy.write_checksum(summary.with_suffix(".csv"))
+    (results / "tables" / "headline.csv").write_text("not checksummed\n")
+    assert plan.checksummed_files(results) == [
+        str(chunk),
+        str(summary),
+        str(summary.with_suffix(".csv")),
+    ]
+    assert plan.repair(results) == []
+    summary.with_suffix(".csv").write_text("truncated")
+    (gone,) = plan.repair(results)
+    assert gone[0] == str(summary.with_suffix(".csv")) and "mismatch" in gone[1]
+    assert chunk.exists() and summary.exists() and not summary.with_suffix(".csv").exists()
+    assert (results / "tables" / "headline.csv").exists()
+
+
 def test_intermediate_files_are_the_chunks_tidy_and_summary_tables_and_the_psi_map():
     cfg = _config(yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
     files = plan.intermediate_files(cfg)
+    # the psi map is the one checksummed output of a table study
     assert len(files) == len(plan.jobs(cfg)) + 3 * len(plan.MC_STUDIES) + 1
     assert files[0].startswith("results/raw/") and files[-1] == "results/tidy/psi_map.parquet"
     for name in plan.MC_STUDIES:
@@ -210,47 +239,6 @@ def test_a_config_that_lists_every_sweep_drops_nothing():
     before = copy.deepcopy(cfg)
     assert plan.replace_sweeps(cfg, [smoke]) == []
     assert cfg == before
-
-
-# ---- which Snakemake commands may repair files -------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["snakemake", "--cores", "2"],
-        ["snakemake", "-c2", "--configfile", "configs/smoke.yaml"],
-        ["snakemake", "-j", "4", "-p", "-k", "results/tables/dlt.csv"],
-        ["snakemake", "-c1", "--forcerun", "mc_chunk", "--rerun-incomplete"],
-        ["snakemake", "--profile", "profiles/slurm", "--executor", "slurm"],
-        ["snakemake", "-qc2"],  # -q takes a value: "c2" is not a flag
-    ],
-)
-def test_commands_that_run_jobs(argv):
-    assert plan.executes_jobs(argv)
-
-
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["snakemake", "-n"],
-        ["snakemake", "-np", "--cores", "2"],
-        ["snakemake", "-pn"],
-        ["snakemake", "--dry-run", "-c2"],
-        ["snakemake", "--lint"],
-        ["snakemake", "--lint=json"],
-        ["snakemake", "--cores", "1", "--report", "results/report.html"],
-        ["snakemake", "--summary"],
-        ["snakemake", "-S"],
-        ["snakemake", "--unlock"],
-        ["snakemake", "--touch", "-c1"],
-        ["snakemake", "--list-params-changes"],
-        ["snakemake", "--dag"],
-        ["snakemake", "--help"],
-    ],
-)
-def test_commands_that_run_no_job(argv):
-    assert not plan.executes_jobs(argv)
 
 
 def test_damaged_intermediates_lists_without_deleting(tmp_path, monkeypatch):

@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from eyebench.scenes import setups
 from eyebench.study import dlt, eye_in_hand, locate, plan, triangulation
 from eyebench.study.psi_map import error_map
 from eyebench.study.runner import run_job, run_job_to_file
@@ -82,7 +83,7 @@ def test_eye_in_hand_camera_roll_is_the_papers_psi():
     from eyebench import paper, scenes
 
     rng = np.random.default_rng(5)
-    q = eye_in_hand.robot_pose(rng, np.deg2rad(10.0))
+    q = setups.robot_pose(rng, np.deg2rad(10.0))
     cam = scenes.hand_camera(scenes.PUMA560, q)
     assert paper.paper_angles_from_matrix(cam.R)[2] == pytest.approx(np.deg2rad(10.0), abs=1e-7)
 
@@ -177,7 +178,7 @@ def test_failed_trials_get_the_reason_the_method_raises():
     from eyebench import paper
     from eyebench.study._common import trial_reasons
 
-    cam1, cam2 = triangulation.rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
+    cam1, cam2 = setups.converging_rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     X = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]])
 
@@ -200,7 +201,7 @@ def test_failed_trials_get_the_reason_the_method_raises():
 
 @pytest.mark.parametrize("sweep, x", [("calib_sigma_px", 0.2), ("budget", 0.0)])
 def test_a_handeye_method_subset_changes_none_of_their_numbers(sweep, x):
-    from eyebench.handeye import study as he_study
+    from eyebench.study import handeye as he_study
 
     section = copy.deepcopy(CONFIG["handeye"])
     section["n_points"] = 5

@@ -6,3 +6,7 @@ scheduler: greedy
 # interrupted is safe: a plain restart after Ctrl-C or a kill continues instead of stopping with
 # IncompleteFilesException. (After a SIGKILL, `snakemake --unlock` first releases the lock.)
 rerun-incomplete: true
+# Resources of every job (each is single-threaded; the merge asks for more memory in its rule).
+default-resources:
+  mem_mb: 2000
+  runtime: 30

@@ -1,8 +1,8 @@
 # Snakemake profile: run the study on a Slurm cluster through snakemake-executor-plugin-slurm
 # (pinned in constraints.txt). Use it as
 #     snakemake --configfile configs/default.yaml --profile profiles/slurm
-# Resources (mem_mb, runtime, cpus_per_task) are declared per rule in workflow/rules; this file
-# holds only how to talk to the cluster. What a site changes is marked SITE (docs/cluster.md).
+# Resources: every job asks for default-resources below (the merge asks for more memory in its
+# rule). What a site changes is marked SITE (docs/cluster.md).
 executor: slurm
 # jobs in the queue at once
 jobs: 100
@@ -20,7 +20,7 @@ printshellcmds: true
 # SITE: fewer, longer jobs with a larger count; 1 submits every chunk on its own.
 groups:
   - mc_chunk=mc
-  - psi_map=mc
+  - table_psi_map=mc
 group-components:
   - mc=10
 # cores per cluster job (every rule of the study is single-threaded)
@@ -32,9 +32,12 @@ slurm-status-command: squeue
 # first status check 10 s after a submission; the executor lengthens the interval by 10 s per
 # check that finds no finished job (up to 180 s) and returns to 10 s when one finishes
 slurm-init-seconds-before-status-checks: 10
+# Every job is single-threaded; a chunk takes seconds to a minute.
 # SITE: the account to charge and, if not the cluster's default, the partition:
-# default-resources:
 #   slurm_account: "my_account"
 #   slurm_partition: "cpu"
+default-resources:
+  mem_mb: 2000
+  runtime: 30
 # SITE: on clusters without accounts (and in workflow/cluster/local_slurm.sh's test cluster)
 # the executor's guess of an account finds nothing and proceeds without one.

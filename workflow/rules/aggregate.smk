@@ -6,13 +6,13 @@ localrules:
     merge,
     study_table,
     headline,
-    zhang,
+    handeye_budget,
 
 
 rule merge:
     input:
-        chunk_files,
-        chunk_checksums,
+        chunks=chunk_files,
+        checksums=chunk_checksums,
     output:
         parquet="results/tidy/{study}.parquet",
         sha256="results/tidy/{study}.parquet.sha256",
@@ -21,19 +21,17 @@ rule merge:
     log:
         "logs/merge/{study}.log",
     resources:
-        mem_mb=4000,
-        runtime=15,
+        mem_mb=4000,  # every chunk of a study in memory at once
     params:
         code=code_version("eyebench.study.aggregate"),
-        study="{study}",
     script:
-        "../scripts/merge.py"
+        SCRIPT
 
 
 rule study_table:
     input:
-        "results/tidy/{study}.parquet",
-        "results/tidy/{study}.parquet.sha256",
+        tidy="results/tidy/{study}.parquet",
+        sha256="results/tidy/{study}.parquet.sha256",
     output:
         csv="results/tables/{study}.csv",
         csv_sha256="results/tables/{study}.csv.sha256",
@@ -48,14 +46,10 @@ rule study_table:
         ),
     log:
         "logs/tables/{study}.log",
-    resources:
-        mem_mb=2000,
-        runtime=15,
     params:
         code=code_version("eyebench.study.aggregate"),
-        study="{study}",
     script:
-        "../scripts/study_table.py"
+        SCRIPT
 
 
 rule headline:
@@ -73,34 +67,37 @@ rule headline:
         ),
     log:
         "logs/tables/headline.log",
-    resources:
-        mem_mb=2000,
-        runtime=15,
     params:
         code=code_version("eyebench.study.aggregate"),
         headline=headline_conditions(),
     script:
-        "../scripts/headline.py"
+        SCRIPT
 
 
-rule zhang:
+rule handeye_budget:
+    input:
+        tidy="results/tidy/handeye.parquet",
+        sha256="results/tidy/handeye.parquet.sha256",
     output:
-        csv="results/tables/zhang.csv",
-        provenance="results/tables/zhang.provenance.json",
+        csv="results/tables/handeye_budget.csv",
+        provenance="results/tables/handeye_budget.provenance.json",
         html=report(
-            "results/tables/zhang.html",
-            caption="../../report/zhang.rst",
+            "results/tables/handeye_budget.html",
+            caption="../../report/handeye_budget_table.rst",
             category="4 Tables",
-            subcategory="zhang (real data)",
-            labels={"study": "zhang", "type": "real-data table"},
+            subcategory="handeye",
+            labels={"study": "handeye", "type": "error budget"},
+        ),
+        png=report(
+            "results/figures/handeye_budget.png",
+            caption="../../report/handeye_budget.rst",
+            category="3 Figures",
+            subcategory="handeye",
+            labels={"study": "handeye", "sweep": "error budget"},
         ),
     log:
-        "logs/tables/zhang.log",
-    resources:
-        mem_mb=2000,
-        runtime=15,
+        "logs/tables/handeye_budget.log",
     params:
-        code=code_version("eyebench.study.aggregate"),
-        source="eyebench/data/zhang1998",
+        code=code_version("eyebench.study.budget"),
     script:
-        "../scripts/zhang.py"
+        SCRIPT

@@ -1,5 +1,6 @@
-# Config validation, damaged-file repair, sweep targets and per-job seeds. The logic lives in
-# eyebench.study.plan (tested); these are the named helpers the rules call.
+# Config validation, damaged-file warnings, sweep targets and per-job seeds. The logic lives in
+# eyebench.study.plan and eyebench.study.registry (tested); these are the named helpers the
+# rules call. Reading this file changes nothing on disk.
 import sys
 from pathlib import Path
 
@@ -7,9 +8,10 @@ import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from eyebench.study import plan
+from eyebench.study import plan, registry
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
+SCRIPT = "../scripts/run.py"
 
 
 def user_configs():
@@ -48,42 +50,24 @@ def validate_config():
         raise WorkflowError(str(err)) from None
 
 
-def discard_damaged_files():
-    """Delete truncated or corrupt chunk, tidy and summary files (checksum mismatch or no
-    checksum file) so that they are rebuilt.
+def list_damaged_files():
+    """Name the truncated or corrupt intermediate files (checksum mismatch or no checksum file).
 
-    Runs in the main Snakemake process only (not in the per-job processes of a cluster
-    executor), and not while another Snakemake holds this directory's lock: a running job may
-    be between writing a file and its checksum. A command that runs no job (-n, --lint,
-    --report, ...) only lists the damaged files: it must change nothing on disk.
+    Only reads (main process only): `python -m eyebench.workflow repair`, which `make report`
+    runs first, deletes them so that the run rebuilds them; a reader refuses a damaged file.
     """
     if not workflow.is_main_process:
         return
-    if not plan.executes_jobs(sys.argv):
-        for path, problem in plan.damaged_intermediates(config):
-            print(
-                f"eyebench: WARNING {path}: {problem}; a run (not this command) will delete "
-                "and rebuild it",
-                file=sys.stderr,
-            )
-        return
-    locks = Path(".snakemake/locks")
-    if locks.is_dir() and any(locks.iterdir()):
+    for path, problem in plan.damaged_intermediates(config):
         print(
-            "eyebench: another Snakemake holds the lock (or a killed one left it: run "
-            "snakemake --unlock); not checking the intermediate files",
-            file=sys.stderr,
-        )
-        return
-    for path, problem in plan.discard_damaged_intermediates(config):
-        print(
-            f"eyebench: WARNING {path}: {problem}; deleted, it will be rebuilt",
+            f"eyebench: WARNING {path}: {problem}; `python -m eyebench.workflow repair` (make "
+            "report runs it) deletes it, and the next run rebuilds it",
             file=sys.stderr,
         )
 
 
 def code_version(module):
-    """Hash of the eyebench code a rule's script runs, for its params (see plan.code_version)."""
+    """Hash of the eyebench code a rule's job runs, for its params (see plan.code_version)."""
     return plan.code_version(module)
 
 
@@ -93,11 +77,15 @@ def chunk_code(wildcards):
 
 
 validate_config()
-discard_damaged_files()
+list_damaged_files()
+
+MC_STUDIES = plan.MC_STUDIES
+FIGURE_STUDIES = [s.name for s in registry.monte_carlo_studies() if s.figures]
+TABLE_STUDIES = registry.table_studies()
 
 
 wildcard_constraints:
-    study="|".join(plan.MC_STUDIES),
+    study="|".join(MC_STUDIES),
     sweep="[a-z0-9_]+",
     x="[-+0-9.e]+|inf",
     chunk="[0-9]+",
@@ -114,14 +102,13 @@ def chunk_files(wildcards):
 
 
 def chunk_checksums(wildcards):
-    """Their checksum files: discard_damaged_files rewrites the one of a deleted chunk, which
-    makes the merge rerun and so rebuild the chunk (a missing input alone would not)."""
+    """Their checksum files, which the merge verifies the chunks against."""
     return [f"{path}.sha256" for path in chunk_files(wildcards)]
 
 
 def study_tables():
     """The per-study summary tables, in report order."""
-    return [f"results/tables/{name}.csv" for name in plan.MC_STUDIES]
+    return [registry.study(name).table_path for name in MC_STUDIES]
 
 
 def job_of(wildcards):
@@ -148,9 +135,35 @@ def study_section(wildcards):
 
 def headline_conditions():
     """The representative condition of each study, for the headline table."""
-    return {name: config[name]["headline"] for name in plan.MC_STUDIES}
+    return {name: config[name]["headline"] for name in MC_STUDIES}
 
 
 def study_sweeps(wildcards):
     """The sweeps of one study, one figure each."""
     return list(config[wildcards.study]["sweeps"])
+
+
+def findings_table_names():
+    """The names of the tables the findings read besides the summaries."""
+    return list(plan.findings_tables(config))
+
+
+def findings_table_paths():
+    """Their paths, in the same order."""
+    return list(plan.findings_tables(config).values())
+
+
+def table_outputs(study):
+    """The files the job of a table study writes, its HTML page marked for the report."""
+    out = {}
+    for key, path in study.outputs.items():
+        if path.endswith(".html"):
+            path = report(
+                path,
+                caption=f"../../report/{study.name}.rst",
+                category="4 Tables",
+                subcategory=study.name,
+                labels={"study": study.name, "type": "table"},
+            )
+        out[key] = path
+    return out

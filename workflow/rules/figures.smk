@@ -1,4 +1,4 @@
-# Figures, drawn from the summary tables.
+# Figures, drawn from the summary and study tables.
 
 
 # Small jobs (seconds each): with --executor slurm they run on the submitting host, not as Slurm
@@ -12,8 +12,8 @@ localrules:
 
 rule sweep_figures:
     input:
-        "results/tables/{study}.csv",
-        "results/tables/{study}.csv.sha256",
+        table="results/tables/{study}.csv",
+        sha256="results/tables/{study}.csv.sha256",
     output:
         report(
             directory("results/figures/{study}"),
@@ -25,20 +25,17 @@ rule sweep_figures:
         ),
     log:
         "logs/figures/{study}.log",
-    resources:
-        mem_mb=2000,
-        runtime=10,
     params:
         code=code_version("eyebench.study.figures"),
         sweeps=study_sweeps,
     script:
-        "../scripts/sweep_figures.py"
+        SCRIPT
 
 
 rule printed_vs_corrected:
     input:
-        "results/tables/eye_in_hand.csv",
-        "results/tables/eye_in_hand.csv.sha256",
+        table="results/tables/eye_in_hand.csv",
+        sha256="results/tables/eye_in_hand.csv.sha256",
     output:
         report(
             "results/figures/printed_vs_corrected.png",
@@ -52,20 +49,16 @@ rule printed_vs_corrected:
         ),
     log:
         "logs/figures/printed_vs_corrected.log",
-    resources:
-        mem_mb=2000,
-        runtime=10,
     params:
         code=code_version("eyebench.study.figures"),
-        sweep="lens_distance_mm",
     script:
-        "../scripts/printed_vs_corrected.py"
+        SCRIPT
 
 
 rule psi_map_figure:
     input:
-        "results/tidy/psi_map.parquet",
-        "results/tidy/psi_map.parquet.sha256",
+        map="results/tidy/psi_map.parquet",
+        sha256="results/tidy/psi_map.parquet.sha256",
     output:
         report(
             "results/figures/psi_map.png",
@@ -76,14 +69,10 @@ rule psi_map_figure:
         ),
     log:
         "logs/figures/psi_map.log",
-    resources:
-        mem_mb=2000,
-        runtime=10,
     params:
         code=code_version("eyebench.study.figures"),
-        psi_deg=config["psi_map"]["psi_deg"],
     script:
-        "../scripts/psi_map_figure.py"
+        SCRIPT
 
 
 rule scene_figure:
@@ -96,11 +85,8 @@ rule scene_figure:
         ),
     log:
         "logs/figures/scene3d.log",
-    resources:
-        mem_mb=2000,
-        runtime=10,
     params:
         code=code_version("eyebench.study.figures"),
         seed=config["base_seed"],
     script:
-        "../scripts/scene_figure.py"
+        SCRIPT

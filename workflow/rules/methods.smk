@@ -1,37 +1,35 @@
-# The Monte-Carlo chunk jobs: one (study, sweep, x, chunk) each. A chunk's checksum file is
-# written after it; common.smk deletes a chunk that fails it, so that it is rebuilt.
+# The jobs that run experiments: one Monte-Carlo chunk (study, sweep, x, chunk) each, and one
+# job per table study of eyebench.study.registry. Every chunk has a checksum file written after
+# it; common.smk forces the job of a chunk that fails it.
 
 
 rule mc_chunk:
     output:
-        "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet",
-        "results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet.sha256",
+        parquet="results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet",
+        sha256="results/raw/{study}/{sweep}/{x}/chunk{chunk}.parquet.sha256",
     log:
         "logs/raw/{study}/{sweep}/{x}/chunk{chunk}.log",
-    resources:
-        mem_mb=2000,
-        runtime=30,
     params:
         code=chunk_code,
         section=study_section,
         seed=job_seed,
         n_trials=job_n_trials,
     script:
-        "../scripts/run_chunk.py"
+        SCRIPT
 
 
-rule psi_map:
-    output:
-        parquet="results/tidy/psi_map.parquet",
-        sha256="results/tidy/psi_map.parquet.sha256",
-        csv="results/tidy/psi_map.csv",
-    log:
-        "logs/psi_map.log",
-    resources:
-        mem_mb=2000,
-        runtime=30,
-    params:
-        code=code_version("eyebench.study.psi_map"),
-        section=config["psi_map"],
-    script:
-        "../scripts/psi_map.py"
+for table_study in TABLE_STUDIES:
+
+    rule:
+        name:
+            f"table_{table_study.name}"
+        output:
+            **table_outputs(table_study),
+        log:
+            f"logs/tables/{table_study.name}.log",
+        params:
+            code=code_version(table_study.code),
+            study=table_study.name,
+            section=config.get(table_study.name, {}),
+        script:
+            SCRIPT

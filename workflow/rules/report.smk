@@ -10,11 +10,7 @@ rule findings:
     input:
         tables=study_tables(),
         checksums=[f"{path}.sha256" for path in study_tables()],
-        headline="results/tables/headline.csv",
-        psi_map="results/tidy/psi_map.parquet",
-        psi_map_sha256="results/tidy/psi_map.parquet.sha256",
-        handeye="results/handeye_findings.rst",
-        zhang="results/tables/zhang.csv",
+        study_tables=findings_table_paths(),
     output:
         rst="results/findings.rst",
         html=report(
@@ -25,11 +21,10 @@ rule findings:
         ),
     log:
         "logs/findings.log",
-    resources:
-        mem_mb=2000,
-        runtime=15,
     params:
         code=code_version("eyebench.study.findings"),
+        studies=list(MC_STUDIES),
+        table_names=findings_table_names(),
         headline=headline_conditions(),
     script:
-        "../scripts/findings.py"
+        SCRIPT

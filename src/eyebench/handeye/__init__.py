@@ -6,9 +6,10 @@ poses      calibration and measurement robot poses of the PUMA 560 (numerical IK
 calibrate  intrinsics (OpenCV, with the RMS flag), the seven OpenCV hand-eye methods, the
            degenerate-motion check and the detection of TSAI's silent identity result
 chain      a seam measured with the estimated parameters, by the paper's formulas and OpenCV
-study      ``run_chunk`` of the ``handeye`` study (the study contract of :mod:`eyebench.study`)
-budget     the error budget (shares of the seam error per source) and the figures
-report     method summary, findings and the files of workflow/rules/handeye.smk
+budget     the error budget (shares of the seam error per source)
+
+The ``handeye`` study that runs them is :mod:`eyebench.study.handeye`; this package imports
+nothing of :mod:`eyebench.study`.
 
 Frames follow docs/conventions.md: ``cam2flange`` is the mount of the **paper** camera frame
 (optical axis +Y) unless a name ends in ``_cv`` (OpenCV camera frame, optical axis z).

@@ -1,7 +1,7 @@
-"""Error budget of the end-to-end seam error, and the figures of the hand-eye study.
+"""Error budget of the end-to-end seam error.
 
 The budget reads the tidy rows of the ``budget`` sweep (metric ``budget_mm``, one variant per
-source, see :data:`eyebench.handeye.study.BUDGET`). For every method and source it takes the
+source, see :data:`eyebench.study.handeye.BUDGET`). For every method and source it takes the
 mean squared seam error over the trials in which **every** configuration of that method
 succeeded (paired trials, so the shares compare like with like), and the share of a source is
 its mean squared error over the sum of those of the sources of its budget:
@@ -28,13 +28,7 @@ import pandas as pd
 
 from eyebench.handeye.calibrate import METHODS
 
-__all__ = [
-    "BUDGETS",
-    "SOURCE_LABELS",
-    "budget_figure",
-    "budget_table",
-    "handeye_sweep_figure",
-]
+__all__ = ["BUDGETS", "SOURCE_LABELS", "budget_table"]
 
 #: Budget name -> (its sources, the configuration measuring its total).
 BUDGETS = {
@@ -128,112 +122,3 @@ def budget_table(tidy: pd.DataFrame, methods=None) -> pd.DataFrame:
                     }
                 )
     return pd.DataFrame(out, columns=_COLUMNS)
-
-
-def budget_figure(table: pd.DataFrame, path) -> None:
-    """Stacked bars of the budget shares per method, one panel per budget (PNG).
-
-    Parameters
-    ----------
-    table : pandas.DataFrame
-        Output of :func:`budget_table`.
-    path : path-like
-        Destination image.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    budgets = list(dict.fromkeys(table["budget"]))
-    fig, axes = plt.subplots(1, len(budgets), figsize=(6.0 * len(budgets), 5.6), squeeze=False)
-    colours = dict(zip(SOURCE_LABELS, plt.get_cmap("tab10").colors, strict=False))
-    for ax, budget in zip(axes[0], budgets, strict=True):
-        sub = table[table["budget"] == budget]
-        methods = list(dict.fromkeys(sub["method"]))
-        shares = sub.pivot(index="method", columns="source", values="share").loc[methods]
-        left = np.zeros(len(methods))
-        for source in dict.fromkeys(sub["source"]):
-            width = 100.0 * shares[source].fillna(0.0).to_numpy()
-            ax.barh(methods, width, left=left, color=colours[source], label=SOURCE_LABELS[source])
-            left += width
-        totals = sub.groupby("method", sort=False)["total_rmse_mm"].first().loc[methods]
-        for i, (m, tot) in enumerate(totals.items()):
-            ax.text(101.0, i, f"{tot:.3g} mm", va="center", fontsize=8)
-            del m
-        ax.set_xlim(0.0, 120.0)
-        ax.invert_yaxis()
-        ax.set_xlabel("share of the summed mean squared seam error, %")
-        ax.set_title(f"{budget} budget (right: RMS seam error, all sources on)", fontsize=9)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-#: axis labels of the hand-eye sweeps
-SWEEP_LABEL = {
-    "calib_sigma_px": "chessboard corner noise sigma (px)",
-    "meas_sigma_px": "seam pixel noise sigma (px)",
-    "joint_sigma_deg": "joint-angle noise sigma (deg)",
-    "n_poses": "number of calibration poses",
-    "rot_spread_deg": "rotation spread of the calibration poses (deg)",
-    "jitter_mm": "shift of the calibration poses (mm)",
-    "known_error_mm": "error of the known seam height (mm)",
-    "psi_deg": "range of the measurement camera's psi (deg)",
-}
-
-
-def handeye_sweep_figure(tidy: pd.DataFrame, sweep: str, path) -> None:
-    """Hand-eye errors, seam error (median) and failure rate per method against a sweep (PNG).
-
-    Parameters
-    ----------
-    tidy : pandas.DataFrame
-        Tidy rows of the handeye study.
-    sweep : str
-        The sweep to plot (e.g. ``"rot_spread_deg"``, where TSAI's silent failure shows).
-    path : path-like
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    d = tidy[tidy["sweep"] == sweep]
-    he = d[d["metric"].isin(["he_rot_deg", "he_trans_mm"])]
-    if he.empty:
-        raise ValueError(f"handeye_sweep_figure: no hand-eye rows for sweep {sweep!r}")
-    seam = d[(d["metric"] == "seam_mm") & (d["variant"] == "corrected")]
-    panels = [
-        ("he_rot_deg", he, "hand-eye rotation error, deg"),
-        ("he_trans_mm", he, "hand-eye translation error, mm"),
-        ("seam_mm", seam, "seam error (corrected), mm"),
-    ]
-    fig, axes = plt.subplots(4, 1, figsize=(6.4, 10.0), sharex=True)
-    methods = list(dict.fromkeys(he["method"])) + ["oracle"]
-    for method in methods:
-        marker = "s" if method == "oracle" else "o"
-        for ax, (metric, rows, _) in zip(axes[:3], panels, strict=True):
-            sel = rows[(rows["method"] == method) & (rows["metric"] == metric) & ~rows["failed"]]
-            g = sel.groupby("x")["value"].median()
-            if len(g):
-                ax.plot(g.index, g.to_numpy(), marker=marker, label=method)
-        rate = he[(he["method"] == method) & (he["metric"] == "he_rot_deg")]
-        if len(rate):
-            r = rate.groupby("x")["failed"].mean()
-            axes[3].plot(r.index, 100.0 * r.to_numpy(), marker=marker, label=method)
-    for ax, (_, _, label) in zip(axes[:3], panels, strict=True):
-        ax.set_ylabel(f"{label} (median)", fontsize=8)
-        ax.set_yscale("log")
-    axes[3].set_ylabel("failed trials, %", fontsize=8)
-    axes[3].set_xlabel(SWEEP_LABEL.get(sweep, sweep))
-    fig.suptitle(f"Hand-eye methods against {SWEEP_LABEL.get(sweep, sweep)}", fontsize=9)
-    x = np.unique(d["x"].to_numpy())
-    if x.size > 2 and np.all(x > 0) and x.max() / x.min() > 20:
-        axes[3].set_xscale("log")
-    axes[3].set_ylim(-5.0, 105.0)
-    axes[2].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)

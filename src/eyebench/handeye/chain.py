@@ -6,13 +6,8 @@ intrinsics are the *estimated* OpenCV camera matrix. Both are converted to the p
 parameters (theta, phi, psi, lens, f, Ku, Kv, u0, v0) by
 :func:`eyebench.paper.paper_camera_from_cam2base` with ``Ku = fx / f``, ``Kv = -fy / f``
 (docs/conventions.md; only the products ``Ku f``, ``Kv f`` are observable, so ``f`` is the
-nominal image distance). The seam pixels are then back-projected to the known height:
-
-- ``printed``: :func:`eyebench.paper.backproject` with the printed eqs. (2-2)-(2-4);
-- ``corrected``: the ray from the lens (the geometrically correct form);
-- ``corrected_psi0``: the corrected ray with the psi = 0 matrix of eq. (2-1);
-- ``printed_psi0``: the paper's complete recipe, printed formula and psi = 0 (error budget);
-- ``opencv``: :func:`eyebench.baselines.backproject_opencv` with the estimated distortion.
+nominal image distance). The seam pixels are then back-projected to the known height by one of
+the variants of :data:`eyebench.variants.VARIANTS` (``opencv`` with the estimated distortion).
 """
 
 from __future__ import annotations
@@ -20,17 +15,9 @@ from __future__ import annotations
 from eyebench import baselines, paper
 from eyebench._checks import check_choice, check_matrix, check_scalar
 from eyebench.handeye.calibrate import cv_from_paper_pose
+from eyebench.variants import VARIANTS
 
 __all__ = ["VARIANTS", "estimated_camera", "locate_seam"]
-
-#: Measurement variants: name -> (formula, psi_zero); formula "opencv" is the OpenCV route.
-VARIANTS = {
-    "printed": ("printed", False),
-    "corrected": ("corrected", False),
-    "corrected_psi0": ("corrected", True),
-    "printed_psi0": ("printed", True),
-    "opencv": ("opencv", False),
-}
 
 
 def estimated_camera(K, cam2flange, flange2base, f: float) -> paper.PaperCamera:
@@ -76,7 +63,7 @@ def locate_seam(K, dist, cam2flange, flange2base, uv, height, variant: str, f: f
     height : float or array-like, shape (N,), mm
         The known z of the seam points.
     variant : str
-        A key of :data:`VARIANTS`.
+        A key of :data:`eyebench.variants.VARIANTS`.
     f : float, mm
 
     Returns
@@ -86,9 +73,11 @@ def locate_seam(K, dist, cam2flange, flange2base, uv, height, variant: str, f: f
     ok : ndarray of bool, shape (N,)
     """
     check_choice(variant, "variant", VARIANTS)
-    formula, psi_zero = VARIANTS[variant]
+    spec = VARIANTS[variant]
     cam = estimated_camera(K, cam2flange, flange2base, f)
-    if formula == "opencv":
+    if spec.formula == "opencv":
         cam2base_cv = cv_from_paper_pose(cam.cam2base)
         return baselines.backproject_opencv(K, dist, cam2base_cv, uv, "z", height, errors="mask")
-    return paper.backproject(cam, uv, "z", height, formula, psi_zero=psi_zero, errors="mask")
+    return paper.backproject(
+        cam, uv, "z", height, spec.formula, psi_zero=spec.psi_zero, errors="mask"
+    )

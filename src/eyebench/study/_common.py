@@ -12,6 +12,36 @@ from eyebench.study.plan import trials_per_chunk
 from eyebench.study.tidy import COLUMNS, check_frame
 
 
+def condition(section: Mapping, sweep: str, x: float, extra_sweeps: tuple[str, ...] = ()) -> dict:
+    """The condition of one sweep point: the section's ``nominal`` with ``sweep`` set to ``x``.
+
+    The one condition type of every study (a plain dict of config values in config units).
+
+    Parameters
+    ----------
+    section : mapping
+        A study's config section.
+    sweep : str
+        A key of ``section["nominal"]``, or one of ``extra_sweeps`` (sweeps of a study that
+        change no parameter, e.g. the hand-eye ``budget``: the nominal condition itself).
+    x : float
+        Value of the swept parameter.
+
+    Returns
+    -------
+    dict
+    """
+    cond = dict(section["nominal"])
+    if sweep in extra_sweeps:
+        return cond
+    if sweep not in cond:
+        raise ValueError(
+            f"sweep: expected one of {sorted(cond) + list(extra_sweeps)}, got {sweep!r}"
+        )
+    cond[sweep] = float(x)
+    return cond
+
+
 def first_trial(section: Mapping, chunk: int) -> int:
     """Global index of the first trial of a chunk: ``chunk * ceil(trials / chunks)``."""
     return int(chunk) * trials_per_chunk(section)

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from eyebench.study.plan import chunk_code_sha256
+from eyebench.study.registry import study as registered
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, crlb_efficiency, summarize
 from eyebench.study.tidy import (
@@ -232,18 +233,22 @@ TABLE_NOTE = (
 def study_tables(
     tidy: str | os.PathLike,
     csv: str | os.PathLike,
+    parquet: str | os.PathLike,
     html_path: str | os.PathLike,
     config: Mapping,
 ) -> pd.DataFrame:
-    """Summary table of one study: CSV (full precision) and HTML (readable).
+    """Summary table of one study: CSV (full precision), parquet and HTML (readable).
+
+    The summary is the study's registered one (:attr:`eyebench.study.registry.Study.summary`,
+    by default :func:`summarize_tidy`).
 
     Parameters
     ----------
     tidy : path-like
         The study's tidy parquet (verified on read; it must carry the hash of the study's config
         scope).
-    csv, html_path : path-like
-        Destinations.
+    csv, parquet, html_path : path-like
+        Destinations (CSV and parquet with their checksum files).
     config : mapping
         The whole experiment config (``bootstrap``, ``base_seed``, the study's section); the
         summary's provenance hashes the study's scope with ``bootstrap``.
@@ -260,17 +265,17 @@ def study_tables(
         expect_code_sha256=chunk_code_sha256(_study_of(tidy)),
     )
     boot = config["bootstrap"]
-    summary = summarize_tidy(
+    study = str(df["study"].iloc[0])
+    summary = registered(study).summarize(
         df, int(boot["n_resamples"]), float(boot["level"]), int(config["base_seed"])
     )
     write_csv(summary, csv)
     write_checksum(csv)
-    study = str(df["study"].iloc[0])
     prov = provenance(config_scope(config, study, bootstrap=True), code=__name__)
-    parquet = os.fspath(csv)[: -len(".csv")] + ".parquet"
     write_parquet(summary, parquet, prov)
     write_checksum(parquet)
-    write_text(to_html(readable(summary), f"Study {study}: summary", TABLE_NOTE), html_path)
+    title = f"{registered(study).title} (study {study}): summary"
+    write_text(to_html(readable(summary), title, TABLE_NOTE), html_path)
     return summary
 
 
@@ -328,20 +333,3 @@ def headline(
         html_path,
     )
     return out
-
-
-def zhang_tables(csv: str | os.PathLike, html_path: str | os.PathLike) -> pd.DataFrame:
-    """The Zhang (1998) real-data table (:func:`eyebench.zhang.zhang_table`) as CSV and HTML."""
-    from eyebench import zhang
-
-    table = zhang.zhang_table()
-    if not isinstance(table, pd.DataFrame):
-        table = pd.DataFrame(table)
-    write_csv(table, csv)
-    write_json(provenance(None, code=__name__), sidecar_path(csv))
-    shown = table.copy()
-    for c in shown.columns:
-        if pd.api.types.is_float_dtype(shown[c]):
-            shown[c] = shown[c].map(lambda v: fmt(v, 5))
-    write_text(to_html(shown, "Zhang (1998) calibration data: real images", ""), html_path)
-    return table

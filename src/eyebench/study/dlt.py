@@ -1,16 +1,19 @@
 """Fixed-camera calibration study: the paper's DLT (eq. 3-1, a34 = 1) against the baselines.
 
-Scene: one fixed camera (:data:`eyebench.scenes.FIXED_INTRINSICS`) at :data:`EYE` looking at the
-base origin, 1000 mm away. Each trial draws ``n_points`` calibration points and ``n_test``
-held-out points uniformly in a cube of side :data:`EXTENT` mm around the base origin, images the
+Scene: one fixed camera (:func:`eyebench.scenes.setups.fixed_study_camera`,
+:data:`eyebench.scenes.FIXED_INTRINSICS`) looking at the base origin, 1000 mm away. Each trial
+draws ``n_points`` calibration points and ``n_test`` held-out points uniformly in a cube of side
+:data:`eyebench.scenes.setups.CUBE_SIDE` mm around the base origin
+(:func:`eyebench.scenes.setups.cube_points`), images the
 calibration points with Gaussian pixel noise ``sigma_px`` and calibrates.
 
-World coordinates. The calibration runs in a world frame whose origin lies on the optical axis at
-signed depth ``origin_depth_mm`` from the lens (1000 mm: the base origin, the nominal), and whose
-unit is ``1 / unit_scale`` mm (``unit_scale`` = 1: mm, 0.001: m), i.e. ``X_world = unit_scale
-(X_base - origin)``. The paper's normalisation a34 = 1 fixes the third homogeneous coordinate of
-the world origin's image to 1, which is impossible when the origin lies on the camera's principal
-plane (depth 0) and ill-conditioned near it; the other methods are invariant to the world frame.
+World coordinates. The calibration runs in a world frame whose origin lies on the optical axis
+at signed depth ``origin_depth_mm`` from the lens (1000 mm: the base origin, the nominal), and
+whose unit is ``1 / unit_scale`` mm (``unit_scale`` = 1: mm, 0.001: m), i.e. ``X_world =
+unit_scale (X_base - origin)`` (:func:`eyebench.scenes.setups.world_frame`). The paper's
+normalisation a34 = 1 fixes the third homogeneous coordinate of the world origin's image to 1,
+which is impossible when the origin lies on the camera's principal plane (depth 0) and
+ill-conditioned near it; the other methods are invariant to the world frame.
 
 Methods: ``paper`` (:func:`eyebench.paper.dlt_calibrate`, OLS with a34 = 1, vectorised over
 trials), ``normalized`` (Hartley's normalised DLT, vectorised), ``gold`` (normalised DLT + LM on
@@ -32,52 +35,20 @@ import numpy as np
 import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
+from eyebench.scenes.setups import cube_points, fixed_study_camera, world_frame
 from eyebench.study._common import (
     Rows,
+    condition,
     failure_reason,
     first_trial,
     selected_methods,
     trial_rms,
 )
 
-#: Lens centre of the fixed camera in base, mm (1000 mm from the base origin it looks at).
-EYE = (0.0, -800.0, 600.0)
-#: Side of the cube of calibration and test points around the base origin, mm.
-EXTENT = 300.0
 METHODS = ("paper", "normalized", "gold", "opencv")
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
-
-
-def condition(section: Mapping, sweep: str, x: float) -> dict:
-    """The nominal condition with the swept parameter set to ``x``."""
-    cond = dict(section["nominal"])
-    cond[sweep] = float(x)
-    return cond
-
-
-def camera() -> paper.PaperCamera:
-    """The fixed camera of the study."""
-    return scenes.fixed_camera(EYE, (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
-
-
-def world_frame(
-    cam: paper.PaperCamera, depth: float, scale: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(origin, world_from_base)``: the world origin in base, mm, and the 4x4 map of points.
-
-    ``X_world = scale (X_base - origin)``, ``origin = lens + depth * optical axis``.
-    """
-    origin = cam.lens_array + depth * scenes.optical_axis(cam)
-    T = np.eye(4)
-    T[:3, :3] *= scale
-    T[:3, 3] = -scale * origin
-    return origin, T
-
-
-def sample(rng: np.random.Generator, n_trials: int, n: int) -> np.ndarray:
-    """Points uniform in the cube, shape (n_trials, n, 3), mm."""
-    return rng.uniform(-EXTENT / 2.0, EXTENT / 2.0, size=(n_trials, n, 3))
+METRICS = ("reproj_px", "err3d_mm")
 
 
 def pixels(cam: paper.PaperCamera, X: np.ndarray) -> np.ndarray:
@@ -185,10 +156,10 @@ def run_chunk(
 ) -> pd.DataFrame:
     """Run ``n_trials`` calibration trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
-    cam = camera()
+    cam = fixed_study_camera()
     n_cal, n_test = int(round(cond["n_points"])), int(config["n_test"])
     sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
-    Xcal, Xtest = sample(rng, n_trials, n_cal), sample(rng, n_trials, n_test)
+    Xcal, Xtest = cube_points(rng, n_trials, n_cal), cube_points(rng, n_trials, n_test)
     uv_cal = pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = pixels(cam, Xtest)

@@ -3,7 +3,8 @@
 Scene (sweeps other than ``lens_distance_mm``): the PUMA 560 carries the hand camera
 (:data:`eyebench.scenes.CAM2FLANGE_DEFAULT`, :data:`eyebench.scenes.HAND_INTRINSICS`) above a
 table. :data:`N_POSES` robot poses (inverse kinematics for a camera 350-550 mm from a seam centre,
-tilted 10-30 degrees from straight down, rolled by the condition's psi) are drawn from generators
+tilted 10-30 degrees from straight down, rolled by the condition's psi;
+:func:`eyebench.scenes.setups.robot_pose`) are drawn from generators
 seeded by the config's ``scene_seed`` and the pose index, so that every sweep point and chunk
 sees the same poses (common random numbers: the sweep curves show the swept parameter, not
 pose-to-pose variation); trial ``t`` (global index) uses pose ``t mod N_POSES`` and draws a
@@ -15,9 +16,10 @@ the pixels carry unmodelled radial distortion ``k1`` and Gaussian noise ``sigma_
 
 Scene of the ``lens_distance_mm`` sweep: a free camera (no robot: the PUMA cannot put its hand
 camera at its own base origin) whose lens lies at distance ``x`` from the base origin along
-:data:`LENS_DIRECTION`, looking down at a seam 450 mm away along a fixed axis, so that only the
-offset of the base origin changes. The paper's printed line ``lambda (x0, y0, z0)`` passes
-through the base origin, so printed and corrected agree iff the lens is at the origin.
+:data:`eyebench.scenes.setups.LENS_DIRECTION`, looking down at a seam 450 mm away along a fixed
+axis, so that only the offset of the base origin changes. The paper's printed line ``lambda (x0,
+y0, z0)`` passes through the base origin, so printed and corrected agree iff the lens is at the
+origin.
 
 Methods (``method/variant``): ``paper/printed`` (eqs. 2-2..2-8 as printed), ``paper/corrected``
 (the ray from the lens), ``paper/corrected_psi0`` (corrected ray but the psi = 0 matrix of eq.
@@ -37,105 +39,27 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
-from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
+from eyebench import baselines, bounds, paper, scenes
+from eyebench.scenes.setups import free_camera, free_seam, robot_pose, spatial_seam
 from eyebench.study._common import (
     Rows,
+    condition,
     deg,
     first_trial,
     selected_methods,
     trial_reasons,
     trial_rms,
 )
+from eyebench.variants import SWEPT, VARIANTS
 
 #: Robot poses shared by all jobs of the study.
 N_POSES = 8
-#: Direction of the lens from the base origin in the lens-distance sweep (unit vector).
-LENS_DIRECTION = np.array([0.6, 0.48, 0.64])
-#: Optical axis of the free camera of the lens-distance sweep: 20 degrees from straight down.
-FREE_AXIS = np.array([np.sin(np.deg2rad(20.0)), 0.0, -np.cos(np.deg2rad(20.0))])
-FREE_DISTANCE = 450.0
-VARIANTS = (
-    ("paper", "printed", {"variant": "printed"}),
-    ("paper", "corrected", {"variant": "corrected"}),
-    ("paper", "corrected_psi0", {"variant": "corrected", "psi_zero": True}),
-)
+#: The paper's variants, run as ``paper/<variant>``; ``opencv`` is run as the method ``opencv``.
+PAPER_VARIANTS = tuple(v for v in SWEPT if VARIANTS[v].formula != "opencv")
 #: What ``methods`` in the config may select: ``method/variant`` of the paper's variants, the
 #: OpenCV route and the bound.
-METHOD_LABELS = (*(f"{m}/{v}" for m, v, _ in VARIANTS), "opencv", "crlb")
+METHOD_LABELS = (*(f"paper/{v}" for v in PAPER_VARIANTS), "opencv", "crlb")
 METRICS = ("err3d_mm", "err3d_spatial_mm")
-
-
-def condition(section: Mapping, sweep: str, x: float) -> dict:
-    """The nominal condition with the swept parameter set to ``x``."""
-    cond = dict(section["nominal"])
-    cond[sweep] = float(x)
-    return cond
-
-
-def robot_pose(rng: np.random.Generator, psi: float, max_tries: int = 200) -> np.ndarray:
-    """Joint angles putting the hand camera over the table with paper roll ``psi`` (rad)."""
-    for _ in range(max_tries):
-        h = rng.uniform(-200.0, 100.0)
-        rho, az = rng.uniform(350.0, 600.0), rng.uniform(-np.pi / 2, np.pi / 2)
-        target = np.array([rho * np.cos(az), rho * np.sin(az), h])
-        dist = rng.uniform(350.0, 550.0)
-        tilt, tdir = deg(rng.uniform(10.0, 30.0)), rng.uniform(-np.pi, np.pi)
-        back = np.array([np.sin(tilt) * np.cos(tdir), np.sin(tilt) * np.sin(tdir), np.cos(tilt)])
-        # look_at's roll is an active turn about the optical axis, the paper's psi = -roll
-        cam2base = scenes.look_at(target + dist * back, target, roll=-psi)
-        try:
-            q = scenes.place_hand_camera(
-                scenes.PUMA560,
-                cam2base,
-                scenes.CAM2FLANGE_DEFAULT,
-                scenes.PUMA560_Q_DOWN,
-                restarts=0,
-                max_nfev=50,
-            )
-        except RuntimeError:
-            continue
-        q = scenes.PUMA560.wrap_to_limits(q)
-        if scenes.PUMA560.within_limits(q):
-            return q
-    raise DegenerateGeometryError(f"robot_pose: no reachable camera pose in {max_tries} draws")
-
-
-def free_camera(lens_distance: float, psi: float) -> paper.PaperCamera:
-    """The free camera of the lens-distance sweep."""
-    eye = lens_distance * LENS_DIRECTION / np.linalg.norm(LENS_DIRECTION)
-    return scenes.camera_from_pose(
-        scenes.look_at(eye, eye + FREE_DISTANCE * FREE_AXIS, roll=-psi), scenes.HAND_INTRINSICS
-    )
-
-
-def fov_side(intr: scenes.Intrinsics) -> float:
-    """Smaller side of the field of view per unit distance."""
-    return min(intr.width / abs(intr.Ku), intr.height / abs(intr.Kv)) / intr.f
-
-
-def free_seam(rng: np.random.Generator, cam: paper.PaperCamera, n: int) -> np.ndarray:
-    """A random planar seam around the free camera's axis point, fully in view."""
-    intr = scenes.HAND_INTRINSICS
-    target = cam.lens_array + FREE_DISTANCE * scenes.optical_axis(cam)
-    for _ in range(100):
-        size = rng.uniform(0.3, 0.6) * fov_side(intr) * FREE_DISTANCE
-        pts = scenes.random_planar_seam(rng, target[:2], size, float(target[2]), n)
-        if np.all(scenes.in_view(cam, pts, intr, margin=5.0)):
-            return pts
-    raise DegenerateGeometryError("free_seam: no seam fully in view in 100 draws")
-
-
-def spatial_seam(
-    rng: np.random.Generator, cam: paper.PaperCamera, planar: np.ndarray, n: int
-) -> np.ndarray:
-    """A spatial seam around the planar seam's centre, fully in view."""
-    center = planar.mean(axis=0)
-    span = float(np.ptp(planar[:, :2], axis=0).max())
-    for shrink in (0.8, 0.6, 0.4, 0.3, 0.2, 0.1):
-        pts = scenes.seam_spatial(max(n, 4), rng, center, max(shrink * span, 5.0), 30.0)
-        if np.all(scenes.in_view(cam, pts, scenes.HAND_INTRINSICS, margin=5.0)):
-            return pts[:n] if n >= 4 else pts
-    raise DegenerateGeometryError("spatial_seam: no spatial seam fully in view")
 
 
 def measure(
@@ -156,9 +80,13 @@ def estimate(
     run: frozenset[str] = frozenset(METHOD_LABELS),
 ) -> dict[tuple[str, str], np.ndarray]:
     """The estimate of the seam by each method of ``run``, shape (N, 3) each, NaN where failed."""
-    keys = [(m, v) for m, v, _ in VARIANTS if f"{m}/{v}" in run]
-    keys += [("opencv", "")] if "opencv" in run else []
-    return {key: estimate_one(cam_est, uv, z, k1, *key)[0] for key in keys}
+    return {key: estimate_one(cam_est, uv, z, k1, *key)[0] for key in method_keys(run)}
+
+
+def method_keys(run: frozenset[str]) -> list[tuple[str, str]]:
+    """``(method, variant)`` of the selected labels, in table order."""
+    keys = [("paper", v) for v in PAPER_VARIANTS if f"paper/{v}" in run]
+    return keys + ([("opencv", "")] if "opencv" in run else [])
 
 
 def estimate_one(
@@ -176,8 +104,7 @@ def estimate_one(
         K, cam2base_cv = paper.opencv_from_paper(cam_est)
         dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
         return baselines.backproject_opencv(K, dist, cam2base_cv, uv, "z", z, errors=errors)
-    kw = next(kw for m, v, kw in VARIANTS if (m, v) == (method, variant))
-    return paper.backproject(cam_est, uv, "z", z, errors=errors, **kw)
+    return paper.backproject(cam_est, uv, "z", z, errors=errors, **VARIANTS[variant].paper_kwargs)
 
 
 def crlb_rms(cam: paper.PaperCamera, X: np.ndarray, sigma: float, n: int) -> np.ndarray:
@@ -233,8 +160,7 @@ def run_chunk(
         seams["err3d_spatial_mm"][t] = spatial_seam(rng, cam, planar, n)
 
     run = selected_methods(config, METHOD_LABELS)
-    keys = [(m, v) for m, v, _ in VARIANTS if f"{m}/{v}" in run]
-    keys += [("opencv", "")] if "opencv" in run else []
+    keys = method_keys(run)
     err = {(k, metric): np.full((n_trials, n), np.nan) for k in keys for metric in METRICS}
     bound = {metric: np.full(n_trials, np.nan) for metric in METRICS}
     inputs: dict[tuple[str, int], tuple] = {}  # (metric, trial) -> what its methods were given

@@ -18,6 +18,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
+from eyebench.study import registry  # noqa: E402
 from eyebench.study.aggregate import method_label, read_summary  # noqa: E402
 from eyebench.study.tidy import atomic_write, verify_checksum  # noqa: E402
 
@@ -69,6 +70,20 @@ METHOD_STYLE: dict[str, dict] = {
         "label": "exact P (measurement noise only)",
     },
     "crlb": {"color": "black", "marker": "", "linestyle": "--", "label": "Cramer-Rao bound"},
+    # the hand-eye study's methods (OpenCV calibrateHandEye / calibrateRobotWorldHandEye)
+    "TSAI": {"color": "#1f77b4", "marker": "o", "linestyle": "-", "label": "TSAI"},
+    "PARK": {"color": "#ff7f0e", "marker": "s", "linestyle": "-", "label": "PARK"},
+    "HORAUD": {"color": "#2ca02c", "marker": "^", "linestyle": "-", "label": "HORAUD"},
+    "ANDREFF": {"color": "#d62728", "marker": "v", "linestyle": "-", "label": "ANDREFF"},
+    "DANIILIDIS": {"color": "#9467bd", "marker": "D", "linestyle": "-", "label": "DANIILIDIS"},
+    "SHAH": {"color": "#8c564b", "marker": "P", "linestyle": "--", "label": "SHAH (robot-world)"},
+    "LI": {"color": "#e377c2", "marker": "X", "linestyle": "--", "label": "LI (robot-world)"},
+    "oracle": {
+        "color": "#7f7f7f",
+        "marker": "*",
+        "linestyle": ":",
+        "label": "oracle (true intrinsics and mount)",
+    },
 }
 
 SWEEP_LABEL = {
@@ -89,14 +104,6 @@ METRIC_LABEL = {
     "err3d_mm": "RMS 3D error (mm)",
     "err3d_spatial_mm": "RMS 3D error, spatial seam (mm)",
     "reproj_px": "RMS reprojection error, held-out (px)",
-}
-
-STUDY_TITLE = {
-    "eye_in_hand": "Eye-in-hand, planar seam",
-    "dlt": "Fixed camera: calibration",
-    "locate": "Fixed camera: one image, z known",
-    "triangulation": "Two-camera triangulation",
-    "handeye": "Eye-in-hand after hand-eye calibration",
 }
 
 #: values below this are exact up to rounding; on a log axis they are drawn at the floor
@@ -232,7 +239,7 @@ def sweep_figure(summary_csv: str | os.PathLike, sweep: str, out: str | os.PathL
                 handles.append(h)
                 labels.append(lab)
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False)
-    fig.suptitle(f"{STUDY_TITLE.get(study, study)}: error against {name}")
+    fig.suptitle(f"{registry.study(study).title}: error against {name}")
     rows = int(np.ceil(len(labels) / 4))
     fig.tight_layout(rect=(0, 0.07 * rows / nrows, 1, 1))
     _save(fig, out)
@@ -328,10 +335,10 @@ def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
 
     from eyebench import paper, scenes
-    from eyebench.study import dlt, eye_in_hand, triangulation
+    from eyebench.scenes import setups
 
     rng = np.random.default_rng(seed)
-    q = eye_in_hand.robot_pose(rng, np.deg2rad(5.0))
+    q = setups.robot_pose(rng, np.deg2rad(5.0))
     scene = scenes.eye_in_hand_scene(rng, n=40, q=q)
     A = np.asarray(scenes.PUMA560.link_transforms(q))
     T = np.eye(4)
@@ -353,8 +360,8 @@ def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
     ax.plot(*mount.T, color="#ff7f0e", linewidth=3, alpha=0.7)
     seam_dist = float(np.mean((seam - hand.lens_array) @ scenes.optical_axis(hand)))
     cams = [("hand camera", hand, "#ff7f0e", seam_dist)]
-    c1, c2 = triangulation.rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
-    cams += [("fixed camera (DLT study)", dlt.camera(), "#1f77b4", 250.0)]
+    c1, c2 = setups.converging_rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
+    cams += [("fixed camera (DLT study)", setups.fixed_study_camera(), "#1f77b4", 250.0)]
     cams += [("stereo pair (triangulation)", c1, "#2ca02c", 250.0), (None, c2, "#2ca02c", 250.0)]
     for name, cam, color, dist in cams:
         K, cam2base_cv = paper.opencv_from_paper(cam)
@@ -369,7 +376,9 @@ def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
         )
         ax.scatter(*cam.lens_array, color=color, s=30, label=name)
     cube = (
-        dlt.EXTENT / 2.0 * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        setups.CUBE_SIDE
+        / 2.0
+        * np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
     )
     for i in range(8):
         for j in range(i + 1, 8):
@@ -399,3 +408,129 @@ def sweep_figures(
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     for sweep in sweeps:
         sweep_figure(summary_csv, sweep, Path(out_dir) / f"{sweep}.png")
+
+
+#: axis labels of the hand-eye sweeps
+HANDEYE_SWEEP_LABEL = {
+    "calib_sigma_px": "chessboard corner noise sigma (px)",
+    "meas_sigma_px": "seam pixel noise sigma (px)",
+    "joint_sigma_deg": "joint-angle noise sigma (deg)",
+    "n_poses": "number of calibration poses",
+    "rot_spread_deg": "rotation spread of the calibration poses (deg)",
+    "jitter_mm": "shift of the calibration poses (mm)",
+    "known_error_mm": "error of the known seam height (mm)",
+    "psi_deg": "range of the measurement camera's psi (deg)",
+}
+#: Panels of a hand-eye figure: (metric, variant, axis label).
+HANDEYE_PANELS = (
+    ("he_rot_deg", "", "hand-eye rotation\nerror (deg)"),
+    ("he_trans_mm", "", "hand-eye translation\nerror (mm)"),
+    ("seam_mm", "corrected", "seam error, corrected\nformula (mm)"),
+)
+
+
+def handeye_sweep_figure(summary: pd.DataFrame, sweep: str, path: str | os.PathLike) -> None:
+    """Hand-eye errors, seam error and failure rate per method against one sweep (PNG).
+
+    Medians over the trials that did not fail with their 95 % bootstrap bands, from the
+    study's summary table, in the methods' :data:`METHOD_STYLE`.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The handeye study's summary table.
+    sweep : str
+        The sweep to plot (e.g. ``"rot_spread_deg"``, where TSAI's silent failure shows).
+    path : path-like
+    """
+    d = summary[summary["sweep"] == sweep]
+    he = d[d["metric"] == "he_rot_deg"]
+    if he.empty:
+        raise ValueError(f"handeye_sweep_figure: no hand-eye rows for sweep {sweep!r}")
+    fig, axes = plt.subplots(4, 1, figsize=(6.6, 10.5), sharex=True)
+    methods = list(dict.fromkeys(he["method"])) + (
+        ["oracle"] if (d["method"] == "oracle").any() else []
+    )
+    for method in methods:
+        st = style(method, "")
+        for ax, (metric, variant, _) in zip(axes[:3], HANDEYE_PANELS, strict=True):
+            g = d[(d["method"] == method) & (d["metric"] == metric) & (d["variant"] == variant)]
+            g = g.sort_values("x")
+            if g.empty or not np.isfinite(g["median"]).any():
+                continue
+            ax.plot(g["x"], g["median"], markersize=5, linewidth=1.4, **st)
+            ax.fill_between(
+                g["x"], g["median_lo"], g["median_hi"], color=st["color"], alpha=0.08, linewidth=0
+            )
+        rate = he[he["method"] == method].sort_values("x")
+        if len(rate):
+            axes[3].plot(rate["x"], 100.0 * rate["failure_rate"], markersize=5, linewidth=1.4, **st)
+    for ax, (_, _, label) in zip(axes[:3], HANDEYE_PANELS, strict=True):
+        ax.set_ylabel(f"median {label}", fontsize=9)
+        ax.set_yscale("log")
+    name = HANDEYE_SWEEP_LABEL.get(sweep, sweep)
+    axes[3].set_ylabel("failed trials, %", fontsize=9)
+    axes[3].set_xlabel(name)
+    fig.suptitle(f"Hand-eye methods against the {name}", fontsize=10)
+    x = np.unique(d["x"].to_numpy())
+    if x.size > 2 and np.all(x > 0) and x.max() / x.min() > 20:
+        axes[3].set_xscale("log")
+    axes[3].set_ylim(-5.0, 105.0)
+    handles, labels = {}, []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    labels = list(handles)
+    fig.legend(
+        [handles[k] for k in labels], labels, loc="lower center", ncol=3, fontsize=8, frameon=False
+    )
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    _save(fig, path)
+
+
+def handeye_figures(
+    summary_csv: str | os.PathLike, sweeps: list[str], out_dir: str | os.PathLike
+) -> None:
+    """:func:`handeye_sweep_figure` for every sweep but ``budget``: ``<out_dir>/<sweep>.png``."""
+    summary = read_summary(summary_csv)
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    for sweep in sweeps:
+        if sweep != "budget":
+            handeye_sweep_figure(summary, sweep, Path(out_dir) / f"{sweep}.png")
+
+
+def budget_figure(table: pd.DataFrame, path: str | os.PathLike) -> None:
+    """Stacked bars of the error-budget shares per method, one panel per budget (PNG).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`eyebench.handeye.budget_table`.
+    path : path-like
+        Destination image.
+    """
+    from eyebench.handeye.budget import SOURCE_LABELS
+
+    budgets = list(dict.fromkeys(table["budget"]))
+    fig, axes = plt.subplots(1, len(budgets), figsize=(6.0 * len(budgets), 5.6), squeeze=False)
+    colours = dict(zip(SOURCE_LABELS, plt.get_cmap("tab10").colors, strict=False))
+    for ax, budget in zip(axes[0], budgets, strict=True):
+        sub = table[table["budget"] == budget]
+        methods = list(dict.fromkeys(sub["method"]))
+        shares = sub.pivot(index="method", columns="source", values="share").loc[methods]
+        left = np.zeros(len(methods))
+        for source in dict.fromkeys(sub["source"]):
+            width = 100.0 * shares[source].fillna(0.0).to_numpy()
+            ax.barh(methods, width, left=left, color=colours[source], label=SOURCE_LABELS[source])
+            left += width
+        totals = sub.groupby("method", sort=False)["total_rmse_mm"].first().loc[methods]
+        for i, tot in enumerate(totals.to_numpy()):
+            ax.text(101.0, i, f"{tot:.3g} mm", va="center", fontsize=8)
+        ax.set_xlim(0.0, 120.0)
+        ax.invert_yaxis()
+        ax.set_xlabel("share of the summed mean squared seam error, %")
+        ax.set_title(f"{budget} budget (right: RMS seam error, all sources on)", fontsize=9)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+        ax.grid(False)
+    fig.tight_layout()
+    _save(fig, path)

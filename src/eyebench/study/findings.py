@@ -1,21 +1,41 @@
-"""Findings: sentences with their numbers, generated from the summary tables.
+"""Findings: sentences with their numbers, generated from the tables.
 
-Every number in the findings is read from ``results/tables/<study>.csv`` (or the psi map); none is
-typed by hand. Each finding is one bullet of reStructuredText; :func:`write_findings` also renders
-them to a self-contained HTML page for the report.
+Every number in the findings is read from ``results/tables/<study>.csv`` or another table of a
+study (the psi map, the hand-eye error budget, the Zhang tables); none is typed by hand, and
+every judgement ("exact", "breaks down", "dominates") is made against a named module-level
+threshold. Each study's findings function (:attr:`eyebench.study.registry.Study.findings`)
+takes a :class:`FindingsInput`; :func:`findings_rst` puts one section per registered study
+together, and :func:`write_findings` also renders it to a self-contained HTML page.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from eyebench import scenes
+from eyebench.handeye import METHODS
+from eyebench.handeye.budget import SOURCE_LABELS
+from eyebench.study import registry
 from eyebench.study.aggregate import fmt, read_summary
 from eyebench.study.tidy import verify_checksum, write_text
+
+#: Below this RMS error (mm) a method is called exact (rounding only).
+EXACT_MM = 1e-6
+#: psi = 0 "holds" at a roll where its error is within this factor of the full chain's, and
+#: fails where it is above :data:`PSI0_FAILS` times it.
+PSI0_HOLDS = 1.1
+PSI0_FAILS = 2.0
+#: The printed formula is flagged from the lens distance where its error exceeds this many
+#: times the corrected one's.
+PRINTED_RATIO = 2.0
+#: The missing skew "explains nearly all" of the OpenCV-minus-published difference when its
+#: shift is more than this share of every difference (fx, fy, u0, v0).
+SKEW_EXPLAINS = 0.8
 
 
 class Table:
@@ -54,6 +74,25 @@ class Table:
         return f"{fmt(r['rmse'])} [{fmt(r['rmse_lo'])}, {fmt(r['rmse_hi'])}]"
 
 
+@dataclass(frozen=True)
+class FindingsInput:
+    """What a findings function reads.
+
+    Attributes
+    ----------
+    table : Table or None
+        The study's summary table (None for a table study).
+    section : mapping
+        The study's config section (``{}`` if it has none).
+    tables : mapping of str to pandas.DataFrame
+        The other tables its :attr:`~eyebench.study.registry.Study.findings_tables` name.
+    """
+
+    table: Table | None
+    section: Mapping
+    tables: Mapping[str, pd.DataFrame] = field(default_factory=dict)
+
+
 def _ratio(a: float, b: float) -> str:
     """a / b with 3 decimals below 10, else 3 significant digits."""
     if not (b and np.isfinite(a) and np.isfinite(b)):
@@ -78,7 +117,9 @@ UNITS = {
 }
 
 
-def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) -> list[str]:
+def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
+    """Eye-in-hand: nominal errors, printed vs corrected, psi = 0 (with the psi map), noise."""
+    t, head, psi_map = inp.table, inp.section["headline"], inp.tables.get("psi_map")
     out = []
     sw, x = head["sweep"], float(head["x"])
     c = t.rmse(sw, x, "paper", "corrected")
@@ -105,11 +146,12 @@ def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) 
             t.rmse(sweep, d, "paper", "printed") / t.rmse(sweep, d, "paper", "corrected")
             for d in xs
         ]
-        bad = [d for d, r in zip(xs, ratios, strict=True) if r > 2.0]
+        bad = [d for d, r in zip(xs, ratios, strict=True) if r > PRINTED_RATIO]
         first_bad = (
-            f"it exceeds twice the corrected error from a lens distance of {fx(bad[0])} mm on"
+            f"it exceeds {PRINTED_RATIO:g} times the corrected error from a lens distance of "
+            f"{fx(bad[0])} mm on"
             if bad
-            else "it stays within twice the corrected error over the whole sweep"
+            else f"it stays within {PRINTED_RATIO:g} times the corrected error over the whole sweep"
         )
         pmax = t.rmse(sweep, xs[-1], "paper", "printed")
         cmax = t.rmse(sweep, xs[-1], "paper", "corrected")
@@ -136,10 +178,31 @@ def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) 
             for a in xs
         )
         cpsi = t.rmse("psi_deg", xs[-1], "paper", "corrected")
+        ratio = {
+            a: t.rmse("psi_deg", a, "paper", "corrected_psi0")
+            / t.rmse("psi_deg", a, "paper", "corrected")
+            for a in xs
+        }
+        holds = [a for a in xs if ratio[a] <= PSI0_HOLDS]
+        fails = [a for a in xs if ratio[a] > PSI0_FAILS]
+        if fails and holds and max(holds) < min(fails):
+            verdict = (
+                f"within {PSI0_HOLDS:g} times the full chain's error up to psi = "
+                f"{fx(max(holds))} deg and more than {PSI0_FAILS:g} times it from "
+                f"{fx(min(fails))} deg: the paper's 'without loss of generality' holds only for "
+                "a camera that is not rolled"
+            )
+        elif not fails:
+            verdict = f"never more than {PSI0_FAILS:g} times the full chain's error over the sweep"
+        else:
+            verdict = (
+                f"more than {PSI0_FAILS:g} times the full chain's error at psi = "
+                + ", ".join(fx(a) for a in fails)
+                + " deg"
+            )
         out.append(
             f"Dropping the camera roll (psi = 0, eq. 2-1) gives RMS errors of {parts}, against "
-            f"{fmt(cpsi)} mm for the full chain at psi = {fx(xs[-1])} deg: the paper's 'without "
-            f"loss of generality' holds only for a camera that is not rolled."
+            f"{fmt(cpsi)} mm for the full chain at psi = {fx(xs[-1])} deg: {verdict}."
         )
     if psi_map is not None and len(psi_map):
         out.append(_psi_map_finding(psi_map))
@@ -147,10 +210,17 @@ def eye_in_hand_findings(t: Table, head: Mapping, psi_map: pd.DataFrame | None) 
         exact = max(
             t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
         )
-        out.append(
-            f"Without noise the corrected back-projection and the OpenCV route are exact (largest "
-            f"RMS error {fmt(exact)} mm), so every error above comes from the perturbation swept."
-        )
+        if exact < EXACT_MM:
+            out.append(
+                f"Without noise the corrected back-projection and the OpenCV route are exact "
+                f"(largest RMS error {fmt(exact)} mm, below {EXACT_MM:g} mm), so every error "
+                "above comes from the perturbation swept."
+            )
+        else:
+            out.append(
+                f"Without noise the corrected back-projection or the OpenCV route still has an "
+                f"RMS error of {fmt(exact)} mm (not exact: above {EXACT_MM:g} mm)."
+            )
     for sweep, what in (
         ("known_error_mm", "an error in the known height"),
         ("joint_sigma_deg", "joint-angle noise"),
@@ -199,7 +269,9 @@ def _psi_map_finding(psi_map: pd.DataFrame) -> str:
     )
 
 
-def dlt_findings(t: Table, head: Mapping) -> list[str]:
+def dlt_findings(inp: FindingsInput) -> list[str]:
+    """Fixed-camera calibration: nominal, point count, a34 = 1 near the principal plane, units."""
+    t, head = inp.table, inp.section["headline"]
     out = []
     sw, x = head["sweep"], float(head["x"])
     names = {
@@ -211,10 +283,19 @@ def dlt_findings(t: Table, head: Mapping) -> list[str]:
     parts = "; ".join(f"{n} {t.ci(sw, x, m, metric='reproj_px')} px" for m, n in names.items())
     b = t.rmse(sw, x, "crlb", metric="reproj_px")
     eff = ", ".join(f"{m} {_ratio(t.rmse(sw, x, m, metric='reproj_px'), b)}" for m in names)
+    below = [m for m in names if t.rmse(sw, x, m, metric="reproj_px") < b]
+    if not below:
+        note = ""
+    elif below == ["opencv"]:
+        note = (
+            " opencv is below the bound: it fits 10 parameters (zero skew), so the "
+            "11-parameter bound does not bind it."
+        )
+    else:
+        note = f" {', '.join(below)} are below the 11-parameter bound."
     out.append(
         f"Fixed-camera calibration, nominal condition ({sw} = {fx(x)}): held-out reprojection "
-        f"RMSE {parts}. The 11-parameter bound is {fmt(b)} px; RMSE / bound: {eff} (OpenCV fits "
-        f"10 parameters, zero skew, so it can beat the 11-parameter bound)."
+        f"RMSE {parts}. The 11-parameter bound is {fmt(b)} px; RMSE / bound: {eff}.{note}"
     )
     if t.has("n_points"):
         xs = t.xs("n_points")
@@ -269,15 +350,23 @@ def dlt_findings(t: Table, head: Mapping) -> list[str]:
             f"per mm"
             for u in xs
         )
-        out.append(
-            f"Unit of the coordinates: the paper's DLT gives {parts}; its a34 = 1 least squares "
-            f"is invariant to the length unit in exact arithmetic, so a difference is Monte-Carlo "
-            f"error or rounding."
+        rows = [t.row("unit_scale", u, "paper", metric="reproj_px") for u in xs]
+        overlap = max(r["rmse_lo"] for r in rows) <= min(r["rmse_hi"] for r in rows)
+        verdict = (
+            "their bootstrap intervals overlap: no effect of the length unit is seen (the a34 = 1 "
+            "least squares is invariant to it in exact arithmetic; the sweep points draw "
+            "different trials)"
+            if overlap
+            else "their bootstrap intervals do not overlap: the length unit changes the a34 = 1 "
+            "least squares"
         )
+        out.append(f"Unit of the coordinates: the paper's DLT gives {parts}; {verdict}.")
     return out
 
 
-def locate_findings(t: Table, head: Mapping) -> list[str]:
+def locate_findings(inp: FindingsInput) -> list[str]:
+    """Single-image location with one known coordinate."""
+    t, head = inp.table, inp.section["headline"]
     sw, x = head["sweep"], float(head["x"])
     p, g, b = (t.rmse(sw, x, m) for m in ("paper", "gold", "crlb"))
     out = [
@@ -297,7 +386,9 @@ def locate_findings(t: Table, head: Mapping) -> list[str]:
     return out
 
 
-def triangulation_findings(t: Table, head: Mapping) -> list[str]:
+def triangulation_findings(inp: FindingsInput) -> list[str]:
+    """Two-camera triangulation: nominal and the narrowest convergence."""
+    t, head = inp.table, inp.section["headline"]
     sw, x = head["sweep"], float(head["x"])
     names = {
         "paper": "paper (eq. 3-2)",
@@ -325,20 +416,20 @@ def triangulation_findings(t: Table, head: Mapping) -> list[str]:
     return out
 
 
-def zhang_findings(zhang_csv: str | os.PathLike) -> list[str]:
+def zhang_findings(inp: FindingsInput) -> list[str]:
     """Real data (Zhang 1998): the OpenCV baseline against the published calibration, the
-    share of the difference the missing skew explains, and the paper's DLT on a planar target."""
-    from eyebench import DegenerateGeometryError, paper
-    from eyebench.zhang import load_zhang1998, skew_effect
-
-    z = pd.read_csv(zhang_csv).set_index("parameter")
-    eff = skew_effect()
-    shares = {k: eff[k] / z.loc[k, "diff"] for k in ("fx", "fy", "u0", "v0")}
+    share of the difference the missing skew explains, and the paper's DLT on a planar target
+    (all computed by the zhang study's job, :mod:`eyebench.study.zhang`)."""
+    z = inp.tables["zhang"].set_index("parameter")
+    dlt = inp.tables["zhang_dlt"].set_index("method").loc["paper"]
+    shares = {k: z.loc[k, "skew_effect"] / z.loc[k, "diff"] for k in ("fx", "fy", "u0", "v0")}
     verdict = (
-        "the missing skew explains nearly all of it"
-        if min(shares.values()) > 0.8
+        f"the missing skew explains nearly all of it (more than {100 * SKEW_EXPLAINS:.0f} % of "
+        "each)"
+        if min(shares.values()) > SKEW_EXPLAINS
         else "the missing skew explains only part of it"
     )
+    eff = z["skew_effect"]
     out = [
         "On Zhang's real data (five views of a planar target, 256 corners each) OpenCV "
         "calibrateCamera with k1, k2 gives fx = "
@@ -355,45 +446,361 @@ def zhang_findings(zhang_csv: str | os.PathLike) -> list[str]:
         + ", ".join(f"{100 * v:.0f} % of the {k} difference" for k, v in shares.items())
         + f": {verdict}.",
     ]
-    model, views, _ = load_zhang1998()
-    try:
-        paper.dlt_calibrate(model, views[0])
+    if not bool(dlt["failed"]):
         out.append("The paper's DLT did not detect the planar target (unexpected).")
-    except DegenerateGeometryError as exc:
+    else:
         out.append(
             "The paper's 11-parameter DLT cannot be run on this target: eyebench raises "
-            f'DegenerateGeometryError ("{exc}"). With every point at Z = 0 the third column of P '
-            "multiplies zeros, so eq. (3-1) is rank deficient; the paper's method needs a "
-            "non-coplanar rig (the fixed-camera studies use a 3D volume)."
+            f'DegenerateGeometryError ("{dlt["reason"]}"). With every point at Z = 0 the third '
+            "column of P multiplies zeros, so eq. (3-1) is rank deficient; the paper's method "
+            "needs a non-coplanar rig (the fixed-camera studies use a 3D volume)."
         )
     return out
 
 
-BUILDERS = {
-    "eye_in_hand": eye_in_hand_findings,
-    "dlt": dlt_findings,
-    "locate": locate_findings,
-    "triangulation": triangulation_findings,
-}
-TITLES = {
-    "eye_in_hand": "Eye-in-hand (section 2)",
-    "dlt": "Fixed camera: calibration (section 3.1)",
-    "locate": "Fixed camera: one image, one known coordinate (section 3.2)",
-    "triangulation": "Fixed cameras: two-image triangulation (section 3.2, eq. 3-2)",
-}
+# ---- hand-eye ------------------------------------------------------------------------------------
+
+#: TSAI "fails" at a rotation spread where more than this share of its trials failed.
+TSAI_FAILING = 0.5
+#: The rotation spread "sets the accuracy" when every method's median rotation error falls by
+#: more than this factor from the smallest to the largest spread.
+SPREAD_GAIN = 2.0
+#: Failures with the fewest poses are named above this share.
+FEW_POSES_FAILING = 0.1
+#: A method breaks down with views aimed at one point beyond this many times the best
+#: translation error, and is restored within :data:`RESTORED` times the best.
+BREAKDOWN = 10.0
+RESTORED = 3.0
+#: Methods failing in this share of the nominal trials or more are left out of the ranking.
+RANKED_FAILING = 0.05
+#: The printed formula "dominates" the paper's budget above this share.
+PRINTED_DOMINATES = 0.99
+
+
+def handeye_method_summary(summary: pd.DataFrame) -> pd.DataFrame:
+    """Median errors and failure rate per (sweep, x, method) of the hand-eye methods.
+
+    Read from the study's summary table (medians over the trials that did not fail, as every
+    study's summary).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``sweep, x, method, n, failure_rate, he_rot_deg, he_trans_mm, seam_mm,
+        top_reason``: ``n``, ``failure_rate``, ``top_reason`` of the rotation error,
+        ``seam_mm`` the median seam error of the corrected formula with every noise on (in the
+        budget sweep its all-noise configuration).
+    """
+    d = summary[summary["method"].isin(METHODS)]
+    keys = ["sweep", "x", "method"]
+
+    def pick(metric: str, variant: str = "") -> pd.DataFrame:
+        return d[(d["metric"] == metric) & (d["variant"] == variant)].set_index(keys)
+
+    he = pick("he_rot_deg")
+    out = he[["n", "failure_rate"]].copy()
+    out["he_rot_deg"] = he["median"]
+    out["he_trans_mm"] = pick("he_trans_mm")["median"]
+    out["seam_mm"] = pick("seam_mm", "corrected")["median"].combine_first(
+        pick("budget_mm", "all_noise")["median"]
+    )
+    out["top_reason"] = he["top_reason"].fillna("")
+    return out.reset_index()
+
+
+def _f(x: float, digits: int = 2) -> str:
+    return "n/a" if not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _join(items) -> str:
+    return ", ".join(items)
+
+
+def _nominal_rows(s: pd.DataFrame, nominal: Mapping) -> pd.DataFrame:
+    """Summary rows at the nominal condition: the budget sweep, else the nominal sigma point."""
+    nom = s[s["sweep"] == "budget"]
+    if nom.empty and "calib_sigma_px" in set(s["sweep"]):
+        at = np.isclose(s["x"], float(nominal["calib_sigma_px"]))
+        nom = s[(s["sweep"] == "calib_sigma_px") & at]
+    return nom.set_index("method")
+
+
+def _spread_lines(s: pd.DataFrame, summary: pd.DataFrame) -> list[str]:
+    spread = s[s["sweep"] == "rot_spread_deg"]
+    if spread.empty:
+        return []
+    on_sweep = summary[
+        (summary["sweep"] == "rot_spread_deg") & (summary["method"] == "calibration")
+    ]
+    rms_between = on_sweep[on_sweep["metric"] == "rot_spread_deg"].set_index("x")["median"]
+    lines = []
+    tsai = spread[spread["method"] == "TSAI"].set_index("x").sort_index()
+    failing = tsai.index[tsai["failure_rate"] > TSAI_FAILING]
+    if len(failing):
+        last = failing.max()
+        clean = tsai.index[(tsai.index > last) & (tsai["failure_rate"] == 0.0)]
+        text = (
+            "OpenCV's TSAI returns R = I, t = 0 without raising (it only logs an error) when the "
+            "rotations between the calibration poses are small. Detected and counted as a "
+            f"failure, it happened in {100 * tsai.loc[last, 'failure_rate']:.0f} % of the trials "
+            f"at a rotation spread of {last:g} deg (median RMS rotation between poses "
+            f"{_f(rms_between.get(last, np.nan))} deg)"
+        )
+        if len(clean):
+            first = clean.min()
+            text += (
+                f" and in none from {first:g} deg (RMS rotation between poses "
+                f"{_f(rms_between.get(first, np.nan))} deg)"
+            )
+        lines.append(text + ".")
+    flagged = on_sweep[on_sweep["metric"] == "calib_rms_px"].set_index("x")["failure_rate"]
+    if (flagged > 0).any():
+        lines.append(
+            "Calibration views rotated by little do not determine the intrinsics: the intrinsic "
+            "calibration (same views) was flagged or did not converge in "
+            + _join(f"{100 * v:.0f} % of the trials at {x:g} deg" for x, v in flagged.items() if v)
+            + " of rotation spread, which fails every hand-eye method of those trials."
+        )
+    others = spread[(spread["method"] != "TSAI") & (spread["failure_rate"] < 1.0)]
+    if not others.empty:
+        low = others[others["x"] == others["x"].min()].set_index("method")
+        high = others[others["x"] == others["x"].max()].set_index("method")
+        both = [m for m in low.index if m in high.index]
+        gains = [low.loc[m, "he_rot_deg"] / high.loc[m, "he_rot_deg"] for m in both]
+        verdict = (
+            f"every method's rotation error falls by more than {SPREAD_GAIN:g} times: the rotation "
+            "between the poses sets the accuracy"
+            if gains and all(np.isfinite(g) and g > SPREAD_GAIN for g in gains)
+            else f"not every method's rotation error falls by more than {SPREAD_GAIN:g} times"
+        )
+        lines.append(
+            f"Where the calibration succeeds, the median hand-eye error at {low['x'].iloc[0]:g} "
+            f"deg of rotation spread against {high['x'].iloc[0]:g} deg is "
+            + _join(
+                f"{m} {_f(low.loc[m, 'he_rot_deg'])} -> {_f(high.loc[m, 'he_rot_deg'])} deg, "
+                f"{_f(low.loc[m, 'he_trans_mm'])} -> {_f(high.loc[m, 'he_trans_mm'])} mm"
+                for m in both
+            )
+            + f": {verdict}."
+        )
+    return lines
+
+
+def _budget_lines(table: pd.DataFrame | None) -> list[str]:
+    """The error budget (:func:`eyebench.handeye.budget_table`, read from its table)."""
+    if table is None or table.empty:
+        return []
+    lines = []
+    for method in ("PARK", "oracle"):
+        b = table[(table["budget"] == "noise") & (table["method"] == method)].set_index("source")
+        if b.empty or not np.isfinite(b["share"]).all():
+            continue
+        lines.append(
+            f"Error budget ({method}, corrected formula): RMS seam error "
+            f"{_f(b['total_rmse_mm'].iloc[0], 3)} mm with every noise on (root-sum-square of "
+            f"the separate sources {_f(b['rss_mm'].iloc[0], 3)} mm); shares "
+            + _join(f"{SOURCE_LABELS[k]} {100 * v:.0f} %" for k, v in b["share"].items())
+            + f". The largest: {SOURCE_LABELS[b['share'].idxmax()]}."
+        )
+    psi0 = table[(table["budget"] == "psi0") & (table["method"] == "PARK")].set_index("source")
+    if not psi0.empty and np.isfinite(psi0["share"]).all():
+        lines.append(
+            "With the psi = 0 matrix of eq. (2-1) in the corrected formula (PARK) the RMS seam "
+            f"error is {_f(psi0['total_rmse_mm'].iloc[0], 3)} mm, psi = 0 alone "
+            f"{_f(psi0.loc['psi_zero', 'rmse_mm'], 3)} mm "
+            f"({100 * psi0.loc['psi_zero', 'share']:.0f} % of the budget)."
+        )
+    paper = table[(table["budget"] == "paper") & (table["method"] == "PARK")].set_index("source")
+    if not paper.empty and np.isfinite(paper["share"]).all():
+        share = float(paper.loc["printed", "share"])
+        verdict = (
+            "the calibration errors matter only once the formula is corrected"
+            if share > PRINTED_DOMINATES
+            else "the calibration errors matter even with the printed formula"
+        )
+        lines.append(
+            "With the paper's own recipe (printed formula, psi = 0) the RMS seam error is "
+            f"{_f(paper['total_rmse_mm'].iloc[0], 3)} mm, "
+            f"{100 * share:.2f} % of the budget from the printed formula: {verdict}."
+        )
+    return lines
+
+
+def handeye_lines(
+    summary: pd.DataFrame, nominal: Mapping, budget: pd.DataFrame | None = None
+) -> list[str]:
+    """The handeye study's findings, one sentence each, with numbers.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The study's summary table (:func:`eyebench.study.aggregate.summarize_tidy`).
+    nominal : mapping
+        The study's nominal condition (config ``handeye.nominal``).
+    budget : pandas.DataFrame or None
+        Its error budget table (:func:`eyebench.handeye.budget_table`), if it has one.
+
+    Returns
+    -------
+    list of str
+    """
+    s = handeye_method_summary(summary)
+    lines = []
+    nom = _nominal_rows(s, nominal)
+    if not nom.empty:
+        lines.append(
+            f"Hand-eye error at the nominal condition ({nominal['n_poses']:g} poses, rotations "
+            f"up to {nominal['rot_spread_deg']:g} deg, {nominal['calib_sigma_px']:g} px corner "
+            f"noise, {nominal['joint_sigma_deg']:g} deg joint noise; median rotation / "
+            "translation): "
+            + _join(
+                f"{m} {_f(r['he_rot_deg'])} deg / {_f(r['he_trans_mm'])} mm"
+                + (f" ({100 * r['failure_rate']:.0f} % failed)" if r["failure_rate"] > 0 else "")
+                for m, r in nom.iterrows()
+            )
+            + "."
+        )
+    lines += _spread_lines(s, summary)
+    lines += _jitter_lines(s)
+    poses = s[s["sweep"] == "n_poses"]
+    if not poses.empty:
+        few = poses[poses["x"] == poses["x"].min()].set_index("method")
+        many = poses[poses["x"] == poses["x"].max()].set_index("method")
+        lines.append(
+            f"Median hand-eye rotation error with {poses['x'].min():g} poses against "
+            f"{poses['x'].max():g}: "
+            + _join(
+                f"{m} {_f(few.loc[m, 'he_rot_deg'])} -> {_f(many.loc[m, 'he_rot_deg'])} deg"
+                + (
+                    f" ({100 * few.loc[m, 'failure_rate']:.0f} % failed with {poses['x'].min():g})"
+                    if few.loc[m, "failure_rate"] > FEW_POSES_FAILING
+                    else ""
+                )
+                for m in few.index
+                if m in many.index
+            )
+            + "."
+        )
+    lines += _budget_lines(budget)
+    if not nom.empty:
+        lines += _which_method_lines(nom, s)
+    return lines
+
+
+def _jitter_lines(s: pd.DataFrame) -> list[str]:
+    """Views aimed at one point (jitter 0) against shifted views: which methods break down.
+
+    A method breaks down when its median translation error is more than :data:`BREAKDOWN`
+    times the best method's; it is restored when, at the largest jitter, it is within
+    :data:`RESTORED` times the best.
+    """
+    sweep = s[s["sweep"] == "jitter_mm"]
+    jitter = sweep[sweep["x"] == 0.0].set_index("method")
+    if jitter.empty:
+        return []
+    text = (
+        "With every calibration view aimed at the board centre from the same distance (jitter 0: "
+        "a point fixed in both the camera and the board frame) the median translation error is "
+        + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
+    )
+    typical = float(np.nanmin(jitter["he_trans_mm"]))
+    broken = sorted(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical])
+    if not broken:
+        return [text + ": no method breaks down."]
+    text += f": {', '.join(broken)} break down (more than ten times the best method's error)"
+    far = sweep[sweep["x"] == sweep["x"].max()].set_index("method")
+    if sweep["x"].max() > 0.0:
+        typical_far = float(np.nanmin(far["he_trans_mm"]))
+        restored = [
+            m
+            for m in broken
+            if m in far.index and far.loc[m, "he_trans_mm"] <= RESTORED * typical_far
+        ]
+        text += (
+            f"; shifting the views by up to {sweep['x'].max():g} mm brings "
+            + (", ".join(restored) if restored else "none of them")
+            + " back within three times the best"
+        )
+    return [text + "."]
+
+
+def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
+    """Ranking by the nominal seam error, ratios to the best, and from which rotation spread
+    each method never failed (all computed from the summary)."""
+    ranked = nom[(nom["failure_rate"] < RANKED_FAILING) & np.isfinite(nom["seam_mm"])]
+    ranked = ranked[ranked.index != "oracle"].sort_values("seam_mm")
+    if ranked.empty:
+        return []
+    best = ranked.index[0]
+    text = (
+        "Which method: at the nominal condition the median seam error (corrected formula, every "
+        "noise on) is "
+        + _join(
+            f"{m} {_f(r['seam_mm'], 3)} mm ({r['seam_mm'] / ranked['seam_mm'].iloc[0]:.2f}x)"
+            for m, r in ranked.iterrows()
+        )
+        + f", relative to the best, {best}"
+    )
+    out = nom[(nom["failure_rate"] >= RANKED_FAILING) & (nom.index != "oracle")]
+    text += (
+        " (left out, failing in 5 % of the trials or more: "
+        + _join(f"{m} {100 * r['failure_rate']:.0f} %" for m, r in out.iterrows())
+        + ")."
+        if not out.empty
+        else "."
+    )
+    spread = s[s["sweep"] == "rot_spread_deg"]
+    if not spread.empty:
+        since = {}
+        for m, g in spread.groupby("method"):
+            g = g.sort_values("x")
+            bad = g["x"][g["failure_rate"] > 0]
+            later = g["x"] > bad.max() if len(bad) else g["x"] >= g["x"].min()
+            since[m] = g["x"][later].min() if later.any() else np.nan
+        groups: dict[float, list[str]] = {}
+        for m, x in since.items():
+            groups.setdefault(x, []).append(m)
+        parts = [
+            f"{', '.join(sorted(ms))} from {x:g} deg on"
+            for x, ms in sorted(groups.items(), key=lambda kv: (np.isnan(kv[0]), kv[0]))
+            if np.isfinite(x)
+        ]
+        never = sorted(m for m, x in since.items() if not np.isfinite(x))
+        text += " Over the rotation-spread sweep, no trial failed for " + _join(parts)
+        text += f"; {', '.join(never)} failed at every spread." if never else "."
+    return [text]
+
+
+def handeye_findings(inp: FindingsInput) -> list[str]:
+    """The handeye study's findings (:func:`handeye_lines`)."""
+    return handeye_lines(inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget"))
+
+
+def read_table(path: str | os.PathLike) -> pd.DataFrame:
+    """A table a findings function reads: parquet verified against its checksum, or CSV."""
+    if os.fspath(path).endswith(".parquet"):
+        verify_checksum(path)
+        return pd.read_parquet(path)
+    return pd.read_csv(path, keep_default_na=False, na_values=[""])
 
 
 def findings_rst(
-    tables: Sequence[str | os.PathLike],
-    psi_map: str | os.PathLike | None,
+    summaries: Mapping[str, str | os.PathLike],
+    tables: Mapping[str, str | os.PathLike],
     config: Mapping,
-    sections: Sequence[str | os.PathLike] = (),
-    zhang: str | os.PathLike | None = None,
 ) -> str:
-    """The findings as reStructuredText, one section per study, one bullet per finding.
+    """The findings as reStructuredText, one section per registered study with findings.
 
-    ``sections`` are ready-made RST sections (e.g. the handeye study's) appended at the end;
-    summary tables of studies without a builder here are skipped (their section comes that way).
+    Parameters
+    ----------
+    summaries : mapping of str to path-like
+        Study name -> its summary table (``results/tables/<study>.csv``), for the Monte-Carlo
+        studies.
+    tables : mapping of str to path-like
+        Table name -> path, for the names in the studies' ``findings_tables``.
+    config : mapping
+        The experiment config (each study's section).
+
     When a study's ``methods`` leaves out a method its findings compare, its section says so
     instead of the findings.
     """
@@ -404,53 +811,40 @@ def findings_rst(
         "Generated from the summary tables; RMSE with 95 % bootstrap intervals in brackets.",
         "",
     ]
-    if psi_map is not None:
-        verify_checksum(psi_map)
-    pm = pd.read_parquet(psi_map) if psi_map is not None else None
-    for path in tables:
-        t = Table(read_summary(path))
-        if t.study not in BUILDERS:
+    for study in registry.STUDIES:
+        if study.findings is None or (study.monte_carlo and study.name not in summaries):
             continue
-        builder = BUILDERS[t.study]
-        args = (t, config[t.study]["headline"]) + ((pm,) if t.study == "eye_in_hand" else ())
-        title = TITLES[t.study]
-        lines += [title, "-" * len(title), ""]
+        table = Table(read_summary(summaries[study.name])) if study.monte_carlo else None
+        extra = {k: read_table(tables[k]) for k in study.findings_tables if k in tables}
+        if not study.monte_carlo and len(extra) < len(study.findings_tables):
+            continue
+        section = config.get(study.name, {})
         try:
-            found = builder(*args)
+            found = study.find(FindingsInput(table, section, extra))
         except KeyError as err:
-            chosen = config[t.study].get("methods")
+            chosen = section.get("methods")
             if chosen is None:  # every method ran: a missing row is a bug, not a choice
                 raise
             found = [
                 f"Not generated: {err.args[0]}. This config runs only {', '.join(chosen)} "
-                f"(``{t.study}.methods``); these findings compare methods it leaves out."
+                f"(``{study.name}.methods``); these findings compare methods it leaves out."
             ]
-        for f in found:
-            lines.append(f"- {f}")
-        lines.append("")
-    if zhang is not None:
-        title = "Real data: Zhang (1998)"
-        lines += [title, "-" * len(title), ""]
-        lines += [f"- {f}" for f in zhang_findings(zhang)] + [""]
-    for path in sections:
-        with open(path, encoding="utf-8") as fh:
-            lines += [fh.read().rstrip("\n"), ""]
+        lines += [study.section, "-" * len(study.section), ""]
+        lines += [f"- {f}" for f in found] + [""]
     return "\n".join(lines) + "\n"
 
 
 def write_findings(
-    tables: Sequence[str | os.PathLike],
-    psi_map: str | os.PathLike | None,
+    summaries: Mapping[str, str | os.PathLike],
+    tables: Mapping[str, str | os.PathLike],
     rst: str | os.PathLike,
     html_path: str | os.PathLike,
     config: Mapping,
-    sections: Sequence[str | os.PathLike] = (),
-    zhang: str | os.PathLike | None = None,
 ) -> str:
     """Write the findings as RST and as a self-contained HTML page; returns the RST."""
     from docutils.core import publish_string
 
-    text = findings_rst(tables, psi_map, config, sections, zhang)
+    text = findings_rst(summaries, tables, config)
     write_text(text, rst)
     page = publish_string(
         text, writer_name="html5", settings_overrides={"embed_stylesheet": True, "report_level": 4}

@@ -1,5 +1,412 @@
-"""The handeye study (eye-in-hand end to end); the code lives in :mod:`eyebench.handeye.study`."""
+"""Eye-in-hand end to end: calibrate the hand camera, then measure weld seams with it.
 
-from eyebench.handeye.study import run_chunk
+One trial (:func:`run_trial`):
 
-__all__ = ["run_chunk"]
+1. The PUMA 560 puts the hand camera (true mount :data:`eyebench.scenes.CAM2FLANGE_DEFAULT`,
+   true intrinsics :data:`eyebench.scenes.HAND_INTRINSICS`, no lens distortion) at
+   ``n_poses`` poses over a chessboard lying on the table
+   (:func:`eyebench.handeye.poses.calibration_poses`: rotations of up to ``rot_spread_deg``
+   about the board centre, IK for the joints). The board corners are imaged with Gaussian
+   noise ``calib_sigma_px``; the robot reports its joints with Gaussian noise
+   ``joint_sigma_deg`` per joint.
+2. Intrinsics from :func:`eyebench.baselines.calibrate_opencv` on those views (model
+   ``distortion``); a calibration whose RMS is far above the injected noise, or whose focal
+   lengths are more than ``max_f_deviation`` from the datasheet values, is flagged and the
+   trial fails for every method.
+3. The mount from each of OpenCV's hand-eye methods (:data:`eyebench.handeye.METHODS`), fed
+   with the forward kinematics of the reported joints and the board poses of step 2.
+4. ``n_meas_poses`` measurement poses (:func:`eyebench.handeye.poses.measurement_pose`, the
+   camera 350-500 mm above a planar seam of ``n_points`` points, tilted 10-30 degrees, paper
+   angle psi uniform in +-``psi_deg``). The seam pixels carry noise ``meas_sigma_px``, the joints
+   ``joint_sigma_deg``, and the known height a per-trial error ``known_error_mm``
+   (a systematic error, e.g. a wrong table height). Each method's estimated mount and the
+   estimated intrinsics give the seam points by each variant of
+   :data:`eyebench.variants.SWEPT` (``printed``, ``corrected``, ``corrected_psi0``,
+   ``opencv``). Method ``oracle`` uses the true intrinsics and mount (measurement errors only).
+
+The section's optional ``methods`` (:data:`METHOD_LABELS`) restricts steps 3-4 to those
+methods; the hand-eye methods draw nothing from the generator, so the others' numbers do not
+change.
+
+Tidy rows (the study contract of :mod:`eyebench.study`), per trial:
+
+- ``calibration//calib_rms_px``: reprojection RMS of the intrinsic calibration, px;
+  ``calibration//rot_spread_deg``: RMS rotation between the calibration poses, degrees;
+- ``<method>//he_rot_deg``, ``he_trans_mm``: error of the estimated mount (rotation angle,
+  degrees; translation, mm);
+- ``SHAH|LI//board_rot_deg``, ``board_trans_mm``: error of the board pose they also estimate;
+- ``<method>/<variant>/seam_mm``: RMS over all seam points of all measurement poses of the 3D
+  error, mm;
+- sweep ``budget`` only (x = 0, the nominal condition): ``<method>/<source>/budget_mm``, the
+  seam RMS error with one error source switched on alone (see :data:`BUDGET`), all on together
+  with the paper's complete recipe (``all``: printed formula with psi = 0), all noise on
+  with the corrected formula (``all_noise``) and with the corrected formula and psi = 0
+  (``all_psi0``). :mod:`eyebench.handeye.budget` turns them into
+  shares.
+
+Failures are rows with ``failed=True`` and the reason: the flagged calibration, degenerate
+motion sets, OpenCV raising, TSAI's silent ``R = I, t = 0``, and degenerate seam points.
+
+Cost: about 60-100 ms a trial (IK of the poses 5 ms each, the calibration 20-70 ms).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from eyebench import DegenerateGeometryError, scenes
+from eyebench.handeye.calibrate import (
+    METHODS,
+    CameraCalibration,
+    calibrate_camera_views,
+    calibrate_hand_eye,
+    pose_error,
+)
+from eyebench.handeye.chain import locate_seam
+from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
+from eyebench.study import _common
+from eyebench.study._common import (
+    Rows,
+    deg,
+    failure_reason,
+    first_trial,
+    selected_methods,
+    trial_rms,
+)
+from eyebench.variants import SWEPT
+
+STUDY = "handeye"
+#: Variants of the sweep rows.
+SEAM_VARIANTS = SWEPT
+#: Error budget: source -> what is switched on. ``K``/``X``: estimated intrinsics / mount
+#: (else the truth), ``joints``/``pixels``/``height``: noisy measurement joints / seam pixels
+#: / known height, ``variant``: the formula (see :data:`eyebench.variants.VARIANTS`).
+BUDGET = {
+    "calib_px": dict(
+        K=True, X=False, joints=False, pixels=False, height=False, variant="corrected"
+    ),
+    "handeye": dict(K=False, X=True, joints=False, pixels=False, height=False, variant="corrected"),
+    "joint": dict(K=False, X=False, joints=True, pixels=False, height=False, variant="corrected"),
+    "meas_px": dict(K=False, X=False, joints=False, pixels=True, height=False, variant="corrected"),
+    "known_height": dict(
+        K=False, X=False, joints=False, pixels=False, height=True, variant="corrected"
+    ),
+    "psi_zero": dict(
+        K=False, X=False, joints=False, pixels=False, height=False, variant="corrected_psi0"
+    ),
+    "printed": dict(K=False, X=False, joints=False, pixels=False, height=False, variant="printed"),
+    "all": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="printed_psi0"),
+    "all_noise": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="corrected"),
+    "all_psi0": dict(
+        K=True, X=True, joints=True, pixels=True, height=True, variant="corrected_psi0"
+    ),
+}
+ORACLE = "oracle"
+#: What ``methods`` in the config may select: OpenCV's hand-eye methods and the oracle (the
+#: true intrinsics and mount, which bounds what a calibration can give).
+METHOD_LABELS = (*METHODS, ORACLE)
+METRICS = (
+    "calib_rms_px",
+    "rot_spread_deg",
+    "he_rot_deg",
+    "he_trans_mm",
+    "board_rot_deg",
+    "board_trans_mm",
+    "seam_mm",
+    "budget_mm",
+)
+#: Measurement poses drawn before giving up on finding one with a seam fully in view.
+MEASUREMENT_TRIES = 10
+BUDGET_SWEEP = "budget"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """The parameters of one sweep point in the units of a trial (angles in rad)."""
+
+    calib_sigma_px: float
+    meas_sigma_px: float
+    joint_sigma: float  # rad
+    n_poses: int
+    rot_spread: float  # rad
+    jitter_mm: float
+    known_error_mm: float
+    psi: float  # rad
+
+
+def condition(section: Mapping, sweep: str, x: float) -> Condition:
+    """The nominal condition of the config section with the swept parameter set to ``x``.
+
+    :func:`eyebench.study._common.condition` (the ``budget`` sweep is the nominal condition
+    itself) in the units the trial uses (rad).
+
+    Parameters
+    ----------
+    section : mapping
+        The ``handeye`` config section.
+    sweep : str
+        A key of ``section["nominal"]``, or ``"budget"``.
+    x : float
+        Value of the swept parameter in its config unit (px, deg, mm, count).
+    """
+    nominal = _common.condition(section, sweep, x, extra_sweeps=(BUDGET_SWEEP,))
+    n_poses = float(nominal["n_poses"])
+    if n_poses != int(n_poses):
+        raise ValueError(f"n_poses: expected a whole number, got {n_poses}")
+    return Condition(
+        calib_sigma_px=float(nominal["calib_sigma_px"]),
+        meas_sigma_px=float(nominal["meas_sigma_px"]),
+        joint_sigma=deg(nominal["joint_sigma_deg"]),
+        n_poses=int(n_poses),
+        rot_spread=deg(nominal["rot_spread_deg"]),
+        jitter_mm=float(nominal["jitter_mm"]),
+        known_error_mm=float(nominal["known_error_mm"]),
+        psi=deg(nominal["psi_deg"]),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Measurement:
+    """The measurement part of a trial: true and reported poses, seams, pixels, heights."""
+
+    flange2base: np.ndarray  # (P, 4, 4) true
+    flange2base_meas: np.ndarray  # (P, 4, 4) from the noisy joints
+    points: np.ndarray  # (P, N, 3)
+    uv: np.ndarray  # (P, N, 2) noise-free
+    uv_meas: np.ndarray  # (P, N, 2) noisy
+    height: np.ndarray  # (P,) true
+    height_meas: np.ndarray  # (P,) with the known-height error
+
+
+def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) -> Measurement:
+    robot = scenes.PUMA560
+    out = {k: [] for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")}
+    for _ in range(int(section["n_meas_poses"])):
+        for attempt in range(MEASUREMENT_TRIES):
+            q = measurement_pose(rng, rng.uniform(-cond.psi, cond.psi))
+            try:
+                scene = scenes.eye_in_hand_scene(rng, n=int(section["n_points"]), q=q)
+                break
+            except DegenerateGeometryError:
+                # no seam fully in view from this pose: draw another pose
+                if attempt == MEASUREMENT_TRIES - 1:
+                    raise
+        out["G"].append(robot.fk(q))
+        out["Gm"].append(robot.fk(scenes.joint_noise(q, cond.joint_sigma, rng)))
+        out["X"].append(np.asarray(scene.points))
+        out["uv"].append(np.asarray(scene.uv))
+        out["uvm"].append(scenes.add_pixel_noise(scene.uv, cond.meas_sigma_px, rng))
+        out["h"].append(scene.height)
+        out["hm"].append(scenes.perturb(scene.height, cond.known_error_mm, rng))
+    return Measurement(*(np.array(out[k]) for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")))
+
+
+def _seam_error(K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping) -> np.ndarray:
+    """Per-point 3D error (P * N,), mm, NaN where a point failed."""
+    intr = scenes.HAND_INTRINSICS
+    errs = []
+    for p in range(meas.points.shape[0]):
+        G = meas.flange2base_meas[p] if noisy["joints"] else meas.flange2base[p]
+        uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
+        h = meas.height_meas[p] if noisy["height"] else meas.height[p]
+        X, _ = locate_seam(K, dist, cam2flange, G, uv, h, variant, intr.f)
+        errs.append(np.linalg.norm(X - meas.points[p], axis=1))
+    return np.concatenate(errs)
+
+
+@dataclass(frozen=True, eq=False)
+class Trial:
+    """Everything one trial produced (see the module docstring).
+
+    Attributes
+    ----------
+    calibration : CameraCalibration or None
+    calib_failure : str
+        "" when the intrinsic calibration succeeded.
+    spread : float, rad
+        RMS rotation between the reported calibration poses.
+    estimates : dict
+        method -> HandEyeEstimate or the failure reason (str).
+    measurement : Measurement
+    """
+
+    calibration: CameraCalibration | None
+    calib_failure: str
+    spread: float
+    estimates: dict
+    measurement: Measurement
+
+
+def _board2base(section: Mapping) -> np.ndarray:
+    rows, cols, square = (
+        int(section["board_rows"]),
+        int(section["board_cols"]),
+        float(section["square_mm"]),
+    )
+    return board_pose(section["board_center_mm"], 0.0, rows, cols, square)
+
+
+def run_trial(
+    section: Mapping, cond: Condition, rng: np.random.Generator, methods=METHODS
+) -> Trial:
+    """Calibrate the hand camera with every method and draw the measurement of one trial.
+
+    Parameters
+    ----------
+    section : mapping
+        The ``handeye`` config section (board, distances, counts, distortion model).
+    cond : Condition
+    rng : numpy.random.Generator
+    methods : sequence of str
+        The hand-eye methods to run (they draw nothing from ``rng``).
+
+    Returns
+    -------
+    Trial
+    """
+    corners = scenes.chessboard(
+        int(section["board_rows"]), int(section["board_cols"]), float(section["square_mm"])
+    )
+    board2base = _board2base(section)
+    intr = scenes.HAND_INTRINSICS
+    poses = calibration_poses(
+        rng,
+        cond.n_poses,
+        cond.rot_spread,
+        board2base=board2base,
+        corners=corners,
+        distance=float(section["view_distance_mm"]),
+        jitter=cond.jitter_mm,
+    )
+    uv = scenes.add_pixel_noise(poses.uv, cond.calib_sigma_px, rng)
+    G = scenes.PUMA560.fk(scenes.joint_noise(poses.q, cond.joint_sigma, rng))
+    meas = _measurement(section, cond, rng)
+    try:
+        calib = calibrate_camera_views(
+            corners,
+            uv,
+            (intr.width, intr.height),
+            cond.calib_sigma_px,
+            str(section["distortion"]),
+            float(section["rms_factor"]),
+            K_nominal=intr.K,
+            max_f_deviation=float(section["max_f_deviation"]),
+        )
+    except (RuntimeError, DegenerateGeometryError) as exc:
+        return Trial(None, failure_reason(exc), rotation_spread(G), {}, meas)
+    estimates = {}
+    for method in methods:
+        try:
+            estimates[method] = calibrate_hand_eye(G, calib.board2cam_cv, method)
+        except (RuntimeError, DegenerateGeometryError) as exc:
+            estimates[method] = failure_reason(exc)
+    return Trial(calib, "", rotation_spread(G), estimates, meas)
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """Run ``n_trials`` end-to-end trials at one sweep point (the study contract).
+
+    Parameters
+    ----------
+    config : mapping
+        The ``handeye`` config section.
+    sweep : str
+        Swept parameter (a key of ``config["nominal"]``) or ``"budget"``.
+    x : float
+        Its value (unused for ``"budget"``).
+    chunk : int
+    n_trials : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy rows (see the module docstring).
+    """
+    cond = condition(config, sweep, x)
+    budget = sweep == BUDGET_SWEEP
+    true_X = scenes.CAM2FLANGE_DEFAULT
+    true_K = scenes.HAND_INTRINSICS.K
+    board_true = _board2base(config)
+    run = selected_methods(config, METHOD_LABELS)
+    methods = tuple(m for m in METHOD_LABELS if m in run)
+    solvers = tuple(m for m in METHODS if m in run)
+    names = BUDGET if budget else {v: None for v in SEAM_VARIANTS}
+    n_seam = int(config["n_meas_poses"]) * int(config["n_points"])
+    nan = np.full(n_trials, np.nan)
+    calib_rms, spread = nan.copy(), nan.copy()
+    he = {(m, k): nan.copy() for m in solvers for k in ("he_rot_deg", "he_trans_mm")}
+    board = {
+        (m, k): nan.copy()
+        for m in ("SHAH", "LI")
+        if m in run
+        for k in ("board_rot_deg", "board_trans_mm")
+    }
+    seam = {(m, v): np.full((n_trials, n_seam), np.nan) for m in methods for v in names}
+    reasons = {m: np.full(n_trials, "", dtype=object) for m in methods}
+    calib_reason = np.full(n_trials, "", dtype=object)
+
+    for t in range(n_trials):
+        trial = run_trial(config, cond, rng, solvers)
+        spread[t] = np.rad2deg(trial.spread)
+        if trial.calibration is None:
+            calib_reason[t] = trial.calib_failure
+            for m in solvers:
+                reasons[m][t] = trial.calib_failure
+        else:
+            calib_rms[t] = trial.calibration.result.rms
+        for m in methods:
+            if m == ORACLE:
+                K, dist, X_est = true_K, np.zeros(5), true_X
+            elif trial.calibration is None:
+                continue
+            else:
+                est = trial.estimates[m]
+                if isinstance(est, str):
+                    reasons[m][t] = est
+                    continue
+                K, dist, X_est = trial.calibration.K, trial.calibration.dist, est.cam2flange
+                rot, trans = pose_error(X_est, true_X)
+                he[m, "he_rot_deg"][t], he[m, "he_trans_mm"][t] = np.rad2deg(rot), trans
+                if est.board2base is not None:
+                    rot, trans = pose_error(est.board2base, board_true)
+                    board[m, "board_rot_deg"][t], board[m, "board_trans_mm"][t] = (
+                        np.rad2deg(rot),
+                        trans,
+                    )
+            for name in names:
+                spec = (
+                    BUDGET[name]
+                    if budget
+                    else dict(K=True, X=True, joints=True, pixels=True, height=True, variant=name)
+                )
+                seam[m, name][t] = _seam_error(
+                    K if spec["K"] else true_K,
+                    dist if spec["K"] else np.zeros(5),
+                    X_est if spec["X"] else true_X,
+                    trial.measurement,
+                    spec["variant"],
+                    spec,
+                )
+
+    rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
+    rows.add("calibration", "", "calib_rms_px", calib_rms, calib_reason != "", calib_reason)
+    rows.add("calibration", "", "rot_spread_deg", spread)
+    for (m, metric), value in {**he, **board}.items():
+        rows.add(m, "", metric, value, reasons[m] != "", reasons[m])
+    metric = "budget_mm" if budget else "seam_mm"
+    for (m, name), err in seam.items():
+        value, bad = trial_rms(err)
+        reason = np.where(
+            reasons[m] != "",
+            reasons[m],
+            f"{m}/{name}: degenerate seam point (ray parallel to or behind the plane)",
+        )
+        rows.add(m, name, metric, value, bad, reason)
+    return rows.frame()

@@ -1,6 +1,7 @@
 """Single-image location with one known coordinate (paper section 3.2), fixed camera.
 
-Scene: the camera and point cube of :mod:`eyebench.study.dlt`. Each trial calibrates the camera
+Scene: the camera and point cube of :mod:`eyebench.study.dlt`
+(:mod:`eyebench.scenes.setups`). Each trial calibrates the camera
 from ``n_cal`` points with pixel noise ``sigma_px``, then locates ``n_test`` new points from their
 pixels (same noise) with their base z known up to a Gaussian error ``known_error_mm``
 (:func:`eyebench.scenes.perturb`), by :func:`eyebench.paper.locate_with_known`.
@@ -21,9 +22,11 @@ import numpy as np
 import pandas as pd
 
 from eyebench import DegenerateGeometryError, bounds, paper, scenes
+from eyebench.scenes.setups import cube_points, fixed_study_camera
 from eyebench.study import dlt
 from eyebench.study._common import (
     Rows,
+    condition,
     failure_reason,
     first_trial,
     selected_methods,
@@ -33,18 +36,18 @@ from eyebench.study._common import (
 METHODS = ("paper", "gold", "true")
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
+METRICS = ("err3d_mm",)
 
 
 def run_chunk(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
 ) -> pd.DataFrame:
     """Run ``n_trials`` location trials at one sweep point (the study contract)."""
-    cond = dict(config["nominal"])
-    cond[sweep] = float(x)
-    cam = dlt.camera()
+    cond = condition(config, sweep, x)
+    cam = fixed_study_camera()
     n_cal, n_test = int(config["n_cal"]), int(config["n_test"])
     sigma = float(cond["sigma_px"])
-    Xcal, Xtest = dlt.sample(rng, n_trials, n_cal), dlt.sample(rng, n_trials, n_test)
+    Xcal, Xtest = cube_points(rng, n_trials, n_cal), cube_points(rng, n_trials, n_test)
     uv_cal = dlt.pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = dlt.pixels(cam, Xtest)

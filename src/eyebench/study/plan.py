@@ -1,8 +1,9 @@
 """The plan of the experiment: which jobs exist, their files, trial counts and seeds.
 
 The Snakemake workflow (``workflow/rules/common.smk``) calls these helpers; they live here so
-that they can be imported and tested. A Monte-Carlo job is one ``(study, sweep, x, chunk)``;
-its file is :func:`chunk_path` and its seed :func:`eyebench.study.seeds.job_seed`.
+that they can be imported and tested. A Monte-Carlo job is one ``(study, sweep, x, chunk)`` of a
+study of :mod:`eyebench.study.registry`; its file is :func:`chunk_path` and its seed
+:func:`eyebench.study.seeds.job_seed`. Every list of studies comes from the registry.
 """
 
 from __future__ import annotations
@@ -10,15 +11,15 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 from eyebench._code import code_sha256
+from eyebench.study import registry
 from eyebench.study.seeds import canonical_x, job_seed
 from eyebench.study.tidy import damaged, discard_damaged
 
-#: Monte-Carlo studies, in report order; each is a module ``eyebench.study.<name>``.
-MC_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
-#: Studies drawn by the generic sweep figures (handeye has figures of its own).
-GENERIC_FIGURE_STUDIES = ("eye_in_hand", "dlt", "locate", "triangulation")
+#: Monte-Carlo studies, in report order (from :mod:`eyebench.study.registry`).
+MC_STUDIES = tuple(s.name for s in registry.monte_carlo_studies())
 
 
 @dataclass(frozen=True)
@@ -38,15 +39,15 @@ class Job:
         return chunk_path(self.study, self.sweep, self.x, self.chunk)
 
 
-def chunk_code_modules(study: str) -> tuple[str, str]:
+def chunk_code_modules(study: str) -> tuple[str, ...]:
     """The modules whose code computes a chunk of ``study``: the study and the job runner.
 
     Their hash, with every eyebench module they import (:func:`eyebench._code.code_sha256`), is
-    the ``code_sha256`` of the chunk's provenance.
+    the ``code_sha256`` of the chunk's provenance (:attr:`eyebench.study.registry.Study.code`).
     """
     if study not in MC_STUDIES:
         raise ValueError(f"study: expected one of {list(MC_STUDIES)}, got {study!r}")
-    return (f"eyebench.study.{study}", "eyebench.study.runner")
+    return registry.study(study).code
 
 
 def chunk_code_sha256(study: str) -> str:
@@ -134,47 +135,53 @@ def find_job(config: Mapping, study: str, sweep: str, x: str | float, chunk: int
     raise ValueError(f"no job {study}/{sweep}/{x}/chunk{chunk} in the config")
 
 
-def sweep_figures(config: Mapping) -> list[str]:
-    """One figure directory per study: ``results/figures/<study>/<sweep>.png`` per sweep."""
-    return [f"results/figures/{name}" for name in GENERIC_FIGURE_STUDIES]
-
-
 def final_targets(config: Mapping) -> list[str]:
-    """Every file the workflow's ``rule all`` asks for.
+    """Every file the workflow's ``rule all`` asks for, from the registry.
 
-    The printed-vs-corrected figure needs the eye-in-hand ``lens_distance_mm`` sweep and the
-    hand-eye error budget the handeye ``budget`` sweep; without them they are not asked for.
+    Per Monte-Carlo study its tidy table, summary table and figures; per table study its
+    outputs; then the headline, the 3D scene figure and the findings. The printed-vs-corrected
+    figure needs the eye-in-hand ``lens_distance_mm`` sweep and the hand-eye error budget the
+    handeye ``budget`` sweep; without them they are not asked for.
     """
     targets = []
-    for name in MC_STUDIES:
-        targets += [
-            f"results/tidy/{name}.parquet",
-            f"results/tables/{name}.csv",
-            f"results/tables/{name}.html",
-        ]
+    for study in registry.STUDIES:
+        if study.monte_carlo:
+            targets += [study.tidy_path, study.table_path, f"results/tables/{study.name}.html"]
+            if study.figures is not None:
+                targets.append(study.figure_dir)
+        else:
+            targets += list(study.outputs.values())
     targets += [
-        "results/tidy/psi_map.parquet",
         "results/tables/headline.csv",
         "results/tables/headline.html",
-        "results/tables/zhang.csv",
-        "results/tables/zhang.html",
-        "results/figures/psi_map.png",
         "results/figures/scene3d.png",
         "results/findings.rst",
         "results/findings.html",
-        "results/figures/handeye_methods",
-        "results/handeye_findings.rst",
     ]
     if "lens_distance_mm" in config["eye_in_hand"]["sweeps"]:
         targets.append("results/figures/printed_vs_corrected.png")
     if "budget" in config["handeye"]["sweeps"]:
-        targets += [
-            "results/tables/handeye_budget.csv",
-            "results/tables/handeye_budget.html",
-            "results/figures/handeye_budget.png",
-        ]
-    targets += sweep_figures(config)
+        targets += budget_files()
+    targets.append("results/figures/psi_map.png")
     return targets
+
+
+def budget_files() -> list[str]:
+    """The hand-eye error budget's files (table, page, figure)."""
+    return [
+        "results/tables/handeye_budget.csv",
+        "results/tables/handeye_budget.html",
+        "results/figures/handeye_budget.png",
+    ]
+
+
+def findings_tables(config: Mapping) -> dict[str, str]:
+    """Name -> path of the tables the findings read besides the summaries (those this config
+    builds: no budget table without the ``budget`` sweep)."""
+    paths = registry.table_paths()
+    if "budget" not in config["handeye"]["sweeps"]:
+        paths.pop("handeye_budget")
+    return paths
 
 
 def replace_sweeps(config: dict, user_configs: list[Mapping]) -> list[str]:
@@ -348,8 +355,8 @@ def unknown_keys(config: Mapping, schema: Mapping) -> list[str]:
 
 
 def intermediate_files(config: Mapping) -> list[str]:
-    """The checksummed intermediate files of the config: every chunk, tidy and summary table
-    and the psi map."""
+    """The checksummed intermediate files of the config: every chunk, tidy and summary table,
+    and the checksummed outputs of the table studies."""
     out = [job.path for job in jobs(config)]
     for name in MC_STUDIES:
         out += [
@@ -357,107 +364,42 @@ def intermediate_files(config: Mapping) -> list[str]:
             f"results/tables/{name}.csv",
             f"results/tables/{name}.parquet",
         ]
-    return [*out, "results/tidy/psi_map.parquet"]
+    for study in registry.table_studies():
+        out += [p for p in study.outputs.values() if f"{p}.sha256" in study.outputs.values()]
+    return out
 
 
 def damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
     """``(path, problem)`` of every existing file of :func:`intermediate_files` that fails its
-    checksum (:func:`eyebench.study.tidy.damaged`); changes nothing."""
+    checksum (:func:`eyebench.study.tidy.damaged`: truncated, corrupt or without its checksum
+    file). Reads the files; changes nothing (the workflow lists them while it is read)."""
     return damaged(intermediate_files(config))
 
 
-def discard_damaged_intermediates(config: Mapping) -> list[tuple[str, str]]:
-    """Delete the chunk and tidy files that fail their checksum, so that they are rebuilt.
+def checksummed_files(results: str | Path = "results") -> list[str]:
+    """Every file under ``results`` that has (or must have) a checksum file, whatever the config.
 
-    Hashes the existing files of :func:`intermediate_files` (no parquet parsing), deletes each
-    damaged one with its checksum file and returns ``(path, problem)`` for each.
+    The chunks ``raw/<study>/<sweep>/<x>/chunk<k>.parquet``, the tidy tables and the psi map
+    ``tidy/*.parquet`` and the summary tables ``tables/<study>.parquet`` with their CSV.
+    """
+    root = Path(results)
+    out = sorted(root.glob("raw/*/*/*/chunk*.parquet")) + sorted(root.glob("tidy/*.parquet"))
+    for summary in sorted(root.glob("tables/*.parquet")):
+        out += [summary, summary.with_suffix(".csv")]
+    return [str(p) for p in out]
 
-    Parameters
-    ----------
-    config : mapping
-        The validated experiment config.
+
+def repair(results: str | Path = "results") -> list[tuple[str, str]]:
+    """Delete every damaged file of :func:`checksummed_files`, so that the next run rebuilds it.
+
+    :func:`eyebench.study.tidy.discard_damaged`: the checksum file of a deleted file says
+    ``damaged: <problem>``, which makes the rules reading it rerun. ``make report`` runs this
+    (``python -m eyebench.workflow repair``) before Snakemake; Snakemake itself, while it reads
+    the workflow, only lists the damaged files.
 
     Returns
     -------
     list of (str, str)
+        ``(path, problem)`` of every deleted file.
     """
-    return discard_damaged(intermediate_files(config))
-
-
-#: Command-line flags of Snakemake under which it runs no job (dry run, lint, report, listings,
-#: graphs, summaries, unlock, touch, clean-ups). The workflow repairs no file then.
-NON_EXECUTING_FLAGS = frozenset(
-    {
-        "--dry-run",
-        "--dryrun",
-        "--lint",
-        "--report",
-        "--summary",
-        "--detailed-summary",
-        "--list-rules",
-        "--list",
-        "--list-target-rules",
-        "--dag",
-        "--rulegraph",
-        "--filegraph",
-        "--d3dag",
-        "--unlock",
-        "--touch",
-        "--list-changes",
-        "--lc",
-        "--list-input-changes",
-        "--li",
-        "--list-params-changes",
-        "--lp",
-        "--list-untracked",
-        "--lu",
-        "--cleanup-metadata",
-        "--cm",
-        "--delete-all-output",
-        "--delete-temp-output",
-        "--archive",
-        "--print-compilation",
-        "--containerize",
-        "--export-cwl",
-        "--generate-unit-tests",
-        "--version",
-        "--help",
-    }
-)
-#: One-letter flags among them (``-n``, ``-l``, ``-t``, ``-S``, ``-D``, ``-v``, ``-h``), also
-#: when combined (``-np``).
-NON_EXECUTING_SHORT = frozenset("nltSDvh")
-#: One-letter flags that take a value, which may be glued to them (``-c2``, ``-j4``).
-_SHORT_WITH_VALUE = frozenset("scjCdeRPUOqwT")
-
-
-def executes_jobs(argv: list[str]) -> bool:
-    """Whether a Snakemake command line runs jobs (False for ``-n``, ``--lint``, ``--report``...).
-
-    Snakemake evaluates the Snakefile, hence the workflow's file repair
-    (:func:`discard_damaged_intermediates`), for every command, including those that must
-    change nothing on disk; its API does not tell which command runs while the Snakefile is
-    evaluated, so the command line is read.
-
-    Parameters
-    ----------
-    argv : list of str
-        ``sys.argv`` of the Snakemake process.
-
-    Returns
-    -------
-    bool
-    """
-    for arg in argv[1:]:
-        if arg == "--":
-            break
-        name = arg.split("=", 1)[0]
-        if name in NON_EXECUTING_FLAGS:
-            return False
-        if arg.startswith("-") and not arg.startswith("--") and len(arg) > 1:
-            for letter in arg[1:]:
-                if letter in NON_EXECUTING_SHORT:
-                    return False
-                if letter in _SHORT_WITH_VALUE or not letter.isalpha():
-                    break
-    return True
+    return discard_damaged(checksummed_files(results))

@@ -1,7 +1,7 @@
 """The error of the psi = 0 simplification (eq. 2-1) over the image: a deterministic map.
 
 For each roll ``psi`` of ``psi_deg``, the free camera of the eye-in-hand lens-distance scene
-(:func:`eyebench.study.eye_in_hand.free_camera`, lens 800 mm from the base origin, looking down
+(:func:`eyebench.scenes.setups.free_camera`, lens 800 mm from the base origin, looking down
 20 degrees off vertical at a table 450 mm away) images the plane ``z = h`` of the point on its
 optical axis. For a ``grid_u`` x ``grid_v`` grid of pixels over the whole image, the true point
 is the corrected back-projection with the true camera and the estimate the same with eq. (2-1)
@@ -17,10 +17,9 @@ import numpy as np
 import pandas as pd
 
 from eyebench import paper, scenes
-from eyebench.study.eye_in_hand import FREE_DISTANCE, free_camera
+from eyebench.scenes.setups import FREE_DISTANCE, free_camera
 from eyebench.study.tidy import (
     provenance,
-    sidecar_path,
     write_checksum,
     write_csv,
     write_json,
@@ -62,13 +61,21 @@ def error_map(section: Mapping) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def write_error_map(
-    section: Mapping, parquet: str, csv: str, config: Mapping | None = None
-) -> None:
-    """Compute :func:`error_map` and write it (parquet + checksum + CSV + provenance sidecar)."""
+def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping | None = None) -> None:
+    """Compute :func:`error_map` and write it (the table-study contract of the registry).
+
+    Parameters
+    ----------
+    section : mapping
+        Config ``psi_map``.
+    outputs : mapping
+        ``parquet`` (with its checksum file ``sha256``), ``csv`` and ``provenance`` paths.
+    config : mapping or None
+        The experiment config, hashed into the provenance.
+    """
     df = error_map(section)
     prov = provenance(config, code=__name__)
-    write_parquet(df, parquet, prov)
-    write_checksum(parquet)
-    write_csv(df, csv)
-    write_json(prov, sidecar_path(parquet))
+    write_parquet(df, outputs["parquet"], prov)
+    write_checksum(outputs["parquet"])
+    write_csv(df, outputs["csv"])
+    write_json(prov, outputs["provenance"])

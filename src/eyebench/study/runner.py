@@ -1,12 +1,11 @@
-"""Run one Monte-Carlo job of a study and write its chunk file.
+"""Run one Monte-Carlo job of a registered study and write its chunk file.
 
-A study is a module ``eyebench.study.<name>`` exposing ``run_chunk(config, sweep, x, chunk,
-n_trials, rng) -> pandas.DataFrame`` (the study contract, see :mod:`eyebench.study`).
+The study's ``run_chunk`` is its registry entry's (:mod:`eyebench.study.registry`); this module
+checks that the rows keep the tidy contract and writes them with their provenance.
 """
 
 from __future__ import annotations
 
-import importlib
 import logging
 import time
 from collections.abc import Mapping
@@ -14,6 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
+from eyebench.study import registry
 from eyebench.study.plan import MC_STUDIES, chunk_code_modules
 from eyebench.study.seeds import canonical_x
 from eyebench.study.tidy import check_frame, config_scope, write_tidy
@@ -58,8 +58,8 @@ def run_job(
         raise ValueError(f"study: expected one of {list(MC_STUDIES)}, got {study!r}")
     if sweep not in section["sweeps"]:
         raise ValueError(f"sweep: expected one of {sorted(section['sweeps'])}, got {sweep!r}")
-    module = importlib.import_module(f"eyebench.study.{study}")
-    df = check_frame(module.run_chunk(section, sweep, float(x), int(chunk), int(n_trials), rng))
+    entry = registry.study(study)
+    df = check_frame(entry.run_chunk(section, sweep, float(x), int(chunk), int(n_trials), rng))
     ids = {"study": study, "sweep": sweep, "chunk": int(chunk)}
     for col, want in ids.items():
         if not (df[col] == want).all():

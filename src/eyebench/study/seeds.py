@@ -57,16 +57,13 @@ def job_seed(base_seed: int, study: str, sweep: str, x: float, chunk: int) -> in
     int
         A seed in [0, 2**63).
     """
-    if isinstance(base_seed, bool) or not isinstance(base_seed, int | np.integer) or base_seed < 0:
-        raise ValueError(f"base_seed: expected a non-negative integer, got {base_seed!r}")
     if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 0:
         raise ValueError(f"chunk: expected a non-negative integer, got {chunk!r}")
     for name, s in (("study", study), ("sweep", sweep)):
         if not isinstance(s, str) or not s or "|" in s:
             raise ValueError(f"{name}: expected a non-empty string without '|', got {s!r}")
-    key = f"{int(base_seed)}|{study}|{sweep}|{canonical_x(x)}|{int(chunk)}"
-    digest = hashlib.blake2b(key.encode("utf-8"), digest_size=8).digest()
-    return int.from_bytes(digest, "little") >> 1
+    # the key "base_seed|study|sweep|x|chunk" of group_seed, x in canonical text
+    return group_seed(base_seed, study, sweep, canonical_x(x), int(chunk))
 
 
 def job_rng(base_seed: int, study: str, sweep: str, x: float, chunk: int) -> np.random.Generator:

@@ -340,7 +340,10 @@ def verify_checksum(path: str | os.PathLike) -> None:
     """Raise ``ValueError`` naming ``path`` if it fails its checksum (:func:`checksum_problem`)."""
     problem = checksum_problem(path)
     if problem is not None:
-        raise ValueError(f"{os.fspath(path)}: {problem}; delete it and rerun to rebuild it")
+        raise ValueError(
+            f"{os.fspath(path)}: {problem}; run `python -m eyebench.workflow repair` (make report "
+            "does), then rerun to rebuild it"
+        )
 
 
 def damaged(paths: list) -> list[tuple[str, str]]:
@@ -360,8 +363,9 @@ def discard_damaged(paths: list) -> list[tuple[str, str]]:
     Missing files are skipped (they are simply not built yet). The checksum file of a deleted
     file is rewritten with ``damaged: <problem>``: the workflow lists checksum files as inputs of
     the rules that read the files, so that this change makes Snakemake rerun the reader and
-    rebuild the deleted file in the same run (Snakemake does not recreate a missing
-    intermediate file whose consumers are up to date).
+    rebuild the deleted file in the next run (Snakemake does not recreate a missing
+    intermediate file whose consumers are up to date). Run by ``python -m eyebench.workflow
+    repair`` (which ``make report`` runs first), never while Snakemake reads the workflow.
 
     Parameters
     ----------

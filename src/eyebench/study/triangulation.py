@@ -1,6 +1,6 @@
 """Two-camera triangulation study: the paper's eq. (3-2) against the textbook methods.
 
-Scene: two fixed cameras (:func:`eyebench.scenes.stereo_rig`, :data:`FIXED_INTRINSICS`) whose
+Scene: two fixed cameras (:func:`eyebench.scenes.setups.converging_rig`) whose
 optical axes converge at ``convergence_deg`` on the centre of the work volume, ``distance_mm``
 from the baseline midpoint (so ``baseline = 2 distance tan(convergence / 2)``). Each trial draws
 ``n_points`` points uniformly in a cube of side ``extent_mm`` around the centre and adds
@@ -25,9 +25,10 @@ import numpy as np
 import pandas as pd
 
 from eyebench import baselines, bounds, paper, scenes
+from eyebench.scenes.setups import converging_rig
 from eyebench.study._common import (
     Rows,
-    deg,
+    condition,
     first_trial,
     selected_methods,
     trial_reasons,
@@ -42,21 +43,7 @@ METHODS = {
 }
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
-
-
-def condition(section: Mapping, sweep: str, x: float) -> dict:
-    """The nominal condition with the swept parameter set to ``x``."""
-    cond = dict(section["nominal"])
-    cond[sweep] = float(x)
-    return cond
-
-
-def rig(cond: Mapping) -> tuple[paper.PaperCamera, paper.PaperCamera]:
-    """The two cameras of a condition, converging on the base origin."""
-    conv = deg(cond["convergence_deg"])
-    distance = float(cond["distance_mm"])
-    baseline = 2.0 * distance * np.tan(conv / 2.0)
-    return scenes.stereo_rig(baseline, None, distance, scenes.FIXED_INTRINSICS)
+METRICS = ("err3d_mm",)
 
 
 def crlb_rms(P1, P2, X, sigma: float, n_trials: int, n: int):
@@ -74,7 +61,7 @@ def run_chunk(
 ) -> pd.DataFrame:
     """Run ``n_trials`` triangulation trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
-    cam1, cam2 = rig(cond)
+    cam1, cam2 = converging_rig(cond)
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     n, half = int(config["n_points"]), float(config["extent_mm"]) / 2.0
     X = rng.uniform(-half, half, size=(n_trials * n, 3))

@@ -1,0 +1,232 @@
+"""The scene set-ups of the studies: where their cameras stand and how their points are drawn.
+
+Each study of :mod:`eyebench.study` draws its trials from one of these set-ups; they live here
+(not in the study layer) so that tests, figures and later studies build the same scenes.
+
+- Eye-in-hand (section 2): :func:`robot_pose` puts the PUMA 560's hand camera over the table
+  with a given paper roll psi; the lens-distance set-up is a free camera (:func:`free_camera`,
+  no robot, the lens at a distance from the base origin along :data:`LENS_DIRECTION`) looking
+  at a seam :data:`FREE_DISTANCE` mm away (:func:`free_seam`); :func:`spatial_seam` draws a
+  spatial seam around a planar one, fully in view.
+- Fixed camera (section 3.1, 3.2): :func:`fixed_study_camera` at :data:`FIXED_EYE` looking at
+  the base origin 1000 mm away, points uniform in a cube of side :data:`CUBE_SIDE` mm
+  (:func:`cube_points`), calibrated in a world frame of :func:`world_frame`.
+- Two cameras (eq. 3-2): :func:`converging_rig`, a stereo pair converging on the base origin.
+
+Lengths mm, angles rad (``psi`` as the paper's roll: ``look_at``'s roll is ``-psi``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from eyebench._errors import DegenerateGeometryError
+from eyebench.paper import PaperCamera
+from eyebench.scenes.cameras import (
+    FIXED_INTRINSICS,
+    HAND_INTRINSICS,
+    Intrinsics,
+    camera_from_pose,
+    fixed_camera,
+    in_view,
+    look_at,
+    optical_axis,
+    stereo_rig,
+)
+from eyebench.scenes.eye_in_hand import PUMA560_Q_DOWN
+from eyebench.scenes.robot import CAM2FLANGE_DEFAULT, PUMA560, place_hand_camera
+from eyebench.scenes.workpieces import random_planar_seam, seam_spatial
+
+__all__ = [
+    "CUBE_SIDE",
+    "FIXED_EYE",
+    "FREE_AXIS",
+    "FREE_DISTANCE",
+    "LENS_DIRECTION",
+    "converging_rig",
+    "cube_points",
+    "fixed_study_camera",
+    "free_camera",
+    "free_seam",
+    "robot_pose",
+    "spatial_seam",
+    "world_frame",
+]
+
+#: Direction of the lens from the base origin in the lens-distance set-up (unit vector).
+LENS_DIRECTION = np.array([0.6, 0.48, 0.64])
+#: Optical axis of the free camera of the lens-distance set-up: 20 degrees from straight down.
+FREE_AXIS = np.array([np.sin(np.deg2rad(20.0)), 0.0, -np.cos(np.deg2rad(20.0))])
+#: Distance from the free camera's lens to the seam along its axis, mm.
+FREE_DISTANCE = 450.0
+#: Lens centre of the fixed camera in base, mm (1000 mm from the base origin it looks at).
+FIXED_EYE = (0.0, -800.0, 600.0)
+#: Side of the cube of calibration and test points around the base origin, mm.
+CUBE_SIDE = 300.0
+
+
+def robot_pose(rng: np.random.Generator, psi: float, max_tries: int = 200) -> np.ndarray:
+    """Joint angles putting the hand camera over the table with paper roll ``psi``.
+
+    The camera looks at a random point 350-600 mm in front of the robot from 350-550 mm,
+    tilted 10-30 degrees from straight down; the first draw whose IK converges within the
+    joint limits wins.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    psi : float, rad
+        The paper's camera roll.
+    max_tries : int
+        Draws before giving up.
+
+    Returns
+    -------
+    ndarray, shape (6,), rad
+
+    Raises
+    ------
+    DegenerateGeometryError
+        If no draw is reachable.
+    """
+    for _ in range(max_tries):
+        h = rng.uniform(-200.0, 100.0)
+        rho, az = rng.uniform(350.0, 600.0), rng.uniform(-np.pi / 2, np.pi / 2)
+        target = np.array([rho * np.cos(az), rho * np.sin(az), h])
+        dist = rng.uniform(350.0, 550.0)
+        tilt, tdir = float(np.deg2rad(rng.uniform(10.0, 30.0))), rng.uniform(-np.pi, np.pi)
+        back = np.array([np.sin(tilt) * np.cos(tdir), np.sin(tilt) * np.sin(tdir), np.cos(tilt)])
+        # look_at's roll is an active turn about the optical axis, the paper's psi = -roll
+        cam2base = look_at(target + dist * back, target, roll=-psi)
+        try:
+            q = place_hand_camera(
+                PUMA560, cam2base, CAM2FLANGE_DEFAULT, PUMA560_Q_DOWN, restarts=0, max_nfev=50
+            )
+        except RuntimeError:
+            continue
+        q = PUMA560.wrap_to_limits(q)
+        if PUMA560.within_limits(q):
+            return q
+    raise DegenerateGeometryError(f"robot_pose: no reachable camera pose in {max_tries} draws")
+
+
+def free_camera(lens_distance: float, psi: float) -> PaperCamera:
+    """The free hand camera of the lens-distance set-up.
+
+    Parameters
+    ----------
+    lens_distance : float, mm
+        Distance of the lens from the base origin along :data:`LENS_DIRECTION`.
+    psi : float, rad
+        The paper's camera roll.
+
+    Returns
+    -------
+    PaperCamera
+        Looking along :data:`FREE_AXIS` with :data:`eyebench.scenes.HAND_INTRINSICS`.
+    """
+    eye = lens_distance * LENS_DIRECTION / np.linalg.norm(LENS_DIRECTION)
+    return camera_from_pose(
+        look_at(eye, eye + FREE_DISTANCE * FREE_AXIS, roll=-psi), HAND_INTRINSICS
+    )
+
+
+def fov_side(intr: Intrinsics) -> float:
+    """Smaller side of the field of view per unit distance (dimensionless)."""
+    return min(intr.width / abs(intr.Ku), intr.height / abs(intr.Kv)) / intr.f
+
+
+def free_seam(rng: np.random.Generator, cam: PaperCamera, n: int) -> np.ndarray:
+    """A random planar seam of ``n`` points around the free camera's axis point, fully in view.
+
+    Returns
+    -------
+    ndarray, shape (n, 3), mm
+    """
+    intr = HAND_INTRINSICS
+    target = cam.lens_array + FREE_DISTANCE * optical_axis(cam)
+    for _ in range(100):
+        size = rng.uniform(0.3, 0.6) * fov_side(intr) * FREE_DISTANCE
+        pts = random_planar_seam(rng, target[:2], size, float(target[2]), n)
+        if np.all(in_view(cam, pts, intr, margin=5.0)):
+            return pts
+    raise DegenerateGeometryError("free_seam: no seam fully in view in 100 draws")
+
+
+def spatial_seam(
+    rng: np.random.Generator, cam: PaperCamera, planar: np.ndarray, n: int
+) -> np.ndarray:
+    """A spatial seam around a planar seam's centre, fully in view of the hand camera ``cam``.
+
+    Returns
+    -------
+    ndarray, shape (n, 3), mm (at least 4 points)
+    """
+    center = planar.mean(axis=0)
+    span = float(np.ptp(planar[:, :2], axis=0).max())
+    for shrink in (0.8, 0.6, 0.4, 0.3, 0.2, 0.1):
+        pts = seam_spatial(max(n, 4), rng, center, max(shrink * span, 5.0), 30.0)
+        if np.all(in_view(cam, pts, HAND_INTRINSICS, margin=5.0)):
+            return pts[:n] if n >= 4 else pts
+    raise DegenerateGeometryError("spatial_seam: no spatial seam fully in view")
+
+
+def fixed_study_camera() -> PaperCamera:
+    """The fixed camera of the calibration and location studies (looks at the base origin)."""
+    return fixed_camera(FIXED_EYE, (0.0, 0.0, 0.0), FIXED_INTRINSICS)
+
+
+def world_frame(cam: PaperCamera, depth: float, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(origin, world_from_base)``: a world origin on the optical axis and the 4x4 point map.
+
+    ``X_world = scale (X_base - origin)``, ``origin = lens + depth * optical axis``.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+    depth : float, mm
+        Signed depth of the world origin along the optical axis.
+    scale : float, 1/mm
+        World units per mm.
+
+    Returns
+    -------
+    origin : ndarray, shape (3,), mm
+    world_from_base : ndarray, shape (4, 4)
+    """
+    origin = cam.lens_array + depth * optical_axis(cam)
+    T = np.eye(4)
+    T[:3, :3] *= scale
+    T[:3, 3] = -scale * origin
+    return origin, T
+
+
+def cube_points(rng: np.random.Generator, n_trials: int, n: int) -> np.ndarray:
+    """Points uniform in the cube of side :data:`CUBE_SIDE` around the base origin.
+
+    Returns
+    -------
+    ndarray, shape (n_trials, n, 3), mm
+    """
+    return rng.uniform(-CUBE_SIDE / 2.0, CUBE_SIDE / 2.0, size=(n_trials, n, 3))
+
+
+def converging_rig(cond: Mapping) -> tuple[PaperCamera, PaperCamera]:
+    """Two fixed cameras converging on the base origin.
+
+    Parameters
+    ----------
+    cond : mapping
+        ``convergence_deg`` (angle between the optical axes, degrees) and ``distance_mm``
+        (from the baseline midpoint to the origin); ``baseline = 2 distance tan(conv / 2)``.
+
+    Returns
+    -------
+    tuple of PaperCamera
+    """
+    conv = float(np.deg2rad(cond["convergence_deg"]))
+    distance = float(cond["distance_mm"])
+    baseline = 2.0 * distance * np.tan(conv / 2.0)
+    return stereo_rig(baseline, None, distance, FIXED_INTRINSICS)

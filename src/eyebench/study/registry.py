@@ -1,0 +1,303 @@
+"""The registry of studies: one :class:`Study` entry per study, the only list of studies.
+
+Every list of studies, targets and rules is read from :data:`STUDIES` (the plan, the workflow's
+rules and targets, the tables, figures, findings and the tests). An entry names its code by
+dotted reference (``"module:function"``) and imports it only when called, so reading the
+registry (the workflow does, while Snakemake builds its DAG) costs no import of numpy, pandas
+or OpenCV, and a chunk job imports its own study's modules only.
+
+Two kinds of study:
+
+``monte_carlo``
+    Seeded Monte-Carlo trials over the sweeps of the config section of the same name
+    (``trials``, ``chunks``, ``nominal``, ``sweeps``, ``headline``, optional ``methods``). Its
+    module defines ``METHOD_LABELS`` (what ``methods`` may select), ``METRICS`` and
+    ``run_chunk(section, sweep, x, chunk, n_trials, rng) -> pandas.DataFrame`` (tidy rows,
+    :data:`eyebench.study.tidy.COLUMNS`; a failure is a row with ``failed=True``, ``value=NaN``
+    and its reason, :func:`eyebench.study._common.failure_reason` or the method's own
+    exception via :func:`eyebench.study._common.trial_reasons`). One job per
+    ``(sweep, x, chunk)`` writes ``results/raw/<study>/<sweep>/<x>/chunk<k>.parquet``;
+    the merge writes ``results/tidy/<study>.parquet``; :attr:`Study.summary` (by default the
+    bootstrap summary :func:`eyebench.study.aggregate.summarize_tidy`) writes
+    ``results/tables/<study>.csv``; :attr:`Study.figures` draws ``results/figures/<study>/``
+    from that table; :attr:`Study.findings` writes its section of the findings.
+``table``
+    One deterministic job (real data, a noise-free map): ``run_table(section, outputs)`` of its
+    module writes the files :attr:`Study.outputs` (``outputs`` maps each name to its path) and
+    whatever it computes (calibrations included) goes into those tables, so that findings only
+    read them. ``section`` is the config section of the study's name, or ``{}``.
+
+Findings functions take a :class:`eyebench.study.findings.FindingsInput` (the study's summary
+table, its config section and the tables named in :attr:`Study.findings_tables`) and return
+one sentence per finding, every number read from the tables and every judgement made against a
+named module-level threshold.
+
+How to add a study
+------------------
+1. Write ``eyebench/study/<name>.py``: for ``monte_carlo`` the three names above (draw scenes
+   with builders in :mod:`eyebench.scenes`, run methods from the domain packages, return tidy
+   rows); for ``table`` a ``run_table``.
+2. Add one :class:`Study` entry to :data:`STUDIES` below (its position is the report order).
+3. Add its config section to ``configs/default.yaml``, ``configs/smoke.yaml`` and
+   ``workflow/schemas/config.schema.yaml`` (``methods`` enum = its ``METHOD_LABELS``; a table
+   study without parameters needs no section), its findings function to
+   :mod:`eyebench.study.findings` (and figures, if not the generic sweep figures), a style in
+   :data:`eyebench.study.figures.METHOD_STYLE` for every new method label, and a caption
+   ``report/<name>.rst`` for a table study.
+Nothing else lists studies: the workflow's targets, rules and wildcards follow the registry.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+__all__ = [
+    "STUDIES",
+    "Study",
+    "monte_carlo_studies",
+    "names",
+    "resolve",
+    "study",
+    "table_studies",
+]
+
+SUMMARY = "eyebench.study.aggregate:summarize_tidy"
+SWEEP_FIGURES = "eyebench.study.figures:sweep_figures"
+
+
+def resolve(ref: str) -> Callable[..., Any]:
+    """The object a ``"module:attribute"`` reference names (imports the module)."""
+    module, _, attr = ref.partition(":")
+    if not attr:
+        raise ValueError(f"reference: expected 'module:attribute', got {ref!r}")
+    return getattr(importlib.import_module(module), attr)
+
+
+@dataclass(frozen=True)
+class Study:
+    """One registered study (see the module docstring for the contract).
+
+    Attributes
+    ----------
+    name : str
+        Identifier: config section, file names, the ``study`` column.
+    title : str
+        Title of its figures and tables.
+    section : str
+        Heading of its section of the findings.
+    kind : {"monte_carlo", "table"}
+    module : str
+        Its module (``run_chunk`` or ``run_table``, ``METHOD_LABELS``, ``METRICS``).
+    summary : str or None
+        ``summary(tidy, n_boot, level, base_seed) -> DataFrame`` (monte_carlo).
+    figures : str or None
+        ``figures(summary_csv, sweeps, out_dir)`` drawing ``<out_dir>/<sweep>.png``.
+    findings : str or None
+        ``findings(FindingsInput) -> list[str]``.
+    findings_tables : tuple of str
+        Names of the other tables its findings read (keys of :func:`table_paths`).
+    outputs : mapping of str to str
+        table kind: name -> path of every file its job writes.
+    """
+
+    name: str
+    title: str
+    section: str
+    kind: Literal["monte_carlo", "table"]
+    module: str
+    summary: str | None = SUMMARY
+    figures: str | None = SWEEP_FIGURES
+    findings: str | None = None
+    findings_tables: tuple[str, ...] = ()
+    outputs: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("monte_carlo", "table"):
+            raise ValueError(
+                f"{self.name}: kind must be 'monte_carlo' or 'table', not {self.kind!r}"
+            )
+        if self.kind == "table" and not self.outputs:
+            raise ValueError(f"{self.name}: a table study names the files its job writes")
+
+    @property
+    def monte_carlo(self) -> bool:
+        return self.kind == "monte_carlo"
+
+    @property
+    def code(self) -> tuple[str, ...]:
+        """The modules whose code (with what they import) computes its raw results."""
+        if self.monte_carlo:
+            return (self.module, "eyebench.study.runner")
+        return (self.module,)
+
+    def _module(self):
+        return importlib.import_module(self.module)
+
+    @property
+    def method_labels(self) -> tuple[str, ...]:
+        """What the config's ``methods`` may select (the module's ``METHOD_LABELS``)."""
+        return tuple(getattr(self._module(), "METHOD_LABELS", ()))
+
+    @property
+    def metrics(self) -> tuple[str, ...]:
+        """The metrics of its tidy rows (the module's ``METRICS``)."""
+        return tuple(getattr(self._module(), "METRICS", ()))
+
+    def run_chunk(self, section: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng):
+        """The module's ``run_chunk`` (monte_carlo)."""
+        return self._module().run_chunk(section, sweep, x, chunk, n_trials, rng)
+
+    def run_table(self, section: Mapping, outputs: Mapping[str, str], config: Mapping):
+        """The module's ``run_table`` (table)."""
+        return self._module().run_table(section, outputs, config)
+
+    def summarize(self, tidy, n_boot: int, level: float, base_seed: int):
+        return resolve(self.summary)(tidy, n_boot, level, base_seed)
+
+    def draw_figures(self, summary_csv, sweeps, out_dir) -> None:
+        resolve(self.figures)(summary_csv, sweeps, out_dir)
+
+    def find(self, inputs) -> list[str]:
+        return resolve(self.findings)(inputs)
+
+    # paths of its files (monte_carlo)
+    @property
+    def tidy_path(self) -> str:
+        return f"results/tidy/{self.name}.parquet"
+
+    @property
+    def table_path(self) -> str:
+        return f"results/tables/{self.name}.csv"
+
+    @property
+    def figure_dir(self) -> str:
+        return f"results/figures/{self.name}"
+
+
+#: Every study, in report order. One entry per study.
+STUDIES: tuple[Study, ...] = (
+    Study(
+        "eye_in_hand",
+        title="Eye-in-hand, planar seam",
+        section="Eye-in-hand (section 2)",
+        kind="monte_carlo",
+        module="eyebench.study.eye_in_hand",
+        findings="eyebench.study.findings:eye_in_hand_findings",
+        findings_tables=("psi_map",),
+    ),
+    Study(
+        "dlt",
+        title="Fixed camera: calibration",
+        section="Fixed camera: calibration (section 3.1)",
+        kind="monte_carlo",
+        module="eyebench.study.dlt",
+        findings="eyebench.study.findings:dlt_findings",
+    ),
+    Study(
+        "locate",
+        title="Fixed camera: one image, z known",
+        section="Fixed camera: one image, one known coordinate (section 3.2)",
+        kind="monte_carlo",
+        module="eyebench.study.locate",
+        findings="eyebench.study.findings:locate_findings",
+    ),
+    Study(
+        "triangulation",
+        title="Two-camera triangulation",
+        section="Fixed cameras: two-image triangulation (section 3.2, eq. 3-2)",
+        kind="monte_carlo",
+        module="eyebench.study.triangulation",
+        findings="eyebench.study.findings:triangulation_findings",
+    ),
+    Study(
+        "handeye",
+        title="Eye-in-hand after hand-eye calibration",
+        section="Eye-in-hand end to end (hand-eye calibration)",
+        kind="monte_carlo",
+        module="eyebench.study.handeye",
+        figures="eyebench.study.figures:handeye_figures",
+        findings="eyebench.study.findings:handeye_findings",
+        findings_tables=("handeye_budget",),
+    ),
+    Study(
+        "psi_map",
+        title="Error of the psi = 0 simplification over the image",
+        section="",
+        kind="table",
+        module="eyebench.study.psi_map",
+        summary=None,
+        figures=None,
+        outputs={
+            "parquet": "results/tidy/psi_map.parquet",
+            "sha256": "results/tidy/psi_map.parquet.sha256",
+            "csv": "results/tidy/psi_map.csv",
+            "provenance": "results/tidy/psi_map.provenance.json",
+        },
+    ),
+    Study(
+        "zhang",
+        title="Zhang (1998) calibration data: real images",
+        section="Real data: Zhang (1998)",
+        kind="table",
+        module="eyebench.study.zhang",
+        summary=None,
+        figures=None,
+        findings="eyebench.study.findings:zhang_findings",
+        findings_tables=("zhang", "zhang_dlt"),
+        outputs={
+            "csv": "results/tables/zhang.csv",
+            "provenance": "results/tables/zhang.provenance.json",
+            "html": "results/tables/zhang.html",
+            "dlt": "results/tables/zhang_dlt.csv",
+            "dlt_provenance": "results/tables/zhang_dlt.provenance.json",
+        },
+    ),
+)
+
+_BY_NAME = {s.name: s for s in STUDIES}
+if len(_BY_NAME) != len(STUDIES):
+    raise RuntimeError("registry: two studies share a name")
+
+
+def study(name: str) -> Study:
+    """The registered study ``name`` (ValueError naming the registered ones)."""
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise ValueError(f"study: expected one of {list(_BY_NAME)}, got {name!r}") from None
+
+
+def names() -> tuple[str, ...]:
+    """Every study's name, in report order."""
+    return tuple(_BY_NAME)
+
+
+def monte_carlo_studies() -> tuple[Study, ...]:
+    """The Monte-Carlo studies, in report order."""
+    return tuple(s for s in STUDIES if s.monte_carlo)
+
+
+def table_studies() -> tuple[Study, ...]:
+    """The studies computed in one job, in report order."""
+    return tuple(s for s in STUDIES if not s.monte_carlo)
+
+
+def table_paths() -> dict[str, str]:
+    """Name -> path of every table a findings function may read besides the summaries.
+
+    The outputs of the table studies (``<study>`` for the first, ``<study>_<output>`` for the
+    others that are tables) and the hand-eye error budget.
+    """
+    out = {}
+    for s in table_studies():
+        items = [(k, v) for k, v in s.outputs.items() if v.endswith((".csv", ".parquet"))]
+        first = items[0][1]
+        out[s.name] = first
+        for key, path in items[1:]:
+            if key not in ("csv", "parquet") and path != first:
+                out[f"{s.name}_{key}"] = path
+    out["handeye_budget"] = "results/tables/handeye_budget.csv"
+    return out
