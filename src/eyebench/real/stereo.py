@@ -222,7 +222,8 @@ def detect_corners(
 def _corners_file(path: Path, n: int, size) -> tuple[list[str], np.ndarray, np.ndarray]:
     """Pairs and (P, n, 2) corners from a CSV ``pair, camera, corner, u, v``."""
     try:
-        df = pd.read_csv(path, dtype={"pair": str, "camera": str})
+        # as text, so that a message quotes the file's own entry
+        df = pd.read_csv(path, dtype=str, keep_default_na=False)
     except (ValueError, pd.errors.ParserError) as exc:
         raise ValueError(f"{path}: cannot be read as CSV ({exc})") from exc
     if list(df.columns) != CORNER_COLUMNS:
@@ -237,7 +238,7 @@ def _corners_file(path: Path, n: int, size) -> tuple[list[str], np.ndarray, np.n
         if bad.any():
             i = np.flatnonzero(bad)[0]
             raise ValueError(f"{path}: line {line(i)}: '{col}' is {df[col].iloc[i]!r}, not finite")
-        df[col] = num
+        df[col + "_text"], df[col] = df[col], num
     bad = ~df["camera"].isin(["left", "right"])
     if bad.any():
         i = np.flatnonzero(bad)[0]
@@ -248,7 +249,7 @@ def _corners_file(path: Path, n: int, size) -> tuple[list[str], np.ndarray, np.n
     if bad.any():
         i = np.flatnonzero(bad)[0]
         raise ValueError(
-            f"{path}: line {line(i)}: corner {df['corner'].iloc[i]!r}, expected an "
+            f"{path}: line {line(i)}: corner {df['corner_text'].iloc[i]}, expected an "
             f"integer in 0..{n - 1}"
         )
     uv = df[["u", "v"]].to_numpy(float)
