@@ -96,7 +96,7 @@ def test_loader_detects_every_board_of_the_shipped_pairs(shipped):
     np.testing.assert_allclose(shipped.left[0, 0], [244.427, 94.166], atol=0.05)
     np.testing.assert_allclose(shipped.right[0, 0], [127.903, 110.345], atol=0.05)
     # the same board corner in both images: the right camera sits to the right, so every
-    # corner moves left in the right image (disparity 73..190 px)
+    # corner moves left in the right image (disparity 102..215 px)
     disparity = shipped.left[..., 0] - shipped.right[..., 0]
     assert disparity.min() > 50
 
