@@ -295,7 +295,8 @@ PINNED = {
 def test_shipped_rig_held_out_numbers_are_pinned(shipped_tables, key):
     _, table = shipped_tables
     assert table.loc[key, "rmse"] == pytest.approx(PINNED[key], rel=0.02)
-    assert table.loc[key, "n_failed"] == 0
+    assert table.loc[key, "n_failed"] == 0 and table.loc[key, "n_folds"] == 5
+    assert table.loc[key, "unit"] == key[2].rsplit("_", 1)[1]
 
 
 def test_shipped_rig_lens_model_removes_most_of_the_paper_dlt_error(shipped_tables):

@@ -307,8 +307,10 @@ PINNED = {
 
 @pytest.mark.parametrize("key", list(PINNED))
 def test_shipped_stereo_numbers_are_pinned(shipped_table, key):
-    assert shipped_table.loc[key, "rmse"] == pytest.approx(PINNED[key], rel=0.03)
-    assert shipped_table.loc[key, "n_failed"] == 0
+    row = shipped_table.loc[key]
+    assert row["rmse"] == pytest.approx(PINNED[key], rel=0.03)
+    assert row["n_failed"] == 0 and row["n_pairs"] == 13
+    assert row["unit"] == ("px" if key[2] == "train_rms_px" else "square")
 
 
 def test_shipped_stereo_paper_pipeline_needs_the_lens_model(shipped_table):

@@ -185,7 +185,10 @@ def _sorted_quantile(s: np.ndarray, m: np.ndarray, q: float) -> np.ndarray:
 
 
 def summarize_clusters(
-    values: list[np.ndarray], rng: np.random.Generator, n_boot: int = N_BOOT
+    values: list[np.ndarray],
+    rng: np.random.Generator,
+    n_boot: int = N_BOOT,
+    level: float = LEVEL,
 ) -> dict[str, float]:
     """Statistics of pooled values with percentile-bootstrap intervals over clusters.
 
@@ -198,15 +201,21 @@ def summarize_clusters(
         replacement, whose values are pooled.
     n_boot : int
         Number of resamples (0: no intervals).
+    level : float
+        Confidence level of the percentile intervals, in (0, 1).
 
     Returns
     -------
     dict
         ``n`` (values), ``n_failed`` (NaN values), ``failure_rate``, ``n_clusters``, ``mean``,
         ``median``, ``rmse``, ``p95``, ``max`` over the values that did not fail, and
-        ``<stat>_lo``, ``<stat>_hi`` (level :data:`LEVEL`) for all but ``max``; NaN where
+        ``<stat>_lo``, ``<stat>_hi`` for all but ``max``; NaN where
         undefined.
     """
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level: expected a number in (0, 1), got {level}")
+    if not (isinstance(n_boot, int) and n_boot >= 0):
+        raise ValueError(f"n_boot: expected a non-negative integer, got {n_boot!r}")
     n_c = len(values)
     width = max((len(v) for v in values), default=0)
     padded = np.full((n_c, width), np.nan)
@@ -232,7 +241,7 @@ def summarize_clusters(
         return out
     draws = rng.integers(0, n_c, size=(n_boot, n_c))
     boot = _pooled_stats(padded[draws].reshape(n_boot, -1))
-    alpha = 100.0 * (1.0 - LEVEL) / 2.0
+    alpha = 100.0 * (1.0 - level) / 2.0
     for s in STATISTICS:
         finite = boot[s][np.isfinite(boot[s])]
         lo, hi = np.percentile(finite, [alpha, 100.0 - alpha]) if finite.size else (np.nan,) * 2
@@ -245,24 +254,30 @@ SUMMARY_KEYS = ("dataset", "method", "variant", "metric")
 
 
 def summary_table(
-    tidy: pd.DataFrame, cluster: str, rng: np.random.Generator, n_boot: int = N_BOOT
+    tidy: pd.DataFrame,
+    cluster: str,
+    rng: np.random.Generator,
+    n_boot: int = N_BOOT,
+    level: float = LEVEL,
 ) -> pd.DataFrame:
     """One row per (dataset, method, variant, metric) of a tidy table.
 
     Parameters
     ----------
     tidy : pandas.DataFrame
-        Columns ``dataset, method, variant, metric, value, failed`` and ``cluster``.
+        Columns ``dataset, method, variant, metric, value, failed`` and ``cluster``, optionally
+        ``unit`` (one per metric, carried into the result).
     cluster : str
         The column whose values are resampled as units ("fold", "pair"); the count of its
         distinct values is the column ``n_<cluster>s`` of the result.
     rng : numpy.random.Generator
-    n_boot : int
+    n_boot, level : int, float
+        Bootstrap resamples and confidence level (:func:`summarize_clusters`).
 
     Returns
     -------
     pandas.DataFrame
-        ``dataset, method, variant, metric, n, n_failed, failure_rate, n_<cluster>s, mean,
+        ``dataset, method, variant, metric, [unit,] n, n_failed, failure_rate, n_<cluster>s, mean,
         median, rmse, p95, max`` and the ``_lo``/``_hi`` bounds, in the order of first
         appearance in ``tidy``.
     """
@@ -271,7 +286,8 @@ def summary_table(
         values = group["value"].to_numpy(float).copy()
         values[group["failed"].to_numpy(bool)] = np.nan
         per = [values[idx] for idx in group.groupby(cluster, sort=False).indices.values()]
-        stats = summarize_clusters(per, rng, n_boot)
+        stats = summarize_clusters(per, rng, n_boot, level)
         stats[f"n_{cluster}s"] = stats.pop("n_clusters")
-        rows.append({**dict(zip(SUMMARY_KEYS, key, strict=True)), **stats})
+        unit = {"unit": group["unit"].iloc[0]} if "unit" in group else {}
+        rows.append({**dict(zip(SUMMARY_KEYS, key, strict=True)), **unit, **stats})
     return pd.DataFrame(rows)

@@ -48,6 +48,8 @@ import scipy.io
 from eyebench import baselines, paper
 from eyebench.baselines import projection_from_calibration
 from eyebench.real._fixed import (
+    LEVEL,
+    N_BOOT,
     LensCamera,
     dataset_yaml,
     file_in,
@@ -74,6 +76,19 @@ K_FOLDS = 5
 UNDISTORT_MODEL = "k1k2"
 #: The metrics of the tidy table, with their units.
 RIG_METRICS = {"reproj_px": "px", "loc_err_mm": "mm", "train_rms_px": "px"}
+#: Columns of the tidy table of :func:`run_rig`.
+TIDY_COLUMNS = [
+    "dataset",
+    "method",
+    "variant",
+    "fold",
+    "point",
+    "metric",
+    "unit",
+    "value",
+    "failed",
+    "reason",
+]
 #: Tolerance on the unit, axis-aligned face normals (absolute, per component).
 NORMAL_TOL = 1e-6
 AXIS_NAMES = "xyz"
@@ -374,7 +389,7 @@ def run_rig(
     -------
     pandas.DataFrame
         Tidy: one row per (method, variant, fold, point, metric) with ``dataset, method,
-        variant, fold, point, metric, value, failed, reason``; ``point`` is the 0-based row of
+        variant, fold, point, metric, unit, value, failed, reason``; ``point`` is the 0-based row of
         the data (-1 for ``train_rms_px``, one per fold); values px or mm (:data:`RIG_METRICS`),
         NaN where failed, ``reason`` the cause.
     """
@@ -384,15 +399,20 @@ def run_rig(
     for (method, variant), fit in methods.items():
         for fold, test in enumerate(folds):
             rows += _fold_rows(data, fold, test, method, variant, fit)
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows, columns=[c for c in TIDY_COLUMNS if c != "unit"])
+    df.insert(TIDY_COLUMNS.index("unit"), "unit", df["metric"].map(RIG_METRICS))
+    return df
 
 
-def rig_summary(tidy: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+def rig_summary(
+    tidy: pd.DataFrame, seed: int = 0, n_boot: int = N_BOOT, level: float = LEVEL
+) -> pd.DataFrame:
     """The ``real_rig`` table: one row per (dataset, method, variant, metric).
 
     Statistics over the pooled values (held-out points, or folds for ``train_rms_px``) with
-    95 % percentile-bootstrap intervals that resample whole folds
+    percentile-bootstrap intervals (``n_boot`` resamples, confidence ``level``) that resample
+    whole folds
     (:func:`eyebench.real._fixed.summary_table`; ``rmse`` of ``reproj_px`` is the held-out
     reprojection RMS).
     """
-    return summary_table(tidy, "fold", np.random.default_rng(seed))
+    return summary_table(tidy, "fold", np.random.default_rng(seed), n_boot, level)

@@ -55,6 +55,8 @@ import pandas as pd
 
 from eyebench import baselines, paper, scenes
 from eyebench.real._fixed import (
+    LEVEL,
+    N_BOOT,
     LensCamera,
     dataset_yaml,
     file_in,
@@ -538,7 +540,7 @@ def run_stereo(
     -------
     pandas.DataFrame
         Tidy: one row per (variant, method, pair, item, metric) with ``dataset, method,
-        variant, pair, item, metric, value, failed, reason``; ``item`` is the corner (0-based,
+        variant, pair, item, metric, unit, value, failed, reason``; ``item`` is the corner (0-based,
         board order) or the edge of :func:`grid_metrics`, -1 for ``train_rms_px``; lengths in
         the board's unit, NaN where failed.
     """
@@ -550,13 +552,17 @@ def run_stereo(
     cols = ["dataset", "method", "variant", "pair", "item", "metric", "value", "failed", "reason"]
     order = {v: k for k, v in enumerate(cameras)}
     df = pd.DataFrame(rows, columns=cols)
+    df.insert(6, "unit", np.where(df["metric"] == "train_rms_px", "px", data.unit))
     # variant-major order, as the tables read; the sort is stable, so pairs stay in order
     return df.sort_values("variant", key=lambda c: c.map(order), kind="stable").reset_index(
         drop=True
     )
 
 
-def stereo_summary(tidy: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+def stereo_summary(
+    tidy: pd.DataFrame, seed: int = 0, n_boot: int = N_BOOT, level: float = LEVEL
+) -> pd.DataFrame:
     """The ``real_stereo`` table: one row per (dataset, method, variant, metric), statistics
-    over the pooled corners (edges, pairs) with 95 % bootstrap intervals over held-out pairs."""
-    return summary_table(tidy, "pair", np.random.default_rng(seed))
+    over the pooled corners (edges, pairs) with percentile-bootstrap intervals (``n_boot``
+    resamples, confidence ``level``) that resample whole held-out pairs."""
+    return summary_table(tidy, "pair", np.random.default_rng(seed), n_boot, level)
