@@ -240,6 +240,10 @@ def test_a_failing_method_is_counted_with_its_reason(tmp_path):
     table = rig_summary(tidy).set_index(["method", "metric"])
     assert table.loc[("broken", "loc_err_mm"), "n_failed"] == 512
     assert np.isnan(table.loc[("broken", "loc_err_mm"), "rmse"])
+    assert (
+        table.loc[("broken", "loc_err_mm"), "top_reason"]
+        == "DegenerateGeometryError: test: coplanar"
+    )
     assert table.loc[("paper_dlt", "loc_err_mm"), "n_failed"] == 0
 
 

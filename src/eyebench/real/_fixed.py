@@ -278,8 +278,9 @@ def summary_table(
     -------
     pandas.DataFrame
         ``dataset, method, variant, metric, [unit,] n, n_failed, failure_rate, n_<cluster>s, mean,
-        median, rmse, p95, max`` and the ``_lo``/``_hi`` bounds, in the order of first
-        appearance in ``tidy``.
+        median, rmse, p95, max``, the ``_lo``/``_hi`` bounds and ``top_reason`` (the most
+        frequent reason of the failed values, "" if none), in the order of first appearance in
+        ``tidy``.
     """
     rows = []
     for key, group in tidy.groupby(list(SUMMARY_KEYS), sort=False):
@@ -289,5 +290,7 @@ def summary_table(
         stats = summarize_clusters(per, rng, n_boot, level)
         stats[f"n_{cluster}s"] = stats.pop("n_clusters")
         unit = {"unit": group["unit"].iloc[0]} if "unit" in group else {}
+        reasons = group.loc[group["failed"].to_numpy(bool), "reason"]
+        stats["top_reason"] = str(reasons.mode().iloc[0]) if len(reasons) else ""
         rows.append({**dict(zip(SUMMARY_KEYS, key, strict=True)), **unit, **stats})
     return pd.DataFrame(rows)
