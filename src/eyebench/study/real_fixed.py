@@ -278,6 +278,8 @@ LENS_MOST = 0.5
 #: Two RMS values whose bootstrap intervals overlap, or that differ by less than this
 #: fraction, are called "as accurate as" each other.
 SAME_TOL = 0.05
+#: RMS values both below this (px, mm or board units) are rounding, equal whatever their ratio.
+ROUNDING = 1e-9
 
 
 def _row(t: pd.DataFrame, dataset, method, variant, metric) -> pd.Series:
@@ -299,6 +301,8 @@ def _ci(r: pd.Series, unit: str | None = None) -> str:
 
 
 def _same(a: pd.Series, b: pd.Series) -> bool:
+    if max(a["rmse"], b["rmse"]) <= ROUNDING:
+        return True
     overlap = a["rmse_lo"] <= b["rmse_hi"] and b["rmse_lo"] <= a["rmse_hi"]
     return bool(overlap or abs(a["rmse"] - b["rmse"]) <= SAME_TOL * max(a["rmse"], b["rmse"]))
 

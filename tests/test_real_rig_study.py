@@ -1,0 +1,107 @@
+"""The real_rig table study (eyebench.study.real_fixed): config directories, the files its job
+writes, its figure and its findings, on a synthetic rig written in the shipped format."""
+
+from importlib.resources import files
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_real_rig import DIST, synthetic
+
+from eyebench.real.rig import RIG_METHODS, RIG_METRICS
+from eyebench.study.real_fixed import data_dirs, real_rig_findings, run_rig_table
+from eyebench.study.tidy import read_provenance, verify_checksum
+
+OUTPUTS = ("csv", "parquet", "html", "provenance", "tidy", "tidy_csv", "figure")
+CONFIG = {"bootstrap": {"n_resamples": 50, "level": 0.9}}
+
+
+def outputs(root: Path) -> dict[str, str]:
+    return {
+        "csv": str(root / "tables/real_rig.csv"),
+        "parquet": str(root / "tables/real_rig.parquet"),
+        "html": str(root / "tables/real_rig.html"),
+        "provenance": str(root / "tables/real_rig.provenance.json"),
+        "tidy": str(root / "tidy/real_rig.parquet"),
+        "tidy_csv": str(root / "tidy/real_rig.csv"),
+        "figure": str(root / "figures/real_rig/folds.png"),
+    }
+
+
+def test_data_dirs_default_to_the_package_copy_and_resolve_relative_paths(tmp_path, monkeypatch):
+    assert data_dirs({}, "rig") == [Path(str(files("eyebench") / "data" / "heikkila1997"))]
+    monkeypatch.chdir(tmp_path)
+    got = data_dirs({"real_data": {"rig": ["mine", str(tmp_path / "abs")]}}, "rig")
+    assert got == [tmp_path / "mine", tmp_path / "abs"]
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    root = tmp_path_factory.mktemp("real_rig")
+    data = synthetic(root, DIST)
+    out = outputs(root / "results")
+    run_rig_table({}, out, {**CONFIG, "real_data": {"rig": [str(data.directory)]}})
+    return out
+
+
+def test_job_writes_every_output_with_checksums_and_provenance(written):
+    for key in OUTPUTS:
+        assert Path(written[key]).is_file(), key
+    for key in ("csv", "parquet", "tidy"):
+        verify_checksum(written[key])
+    prov = read_provenance(written["tidy"])
+    assert "eyebench.study.real_fixed" in prov["code_modules"]
+    assert Path(written["figure"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = pd.read_csv(written["csv"])
+    expected = {(m, v, k) for m, v in RIG_METHODS for k in RIG_METRICS}
+    assert set(zip(summary.method, summary.variant, summary.metric, strict=True)) == expected
+    assert (summary["dataset"] == "synthetic_rig").all() and (summary["n_folds"] == 5).all()
+    tidy = pd.read_parquet(written["tidy"])
+    assert len(tidy) == len(RIG_METHODS) * (5 + 2 * 512)
+
+
+def test_findings_say_what_the_lens_model_adds(written):
+    table = pd.read_csv(written["csv"])
+    text = real_rig_findings(SimpleNamespace(tables={"real_rig": table}))
+    assert len(text) == 2 and "synthetic_rig" in text[0]
+    # the synthetic lens is exactly OpenCV's k1 k2: undistorted, the paper's DLT is exact, so
+    # the lens model is all of its error and the findings say so
+    assert "the missing lens model is most of the paper's real error" in text[1]
+    assert "as accurate as OpenCV's" in text[1]
+    raw = table.query("method == 'paper_dlt' and variant == 'raw' and metric == 'loc_err_mm'")
+    assert f"{raw['rmse'].iloc[0]:.3g} mm" in text[1]
+
+
+def test_bad_data_stops_the_job_before_anything_is_written(tmp_path):
+    data = synthetic(tmp_path)
+    (data.directory / "dataset.yaml").write_text("name: broken\nkind: rig\n")
+    out = outputs(tmp_path / "results")
+    config = {**CONFIG, "real_data": {"rig": [str(data.directory)]}}
+    with pytest.raises(ValueError, match=r"dataset\.yaml: key 'image_size' is missing"):
+        run_rig_table({}, out, config)
+    assert not any(Path(p).exists() for p in out.values())
+
+
+def test_rig_figure_is_drawn_from_the_tidy_table_alone(tmp_path):
+    from eyebench.study.real_fixed import rig_figure
+
+    rng = np.random.default_rng(0)
+    rows = [
+        {
+            "dataset": "d",
+            "method": m,
+            "variant": v,
+            "fold": f,
+            "metric": k,
+            "value": rng.random(),
+            "failed": False,
+        }
+        for m, v in RIG_METHODS
+        for f in range(3)
+        for k in ("reproj_px", "loc_err_mm")
+    ]
+    out = tmp_path / "f.png"
+    rig_figure(pd.DataFrame(rows), out)
+    assert out.stat().st_size > 10_000
