@@ -209,6 +209,25 @@ def rig_figure(tidy: pd.DataFrame, out: str | os.PathLike) -> None:
                     color=RIG_COLOUR.get(method, "grey"),
                     label=f"{method} / {variant}",
                 )
+            # the methods of each group overlap: say which group is which (the upper group's
+            # label under its lines, the lower group's above them)
+            groups = (
+                ({"raw", "none"}, "no lens model", "min", 1 / 1.12, "top"),
+                ({"undistorted", "k1k2", "k1k2p1p2k3"}, "with a lens model", "max", 1.12, "bottom"),
+            )
+            for variants, text, edge, factor, va in groups:
+                y = sub[sub["variant"].isin(variants)]["rms"].agg(edge)
+                if np.isfinite(y):
+                    ax.text(
+                        0.5,
+                        y * factor,
+                        text,
+                        transform=ax.get_yaxis_transform(),
+                        ha="center",
+                        va=va,
+                        fontsize=9,
+                        color="0.3",
+                    )
             _log_y(ax)
             ax.set_xlabel("fold (held-out points)")
             ax.set_ylabel(label)
