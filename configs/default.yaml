@@ -31,6 +31,12 @@ eye_in_hand:
     sweep: sigma_px
     x: 0.5
 
+# Real data recorded by others: data set directories per kind, relative to the project root or
+# absolute (format of each kind: docs/real-data.md). Default: the project's own copies.
+real_data:
+  rig: [src/eyebench/data/heikkila1997]
+  stereo: [src/eyebench/data/opencv_stereo]
+
 psi_map:
   grid_u: 64
   grid_v: 48

@@ -15,6 +15,10 @@ eye_in_hand:
     joint_sigma_deg: [0.0, 0.1]
     k1: [0.0, 0.5]
 
+real_data:  # the shipped sets, as in the default (both fixed-camera studies take seconds)
+  rig: [src/eyebench/data/heikkila1997]
+  stereo: [src/eyebench/data/opencv_stereo]
+
 psi_map:
   grid_u: 16
   grid_v: 12

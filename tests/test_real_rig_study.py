@@ -8,9 +8,11 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
+import scipy.io
 from test_real_rig import DIST, synthetic
 
 from eyebench.real.rig import RIG_METHODS, RIG_METRICS
+from eyebench.study import registry
 from eyebench.study.real_fixed import data_dirs, real_rig_findings, run_rig_table
 from eyebench.study.tidy import read_provenance, verify_checksum
 
@@ -34,7 +36,7 @@ def test_data_dirs_default_to_the_package_copy_and_resolve_relative_paths(tmp_pa
     assert data_dirs({}, "rig") == [Path(str(files("eyebench") / "data" / "heikkila1997"))]
     monkeypatch.chdir(tmp_path)
     got = data_dirs({"real_data": {"rig": ["mine", str(tmp_path / "abs")]}}, "rig")
-    assert got == [tmp_path / "mine", tmp_path / "abs"]
+    assert got == [Path("mine"), tmp_path / "abs"]  # relative ones are read from the cwd
 
 
 @pytest.fixture(scope="module")
@@ -105,3 +107,22 @@ def test_rig_figure_is_drawn_from_the_tidy_table_alone(tmp_path):
     out = tmp_path / "f.png"
     rig_figure(pd.DataFrame(rows), out)
     assert out.stat().st_size > 10_000
+
+
+def test_the_workflow_inputs_check_the_data_before_any_job(tmp_path):
+    study = registry.study("real_rig")
+    shipped = study.input_files({})
+    assert sorted(Path(p).name for p in shipped) == ["README.md", "cademo.mat", "dataset.yaml"]
+    data = synthetic(tmp_path)
+    table = np.column_stack([data.points, data.uv])
+    table[6, 4] = np.nan
+    scipy.io.savemat(
+        data.directory / "rig.mat",
+        {"data3d": table, "snorm": scipy.io.loadmat(data.directory / "rig.mat")["snorm"]},
+    )
+    with pytest.raises(ValueError, match=r"rig\.mat: rig\.mat variable 'data3d', row 7: NaN"):
+        study.input_files({"real_data": {"rig": [str(data.directory)]}})
+    with pytest.raises(ValueError, match=r"nowhere: no such data set directory"):
+        study.input_files({"real_data": {"rig": [str(tmp_path / "nowhere")]}})
+    stereo = registry.study("real_stereo").input_files({})
+    assert len([p for p in stereo if p.endswith(".jpg")]) == 26

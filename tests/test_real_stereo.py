@@ -21,6 +21,7 @@ from eyebench.real.stereo import (
     STEREO_TRIANGULATORS,
     StereoData,
     calibrations,
+    check_stereo,
     grid_metrics,
     load_stereo,
     run_stereo,
@@ -322,3 +323,13 @@ def test_shipped_stereo_paper_pipeline_needs_the_lens_model(shipped_table):
     # intervals over held-out pairs do not overlap; with undistorted pixels it is as good
     assert raw["rmse_lo"] > 3 * cv["rmse_hi"]
     assert und["rmse_lo"] < cv["rmse_hi"] and cv["rmse_lo"] < und["rmse_hi"]
+
+
+def test_check_stereo_runs_every_check_but_the_detection(tmp_path):
+    check_stereo(SHIPPED)  # the shipped set passes
+    directory = copy_shipped(tmp_path)
+    cv2.imwrite(str(directory / "left03.jpg"), np.full((480, 640), 128, np.uint8))
+    check_stereo(directory)  # a board that is not there is found only by detection
+    (directory / "right05.jpg").unlink()
+    with pytest.raises(ValueError, match=r"entry 10 \(right image of pair 5\)"):
+        check_stereo(directory)

@@ -31,6 +31,8 @@ def test_every_study_is_registered_once_in_report_order():
         "handeye",
         "psi_map",
         "zhang",
+        "real_rig",
+        "real_stereo",
     )
     assert plan.MC_STUDIES == tuple(s.name for s in registry.monte_carlo_studies())
     with pytest.raises(ValueError, match="expected one of"):

@@ -154,7 +154,8 @@ def findings_table_paths():
 
 
 def table_outputs(study):
-    """The files the job of a table study writes, its HTML page marked for the report."""
+    """The files the job of a table study writes, its HTML page and figures marked for the
+    report."""
     out = {}
     for key, path in study.outputs.items():
         if path.endswith(".html"):
@@ -165,5 +166,21 @@ def table_outputs(study):
                 subcategory=study.name,
                 labels={"study": study.name, "type": "table"},
             )
+        elif path.endswith(".png"):
+            path = report(
+                path,
+                caption=f"../../report/{study.name}_figure.rst",
+                category="3 Figures",
+                subcategory=study.name,
+                labels={"study": study.name, "type": "figure"},
+            )
         out[key] = path
     return out
+
+
+def table_inputs(study):
+    """The files the job of a table study reads (its data sets), checked before any job."""
+    try:
+        return study.input_files(config)
+    except ValueError as err:
+        raise WorkflowError(str(err)) from None

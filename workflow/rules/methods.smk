@@ -23,6 +23,8 @@ for table_study in TABLE_STUDIES:
     rule:
         name:
             f"table_{table_study.name}"
+        input:
+            table_inputs(table_study),
         output:
             **table_outputs(table_study),
         log:

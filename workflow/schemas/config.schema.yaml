@@ -284,6 +284,31 @@ properties:
             minimum: -100000
             maximum: 100000
             default: 0.5
+  real_data:
+    type: object
+    description: Real data sets recorded by others, one list of directories per kind (format of
+      each kind in docs/real-data.md), relative to the project root or absolute
+    default: {}
+    additionalProperties: false
+    properties:
+      rig:
+        type: array
+        description: 'Fixed-camera rig data sets (kind: rig), one image of a non-coplanar rig with
+          known points; the study real_rig'
+        default: [src/eyebench/data/heikkila1997]
+        items: {type: string, minLength: 1}
+        minItems: 1
+        maxItems: 20
+        uniqueItems: true
+      stereo:
+        type: array
+        description: 'Stereo data sets (kind: stereo), chessboard pairs of two fixed cameras; the
+          study real_stereo'
+        default: [src/eyebench/data/opencv_stereo]
+        items: {type: string, minLength: 1}
+        minItems: 1
+        maxItems: 20
+        uniqueItems: true
   psi_map:
     type: object
     description: The psi = 0 error map over the image (one deterministic job)

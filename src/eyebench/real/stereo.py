@@ -73,6 +73,7 @@ __all__ = [
     "STEREO_TRIANGULATORS",
     "SUBPIX_WINDOW",
     "StereoData",
+    "check_stereo",
     "detect_corners",
     "load_stereo",
     "run_stereo",
@@ -191,6 +192,19 @@ def _image_list(directory: Path, meta: dict, where: Path) -> list[tuple[Path, Pa
     return pairs
 
 
+def _read_image(path: Path, size: tuple[int, int]) -> np.ndarray:
+    """The grey image at ``path``, checked to be readable and of ``size`` (width, height)."""
+    image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise ValueError(f"{path}: cannot be read as an image")
+    if (image.shape[1], image.shape[0]) != tuple(size):
+        raise ValueError(
+            f"{path}: image is {image.shape[1]} x {image.shape[0]}, dataset.yaml says "
+            f"{size[0]} x {size[1]}"
+        )
+    return image
+
+
 def detect_corners(
     path: Path, cols: int, rows: int, size: tuple[int, int], window: int = SUBPIX_WINDOW
 ) -> np.ndarray:
@@ -204,14 +218,7 @@ def detect_corners(
     ValueError
         The image cannot be read, has another size than ``size``, or the board is not found.
     """
-    image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-    if image is None:
-        raise ValueError(f"{path}: cannot be read as an image")
-    if (image.shape[1], image.shape[0]) != tuple(size):
-        raise ValueError(
-            f"{path}: image is {image.shape[1]} x {image.shape[0]}, dataset.yaml says "
-            f"{size[0]} x {size[1]}"
-        )
+    image = _read_image(path, size)
     found, corners = cv2.findChessboardCorners(image, (cols, rows), flags=CHESSBOARD_FLAGS)
     if not found:
         raise ValueError(f"{path}: chessboard of {cols} x {rows} inner corners not found")
@@ -313,22 +320,57 @@ def load_stereo(directory, window: int = SUBPIX_WINDOW) -> StereoData:
         outside the image, a missing or repeated corner; fewer than 3 pairs (leave one out
         calibrates on at least two).
     """
+    spec = _spec(directory)
+    directory, meta, (rows, cols, square, unit), size, source = spec
+    if isinstance(source, tuple):
+        names, left, right = source
+    else:
+        names = [lp.stem for lp, _ in source]
+        left = np.stack([detect_corners(lp, cols, rows, size, window) for lp, _ in source])
+        right = np.stack([detect_corners(rp, cols, rows, size, window) for _, rp in source])
+    return StereoData(meta["name"], directory, size, rows, cols, square, unit, names, left, right)
+
+
+def _spec(directory):
+    """``(directory, meta, board, image_size, source)``: every check but corner detection.
+
+    ``source`` is the list of (left, right) image paths, or ``(names, left, right)`` read from
+    a corners file.
+    """
     directory, meta = dataset_yaml(directory, "stereo")
     where = directory / "dataset.yaml"
-    rows, cols, square, unit = _board(meta, where)
+    board = _board(meta, where)
+    rows, cols = board[0], board[1]
     size = meta["image_size"]
     if ("pairs" in meta) == ("corners" in meta):
         raise ValueError(f"{where}: give exactly one of 'pairs' (images) and 'corners' (a CSV)")
     if "corners" in meta:
-        names, left, right = _corners_file(file_in(directory, meta, "corners"), rows * cols, size)
+        source = _corners_file(file_in(directory, meta, "corners"), rows * cols, size)
+        n_pairs = len(source[0])
     else:
-        paths = _image_list(directory, meta, where)
-        names = [lp.stem for lp, _ in paths]
-        left = np.stack([detect_corners(lp, cols, rows, size, window) for lp, _ in paths])
-        right = np.stack([detect_corners(rp, cols, rows, size, window) for _, rp in paths])
-    if len(names) < 3:
-        raise ValueError(f"{where}: {len(names)} pairs, leave-one-out needs at least 3")
-    return StereoData(meta["name"], directory, size, rows, cols, square, unit, names, left, right)
+        source = _image_list(directory, meta, where)
+        n_pairs = len(source)
+    if n_pairs < 3:
+        raise ValueError(f"{where}: {n_pairs} pairs, leave-one-out needs at least 3")
+    return directory, meta, board, size, source
+
+
+def check_stereo(directory) -> None:
+    """Every check of :func:`load_stereo` but the corner detection itself (which takes about
+    20 ms an image): dataset.yaml, the board, the image list or corners file, and that every
+    image can be read and has the declared size. Cheap enough to run before any job.
+
+    Raises
+    ------
+    ValueError
+        As :func:`load_stereo`, except for a board not found.
+    """
+    _, _, _, size, source = _spec(directory)
+    if isinstance(source, tuple):
+        return
+    for pair in source:
+        for path in pair:
+            _read_image(path, size)
 
 
 # --- cameras: (data, train, calibrations) -> (LensCamera left, LensCamera right, RMS px) -------

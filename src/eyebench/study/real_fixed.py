@@ -1,8 +1,11 @@
 """The real fixed-camera studies, ``real_rig`` and ``real_stereo``: one table job each.
 
-:func:`run_rig_table` and :func:`run_stereo_table` read the data set directories of the
-config (``real_data: {rig: [...], stereo: [...]}``, relative to the project root or absolute;
-default the package's own copies), load and validate every one before computing anything
+:func:`run_rig_table` and :func:`run_stereo_table` (the jobs of the registered table studies,
+:mod:`eyebench.study.real_rig` and :mod:`eyebench.study.real_stereo`) read the data set
+directories of the config (``real_data: {rig: [...], stereo: [...]}``, relative to the project
+root or absolute; default the package's own copies,
+:func:`eyebench.study.real_fixed_inputs.data_dirs`), load and validate every one before computing
+anything
 (:func:`eyebench.real.rig.load_rig`, :func:`eyebench.real.stereo.load_stereo`), run the
 leave-out protocols of :mod:`eyebench.real.rig` and :mod:`eyebench.real.stereo`, and write
 
@@ -20,8 +23,7 @@ against OpenCV's stereo pipeline.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
-from importlib.resources import files
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -35,8 +37,15 @@ from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from eyebench.real import rig, stereo  # noqa: E402
 from eyebench.study.aggregate import fmt, to_html  # noqa: E402
+from eyebench.study.real_fixed_inputs import (  # noqa: E402
+    data_dirs,
+    input_files,
+    rig_input_files,
+    stereo_input_files,
+)
 from eyebench.study.tidy import (  # noqa: E402
     atomic_write,
+    file_sha256,
     provenance,
     sidecar_path,
     write_checksum,
@@ -46,22 +55,21 @@ from eyebench.study.tidy import (  # noqa: E402
     write_text,
 )
 
-#: The package's own copies, the default directories of ``real_data``.
-DEFAULT_DIRS = {
-    "rig": [str(files("eyebench") / "data" / "heikkila1997")],
-    "stereo": [str(files("eyebench") / "data" / "opencv_stereo")],
-}
+__all__ = [
+    "SEED",
+    "data_dirs",
+    "real_rig_findings",
+    "real_stereo_findings",
+    "rig_figure",
+    "rig_input_files",
+    "run_rig_table",
+    "run_stereo_table",
+    "stereo_figure",
+    "stereo_input_files",
+]
+
 #: Seed of the rig's fold partition and of both summaries' bootstrap.
 SEED = 0
-
-
-def data_dirs(config: Mapping, kind: str) -> list[Path]:
-    """The directories of ``config["real_data"][kind]``; relative ones from the working
-    directory (the project root, where Snakemake runs); the package's copies if not given."""
-    dirs = (config.get("real_data") or {}).get(kind) or DEFAULT_DIRS[kind]
-    if isinstance(dirs, str):
-        dirs = [dirs]
-    return [Path(d) if os.path.isabs(d) else Path.cwd() / d for d in dirs]
 
 
 def _bootstrap(config: Mapping) -> tuple[int, float]:
@@ -69,13 +77,28 @@ def _bootstrap(config: Mapping) -> tuple[int, float]:
     return int(boot.get("n_resamples", 1000)), float(boot.get("level", 0.95))
 
 
+def _unique_names(data: Sequence, kind: str) -> None:
+    seen: dict[str, Path] = {}
+    for d in data:
+        if d.name in seen:
+            raise ValueError(
+                f"real_data.{kind}: {d.directory} and {seen[d.name]} have the same name "
+                f"{d.name!r} (dataset.yaml), which the tables could not tell apart"
+            )
+        seen[d.name] = d.directory
+
+
 def _write(tidy, summary, outputs, config, kind, title, note) -> None:
-    """Every output but the figure: tidy and summary tables, checksums, provenance."""
+    """Every output but the figure: tidy and summary tables, checksums, provenance.
+
+    The provenance hashes what determines the results: every file of the data sets (so that a
+    changed data file shows) and the bootstrap settings.
+    """
     scope = {
-        "real_data": {kind: [str(d) for d in data_dirs(config, kind)]},
+        "real_data": {kind: {f: file_sha256(f) for f in input_files(config, kind)}},
         "bootstrap": config.get("bootstrap"),
     }
-    prov = provenance(scope, code=["eyebench.study.real_fixed", f"eyebench.real.{kind}"])
+    prov = provenance(scope, code=[f"eyebench.study.real_{kind}", "eyebench.study.real_fixed"])
     write_parquet(tidy, outputs["tidy"], prov)
     write_checksum(outputs["tidy"])
     write_csv(tidy, outputs["tidy_csv"])
@@ -106,8 +129,25 @@ def readable(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def run_rig_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> None:
-    """The ``real_rig`` job: every rig directory, k-fold protocol, tables and figure."""
+    """The ``real_rig`` job: every rig directory, k-fold protocol, tables and figure.
+
+    Parameters
+    ----------
+    section : mapping
+        Unused (the data sets are ``config["real_data"]["rig"]``).
+    outputs : mapping of str to path
+        ``csv``, ``parquet``, ``provenance``, ``html`` (the summary), ``tidy``, ``tidy_csv``
+        (the tidy rows; checksums and the tidy provenance go next to them) and ``figure``.
+    config : mapping
+        The whole config: ``real_data`` (optional), ``bootstrap``.
+
+    Raises
+    ------
+    ValueError
+        A data set is not valid (nothing is written then), or two have the same name.
+    """
     data = [rig.load_rig(d) for d in data_dirs(config, "rig")]  # all validated first
+    _unique_names(data, "rig")
     n_boot, level = _bootstrap(config)
     tidy = pd.concat([rig.run_rig(d, rig.K_FOLDS, SEED) for d in data], ignore_index=True)
     summary = rig.rig_summary(tidy, SEED, n_boot, level)
@@ -120,8 +160,13 @@ def run_rig_table(section: Mapping, outputs: Mapping[str, str], config: Mapping)
 
 
 def run_stereo_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> None:
-    """The ``real_stereo`` job: every stereo directory, leave one pair out, tables, figure."""
-    data = [stereo.load_stereo(d) for d in data_dirs(config, "stereo")]
+    """The ``real_stereo`` job: every stereo directory, leave one pair out, tables, figure.
+
+    Parameters and failures as :func:`run_rig_table` (the data sets are
+    ``config["real_data"]["stereo"]``).
+    """
+    data = [stereo.load_stereo(d) for d in data_dirs(config, "stereo")]  # all validated first
+    _unique_names(data, "stereo")
     n_boot, level = _bootstrap(config)
     tidy = pd.concat([stereo.run_stereo(d) for d in data], ignore_index=True)
     summary = stereo.stereo_summary(tidy, SEED, n_boot, level)

@@ -25,7 +25,11 @@ Two kinds of study:
     One deterministic job (real data, a noise-free map): ``run_table(section, outputs)`` of its
     module writes the files :attr:`Study.outputs` (``outputs`` maps each name to its path) and
     whatever it computes (calibrations included) goes into those tables, so that findings only
-    read them. ``section`` is the config section of the study's name, or ``{}``.
+    read them. ``section`` is the config section of the study's name, or ``{}``. A study that
+    reads files (a data set) names them by :attr:`Study.inputs`, ``inputs(config) -> list of
+    paths``: they are its job's input (a change of them, or of their list, reruns it), and the
+    function raises ValueError for a directory that is not a data set, before any job runs. An
+    output ending in ``.png`` is a figure of the report (caption ``report/<name>_figure.rst``).
 
 Findings functions take a :class:`eyebench.study.findings.FindingsInput` (the study's summary
 table, its config section and the tables named in :attr:`Study.findings_tables`) and return
@@ -101,6 +105,8 @@ class Study:
         Names of the other tables its findings read (keys of :func:`table_paths`).
     outputs : mapping of str to str
         table kind: name -> path of every file its job writes.
+    inputs : str or None
+        table kind: ``inputs(config) -> list[str]``, the files its job reads (None: none).
     """
 
     name: str
@@ -113,6 +119,7 @@ class Study:
     findings: str | None = None
     findings_tables: tuple[str, ...] = ()
     outputs: Mapping[str, str] = field(default_factory=dict)
+    inputs: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("monte_carlo", "table"):
@@ -153,6 +160,10 @@ class Study:
     def run_table(self, section: Mapping, outputs: Mapping[str, str], config: Mapping):
         """The module's ``run_table`` (table)."""
         return self._module().run_table(section, outputs, config)
+
+    def input_files(self, config: Mapping) -> list[str]:
+        """The files its job reads (table), from :attr:`inputs`; ``[]`` if it names none."""
+        return [] if self.inputs is None else list(resolve(self.inputs)(config))
 
     def summarize(self, tidy, n_boot: int, level: float, base_seed: int):
         return resolve(self.summary)(tidy, n_boot, level, base_seed)
@@ -253,6 +264,56 @@ STUDIES: tuple[Study, ...] = (
             "html": "results/tables/zhang.html",
             "dlt": "results/tables/zhang_dlt.csv",
             "dlt_provenance": "results/tables/zhang_dlt.provenance.json",
+        },
+    ),
+    Study(
+        "real_rig",
+        title="Real rig: one image of a non-coplanar rig, held-out points",
+        section="Real data: a fixed camera and a non-coplanar rig (section 3)",
+        kind="table",
+        module="eyebench.study.real_rig",
+        summary=None,
+        figures=None,
+        findings="eyebench.study.real_fixed:real_rig_findings",
+        findings_tables=("real_rig",),
+        inputs="eyebench.study.real_fixed:rig_input_files",
+        outputs={
+            "csv": "results/tables/real_rig.csv",
+            "csv_sha256": "results/tables/real_rig.csv.sha256",
+            "parquet": "results/tables/real_rig.parquet",
+            "parquet_sha256": "results/tables/real_rig.parquet.sha256",
+            "provenance": "results/tables/real_rig.provenance.json",
+            "html": "results/tables/real_rig.html",
+            "tidy": "results/tidy/real_rig.parquet",
+            "tidy_sha256": "results/tidy/real_rig.parquet.sha256",
+            "tidy_csv": "results/tidy/real_rig.csv",
+            "tidy_provenance": "results/tidy/real_rig.provenance.json",
+            "figure": "results/figures/real_rig.png",
+        },
+    ),
+    Study(
+        "real_stereo",
+        title="Real stereo pairs: held-out boards",
+        section="Real data: two fixed cameras, chessboard pairs (section 3, eq. 3-2)",
+        kind="table",
+        module="eyebench.study.real_stereo",
+        summary=None,
+        figures=None,
+        findings="eyebench.study.real_fixed:real_stereo_findings",
+        findings_tables=("real_stereo",),
+        inputs="eyebench.study.real_fixed:stereo_input_files",
+        outputs={
+            "csv": "results/tables/real_stereo.csv",
+            "csv_sha256": "results/tables/real_stereo.csv.sha256",
+            "parquet": "results/tables/real_stereo.parquet",
+            "parquet_sha256": "results/tables/real_stereo.parquet.sha256",
+            "provenance": "results/tables/real_stereo.provenance.json",
+            "html": "results/tables/real_stereo.html",
+            "tidy": "results/tidy/real_stereo.parquet",
+            "tidy_sha256": "results/tidy/real_stereo.parquet.sha256",
+            "tidy_csv": "results/tidy/real_stereo.csv",
+            "tidy_provenance": "results/tidy/real_stereo.provenance.json",
+            "figure": "results/figures/real_stereo.png",
         },
     ),
 )
