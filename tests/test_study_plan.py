@@ -8,7 +8,7 @@ import pytest
 import yaml
 from snakemake.utils import update_config, validate
 
-from eyebench.study import plan, tidy
+from eyebench.study import plan, registry, tidy
 from eyebench.study._common import Rows
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -121,7 +121,12 @@ def test_every_schema_key_has_a_type_bounds_and_a_description():
             high = "maximum" in node or "exclusiveMaximum" in node
             if not (low and high):
                 bad.append(f"{path}: bounds")
-        elif kind == "string" and "enum" not in node:
+        elif (
+            kind == "string"
+            and "enum" not in node
+            and not ("pattern" in node and "maxLength" in node)
+        ):
+            # a free-form string (a path) is bounded by a pattern and a length instead
             bad.append(f"{path}: enum")
         elif kind == "array" and not ("minItems" in node and "maxItems" in node):
             bad.append(f"{path}: item count")
@@ -190,9 +195,14 @@ def test_repair_deletes_the_damaged_files_of_any_config(tmp_path):
 def test_intermediate_files_are_the_chunks_tidy_and_summary_tables_and_the_psi_map():
     cfg = _config(yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
     files = plan.intermediate_files(cfg)
-    # the psi map is the one checksummed output of a table study
-    assert len(files) == len(plan.jobs(cfg)) + 3 * len(plan.MC_STUDIES) + 1
-    assert files[0].startswith("results/raw/") and files[-1] == "results/tidy/psi_map.parquet"
+    # and the checksummed outputs of the table studies (the psi map, the real-data tables)
+    table_outputs = [
+        p for s in registry.table_studies() for p in s.outputs.values()
+        if f"{p}.sha256" in s.outputs.values()
+    ]  # fmt: skip
+    assert len(files) == len(plan.jobs(cfg)) + 3 * len(plan.MC_STUDIES) + len(table_outputs)
+    assert files[0].startswith("results/raw/") and files[-len(table_outputs) :] == table_outputs
+    assert "results/tidy/psi_map.parquet" in table_outputs
     for name in plan.MC_STUDIES:
         for path in (f"tidy/{name}.parquet", f"tables/{name}.csv", f"tables/{name}.parquet"):
             assert f"results/{path}" in files

@@ -296,7 +296,7 @@ properties:
         description: 'Fixed-camera rig data sets (kind: rig), one image of a non-coplanar rig with
           known points; the study real_rig'
         default: [src/eyebench/data/heikkila1997]
-        items: {type: string, minLength: 1}
+        items: {type: string, description: a directory, minLength: 1, maxLength: 4096, pattern: '^[^\x00]+$'}
         minItems: 1
         maxItems: 20
         uniqueItems: true
@@ -305,7 +305,7 @@ properties:
         description: 'Stereo data sets (kind: stereo), chessboard pairs of two fixed cameras; the
           study real_stereo'
         default: [src/eyebench/data/opencv_stereo]
-        items: {type: string, minLength: 1}
+        items: {type: string, description: a directory, minLength: 1, maxLength: 4096, pattern: '^[^\x00]+$'}
         minItems: 1
         maxItems: 20
         uniqueItems: true
