@@ -155,17 +155,47 @@ def test_correct_matches_nan_is_flagged(stereo, monkeypatch):
     np.testing.assert_allclose(est[ok], X[ok], atol=1e-6)
 
 
-def test_correct_matches_errors_are_isolated_to_their_points(stereo):
+def test_correct_matches_errors_are_isolated_to_their_points(stereo, monkeypatch):
+    """A cv2.error for a batch is bisected down to the points that cause it.
+
+    The error is injected (any batch holding row 3 or row 5 raises), since whether OpenCV's
+    polynomial solver raises for a given extreme pixel depends on the CPU's floating-point path.
+    """
     P1, P2 = stereo
     X = np.random.default_rng(8).uniform(-200.0, 200.0, (7, 3))
     uv1, uv2 = pixels(P1, X), pixels(P2, X)
-    # a coordinate of 1e300 overflows OpenCV's polynomial: cv2.correctMatches raises (solvePoly)
-    uv1[3] = [1e300, 0.0]
-    with pytest.raises(cv2.error):
-        cv2.correctMatches(bl.fundamental_from_projections(P1, P2), uv1[None], uv2[None])
+    real = cv2.correctMatches
+    poisoned = uv1[[3, 5]]
+    calls = []
+
+    def raising(F, a, b):
+        calls.append(a.shape[1])
+        if (a[0][:, None, :] == poisoned[None]).all(axis=2).any():
+            raise cv2.error("injected: solvePoly")
+        return real(F, a, b)
+
+    monkeypatch.setattr(tri.cv2, "correctMatches", raising)
     est, ok = bl.triangulate_optimal(P1, P2, uv1, uv2, errors="mask")
-    np.testing.assert_array_equal(ok, [True, True, True, False, True, True, True])
+    np.testing.assert_array_equal(ok, [True, True, True, False, True, False, True])
+    assert np.isnan(est[~ok]).all()
     np.testing.assert_allclose(est[ok], X[ok], atol=1e-6)
+    assert calls[0] == 7 and calls.count(1) >= 2  # the whole batch first, then bisection
+    with pytest.raises(eyebench.DegenerateGeometryError, match="2 of 7 points, first at index 3"):
+        bl.triangulate_optimal(P1, P2, uv1, uv2)
+
+
+def test_correct_matches_extreme_pixel_is_refused(stereo):
+    """A coordinate of 1e300 px (OpenCV raises, returns NaN or garbage, by CPU): refused."""
+    P1, P2 = stereo
+    X = np.random.default_rng(8).uniform(-200.0, 200.0, (7, 3))
+    uv1, uv2 = pixels(P1, X), pixels(P2, X)
+    uv1[3] = [1e300, 0.0]
+    with pytest.raises(eyebench.DegenerateGeometryError):
+        bl.triangulate_optimal(P1, P2, uv1, uv2)
+    est, ok = bl.triangulate_optimal(P1, P2, uv1, uv2, errors="mask")
+    good = np.arange(7) != 3
+    assert ok[good].all()
+    np.testing.assert_allclose(est[good], X[good], atol=1e-6)
 
 
 def test_input_is_validated(stereo):

@@ -239,9 +239,14 @@ def test_paper_angles_gimbal_lock():
 
 
 def test_overflow_is_a_failure():
-    X = np.array([[0.0, 0.0, 0.0], [1e307, 1e307, -1e307]])
+    # results beyond float64's range (1.8e308) whatever the order of evaluation: on a camera
+    # with R = I the point is (1.5e308, 1, 0) mm in camera coordinates, exactly, so its pixel
+    # is u0 + 1440 * 1.5e308 px; the second point's norm is 2.6e308 mm
+    X = np.array([[0.0, 0.0, 0.0], [1.5e308, -799.0, 0.0]])
     with pytest.raises(DegenerateGeometryError, match="not finite"):
-        paper.project(CAM1, X)
+        paper.project(horizontal_camera(0.0), X)
+    assert_masked(paper.project(horizontal_camera(0.0), X, errors="mask"), [False, True])
+    X = np.array([[0.0, 0.0, 0.0], [1.5e308, 1.5e308, -1.5e308]])
     with pytest.raises(DegenerateGeometryError, match="too large"):
         bounds.jacobian_point(P1, X)
 
@@ -312,25 +317,77 @@ def test_opencv_calibration_too_few_points():
 
 
 def _stereo_for_correct_matches():
-    """The rig on which cv2.correctMatches was seen to return NaN and to raise (OpenCV 5.1)."""
+    """A rig and three correspondences; the middle one is the one cv2.correctMatches fails on."""
     K = np.array([[1000.0, 0.0, 640.0], [0.0, 1000.0, 512.0], [0.0, 0.0, 1.0]])
     Pa = K @ np.hstack([np.eye(3), np.zeros((3, 1))])
     Pb = K @ np.hstack([cv2.Rodrigues(np.array([0.0, 0.3, 0.0]))[0], [[-300.0], [0.0], [0.0]]])
-    return Pa, Pb
-
-
-@pytest.mark.parametrize("far", [1e50, 1e200], ids=["returns-NaN", "raises-cv2.error"])
-def test_correct_matches_nan(far):
-    Pa, Pb = _stereo_for_correct_matches()
     X = np.array([[50.0, -20.0, 900.0], [-80.0, 40.0, 1100.0]])
     uv1, uv2 = pixels(Pa, X), pixels(Pb, X)
     uv1 = np.vstack([uv1[:1], [[1.0, 1.0]], uv1[1:]])
-    uv2 = np.vstack([uv2[:1], [[far, -far]], uv2[1:]])
+    uv2 = np.vstack([uv2[:1], [[1.0, 1.0]], uv2[1:]])
+    return Pa, Pb, X, uv1, uv2
+
+
+def _failing_correct_matches(monkeypatch, how: str) -> None:
+    """Make cv2.correctMatches (as eyebench calls it) fail on the correspondence (1, 1) px.
+
+    ``how="nan"``: it returns NaN for that row; ``how="raise"``: it raises cv2.error for any
+    batch holding that row, as OpenCV's polynomial solver does; ``how="behind"``: it returns the
+    finite pixels of a point behind both cameras. Which of these OpenCV does for a given extreme
+    input depends on the CPU's floating-point path, so the handling of each is tested on
+    injected failures, the same on every machine.
+    """
+    real = cv2.correctMatches
+    Pa, Pb, *_ = _stereo_for_correct_matches()
+    behind = np.array([[0.0, 0.0, -1000.0]])  # z < 0: behind camera a, and behind b
+
+    def fake(F, a, b):
+        bad = np.all(a[0] == 1.0, axis=1)
+        if how == "raise" and bad.any():
+            raise cv2.error("injected: solvePoly did not converge")
+        n1, n2 = real(F, a, b)
+        n1[0, bad] = np.nan if how == "nan" else pixels(Pa, behind)
+        n2[0, bad] = np.nan if how == "nan" else pixels(Pb, behind)
+        return n1, n2
+
+    monkeypatch.setattr(cv2, "correctMatches", fake)
+
+
+@pytest.mark.parametrize("how", ["nan", "raise"], ids=["returns-NaN", "raises-cv2.error"])
+def test_correct_matches_nan(how, monkeypatch):
+    Pa, Pb, X, uv1, uv2 = _stereo_for_correct_matches()
+    _failing_correct_matches(monkeypatch, how)
     with pytest.raises(DegenerateGeometryError, match="cv2.correctMatches returned NaN"):
         baselines.triangulate_optimal(Pa, Pb, uv1, uv2)
     out, ok = baselines.triangulate_optimal(Pa, Pb, uv1, uv2, errors="mask")
     np.testing.assert_array_equal(ok, [True, False, True])
+    assert np.all(np.isnan(out[1]))
+    np.testing.assert_allclose(out[ok], X, atol=1e-6)  # the others corrected as without it
+
+
+def test_correct_matches_finite_point_behind_the_camera(monkeypatch):
+    """What OpenCV does on some CPUs for a pixel at 1e50 px: a finite corrected pair whose point
+    lies behind the cameras. It is caught by the behind-the-camera check."""
+    Pa, Pb, X, uv1, uv2 = _stereo_for_correct_matches()
+    _failing_correct_matches(monkeypatch, "behind")
+    with pytest.raises(DegenerateGeometryError, match="behind a camera"):
+        baselines.triangulate_optimal(Pa, Pb, uv1, uv2)
+    out, ok = baselines.triangulate_optimal(Pa, Pb, uv1, uv2, errors="mask")
+    np.testing.assert_array_equal(ok, [True, False, True])
     np.testing.assert_allclose(out[ok], X, atol=1e-6)
+
+
+@pytest.mark.parametrize("far", [1e50, 1e200, 1e300])
+def test_correct_matches_extreme_pixel_is_refused(far):
+    """A pixel at ``far`` px: OpenCV returns NaN, raises, or (seen on AMD EPYC for 1e50) returns
+    a finite point behind the camera; whichever, eyebench refuses it and keeps the other rows."""
+    Pa, Pb, X, uv1, uv2 = _stereo_for_correct_matches()
+    uv2[1] = [far, -far]
+    with pytest.raises(DegenerateGeometryError, match="triangulate_optimal"):
+        baselines.triangulate_optimal(Pa, Pb, uv1, uv2)
+    out, ok = baselines.triangulate_optimal(Pa, Pb, uv1, uv2, errors="mask")
+    assert ok[0] and ok[2]
+    np.testing.assert_allclose(out[[0, 2]], X, atol=1e-6)
 
 
 def test_backproject_opencv_centre_on_plane():

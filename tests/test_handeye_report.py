@@ -6,6 +6,12 @@ table, as the workflow does.
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
+import matplotlib
+import matplotlib.image
+import matplotlib.transforms
 import numpy as np
 import pandas as pd
 import pytest
@@ -14,7 +20,7 @@ from eyebench.handeye import METHODS, budget_table
 from eyebench.study import handeye as he_study
 from eyebench.study.aggregate import summarize_tidy
 from eyebench.study.budget import budget_tables
-from eyebench.study.figures import handeye_figures
+from eyebench.study.figures import handeye_figures, style
 from eyebench.study.findings import (
     _jitter_lines,
     _which_method_lines,
@@ -107,15 +113,88 @@ def test_findings_name_the_methods_and_numbers(tidy, summary):
     assert not any("nan" in line for line in lines)
 
 
-def test_report_files(tidy, summary, tmp_path):
+@pytest.fixture
+def saved_figures(monkeypatch) -> dict:
+    """The matplotlib figures saved during a test and their dpi, by the name of the file they
+    end up in (an atomic write saves to ``.<name>.<random>.tmp`` first). The figures are closed
+    after saving but keep their artists."""
+    from matplotlib.figure import Figure
+
+    saved = {}
+    real = Figure.savefig
+
+    def savefig(self, fname, *args, **kwargs):
+        name = Path(fname).name
+        final = re.fullmatch(r"\.(.+)\.[^.]+\.tmp", name)
+        dpi = kwargs.get("dpi") or matplotlib.rcParams["savefig.dpi"]
+        saved[final.group(1) if final else name] = (self, self.dpi if dpi == "figure" else dpi)
+        return real(self, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+    return saved
+
+
+def assert_readable_png(png: Path, saved, min_fraction: float = 0.0, min_pixels: int = 0):
+    """The PNG has the figure's size at the saved dpi, and every axes' plotted area (inside its
+    spines) has non-white pixels: at least ``min_pixels`` of them and the fraction
+    ``min_fraction`` of the area. Returns the figure."""
+    fig, dpi = saved
+    img = matplotlib.image.imread(png)
+    w, h = fig.get_size_inches() * dpi
+    assert img.shape[:2] == (round(h), round(w)), (img.shape, w, h)
+    assert min(img.shape[:2]) >= 400, "too small to read"
+    scale = dpi / fig.dpi
+    for ax in fig.axes:
+        box = ax.get_window_extent().transformed(  # pixels of the PNG, origin bottom left
+            matplotlib.transforms.Affine2D().scale(scale)
+        )
+        inset = 4  # pixels: leaves out the spines and the ticks
+        area = img[
+            round(h - box.y1) + inset : round(h - box.y0) - inset,
+            round(box.x0) + inset : round(box.x1) - inset,
+            :3,
+        ]
+        ink = np.any(area < 0.9, axis=-1)  # not white (nor a light grid or band)
+        assert ink.sum() >= min_pixels and ink.mean() >= min_fraction, (
+            f"{png.name}: axes {ax.get_title()!r} {ax.get_ylabel()!r} is blank "
+            f"({ink.sum()} pixels, {ink.mean():.4f} of the area)"
+        )
+    return fig
+
+
+def test_report_files(tidy, summary, tmp_path, saved_figures):
     path = tmp_path / "handeye.parquet"
     write_tidy(tidy, path, sidecar=False)
     table = budget_tables(path, tmp_path / "b.csv", tmp_path / "b.html", tmp_path / "b.png")
     assert set(table["budget"]) == {"paper", "noise", "psi0"}
     back = pd.read_csv(tmp_path / "b.csv")
     assert len(back) == len(table)
-    assert "<table" in (tmp_path / "b.html").read_text()
-    assert (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"
+    html = (tmp_path / "b.html").read_text()
+    assert "<table" in html and html.count("<tr") == len(table) + 1  # a header and every row
+
+    # the budget figure: one panel per budget, a bar per method whose segments are the table's
+    # shares (in %), the total RMS seam error written beside each bar, labelled axes
+    fig = assert_readable_png(tmp_path / "b.png", saved_figures["b.png"], min_fraction=0.3)
+    assert len(fig.axes) == 3
+    for ax in fig.axes:
+        budget = next(b for b in table["budget"].unique() if ax.get_title().startswith(b))
+        sub = table[table["budget"] == budget]
+        methods = list(dict.fromkeys(sub["method"]))
+        assert [t.get_text() for t in ax.get_yticklabels()] == methods
+        assert "%" in ax.get_xlabel() and "share" in ax.get_xlabel()
+        widths = {}
+        for bar in ax.patches:
+            i = round(bar.get_y() + bar.get_height() / 2)
+            widths.setdefault(methods[i], []).append(bar.get_width())
+        for method in methods:
+            shares = sub[sub["method"] == method]["share"].fillna(0.0).to_numpy()
+            np.testing.assert_allclose(sorted(widths[method]), sorted(100.0 * shares), atol=1e-9)
+        totals = sub.groupby("method", sort=False)["total_rmse_mm"].first()
+        assert [t.get_text() for t in ax.texts] == [f"{totals[m]:.3g} mm" for m in methods]
+        assert ax.get_legend() is not None and ax.get_legend().get_texts()
+
+    # the method figures: per sweep, each method's median hand-eye errors (the summary's
+    # medians) and failure rate, labelled axes
     csv = tmp_path / "handeye.csv"
     write_csv(summary, csv)
     write_checksum(csv)
@@ -125,6 +204,24 @@ def test_report_files(tidy, summary, tmp_path):
         "n_poses.png",
         "rot_spread_deg.png",
     ]
+    labels = {f"{style(m, '')['label']}": m for m in [*METHODS, "oracle"]}
+    for file in sorted((tmp_path / "figs").iterdir()):
+        # lines and markers; a sweep of one point draws one marker per method, and where all
+        # methods agree (e.g. no failure) the markers overlap: one marker is ~80 pixels
+        fig = assert_readable_png(file, saved_figures[file.name], min_pixels=40)
+        rot, trans, seam, failed = fig.axes
+        assert "deg" in rot.get_ylabel() and "mm" in trans.get_ylabel()
+        assert "mm" in seam.get_ylabel() and "%" in failed.get_ylabel()
+        assert failed.get_xlabel()
+        d = summary[(summary["sweep"] == file.stem) & (summary["metric"] == "he_rot_deg")]
+        for line in rot.get_lines():
+            want = d[d["method"] == labels[line.get_label()]].sort_values("x")
+            np.testing.assert_allclose(line.get_xdata(), want["x"])
+            np.testing.assert_allclose(line.get_ydata(), want["median"], rtol=1e-12)  # NaN: gap
+        for line in failed.get_lines():
+            want = d[d["method"] == labels[line.get_label()]].sort_values("x")
+            np.testing.assert_allclose(line.get_ydata(), 100.0 * want["failure_rate"], rtol=1e-12)
+        assert {labels[ln.get_label()] for ln in failed.get_lines()} >= set(METHODS)
 
 
 def test_which_method_is_computed_from_the_summary():

@@ -93,7 +93,30 @@ def test_camera_hostile(vals, lens):
     assert np.all(np.isfinite(cam.cam2base))
 
 
-@pytest.mark.parametrize("bad", [None, "P", np.zeros((3, 3)), np.full((3, 4), np.nan)])
-def test_projection_matrix_arguments(bad):
-    with pytest.raises(ValueError):
-        paper.triangulate(bad, P2, np.zeros((1, 2)), np.zeros((1, 2)))
+UV1 = np.zeros((1, 2))
+# every public function of eyebench.paper that takes a projection matrix, with that argument
+# replaced by ``bad``
+PROJECTION_ARGUMENTS = {
+    "triangulate-P1": ("P1", lambda bad: paper.triangulate(bad, P2, UV1, UV1)),
+    "triangulate-P2": ("P2", lambda bad: paper.triangulate(P1, bad, UV1, UV1)),
+    "locate_with_known-P": ("P", lambda bad: paper.locate_with_known(bad, UV1, "z", 0.0)),
+}
+BAD_PROJECTIONS = [
+    pytest.param(None, "expected a real numeric array", id="None"),
+    pytest.param("P", "expected a real numeric array", id="str"),
+    pytest.param(np.eye(3, 4).astype(object), "expected a real numeric array", id="object"),
+    pytest.param(np.eye(3, 4) + 1j, "expected real numbers, got complex", id="complex"),
+    pytest.param(np.zeros((3, 3)), r"expected shape \(3, 4\), got \(3, 3\)", id="3x3"),
+    pytest.param(np.zeros((2, 3, 4)), r"expected shape \(3, 4\), got \(2, 3, 4\)", id="stack"),
+    pytest.param(np.full((3, 4), np.nan), "contains 12 NaN or infinite", id="NaN"),
+    pytest.param(np.where(np.eye(3, 4) > 0, np.inf, 0.0), "contains 3 NaN or infinite", id="inf"),
+]
+
+
+@pytest.mark.parametrize(("bad", "words"), BAD_PROJECTIONS)
+@pytest.mark.parametrize("where", list(PROJECTION_ARGUMENTS))
+def test_projection_matrix_arguments(where, bad, words):
+    """A bad projection matrix is refused by every function taking one, naming the argument."""
+    name, fn = PROJECTION_ARGUMENTS[where]
+    with pytest.raises(ValueError, match=f"^{name}: {words}"):
+        fn(bad)

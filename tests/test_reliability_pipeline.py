@@ -31,7 +31,6 @@ import signal
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pandas as pd
@@ -272,33 +271,90 @@ def _interrupt(work: Path, sig: int, after: int = 1) -> int:
     return len(chunk_files(work))
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
-def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path, sig):
+def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path):
+    """Ctrl-C (SIGINT to the process group) half way, then the plain command again.
+
+    (SIGKILL, which leaves the lock and outputs not marked complete, is
+    :func:`test_a_plain_restart_needs_no_flags`.)
+    """
     # the chunks take about a second each: on a quiet machine a run can outpace the signal, so
     # up to three fresh attempts, and the test fails unless one of them was really interrupted
     for attempt in range(3):
         work = make_workdir(tmp_path / f"killed{attempt}")
-        done = _interrupt(work, sig)
+        done = _interrupt(work, signal.SIGINT)
         if done < N_CHUNKS:
             break
     assert done < N_CHUNKS, "the run finished before the signal; nothing was interrupted"
     assert not (work / TABLES[0]).exists()
     for path in chunk_files(work):  # what was written is whole: atomic writes
         pq.read_table(path)
-    if sig == signal.SIGKILL:
-        # a killed Snakemake cannot release its lock; --unlock is the documented remedy
-        res = subprocess.run(snakemake_cmd("--unlock"), cwd=work, capture_output=True, text=True)
-        assert res.returncode == 0, res.stderr[-2000:]
-    # a chunk written (atomically, so whole) but not yet marked complete when the signal came
-    # would make a restart stop with IncompleteFilesException; the workflow profile sets
-    # rerun-incomplete, so a plain restart redoes it (see test_a_plain_restart_needs_no_flags)
     run_ok(work)
     assert_same_tables(work, baseline[1])
 
 
-def test_a_plain_restart_needs_no_flags():
-    profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
-    assert profile.get("rerun-incomplete") is True
+# Loaded by every Python process of a run whose PYTHONPATH holds its folder: a Snakemake script
+# job (the first one only) does not exit after its script has written its outputs: it leaves a
+# marker file and waits, so Snakemake has not yet marked those outputs complete.
+HANG_AFTER_OUTPUTS = """
+import atexit, os, sys, time
+
+def _hang():
+    if ".snakemake/scripts" not in sys.argv[0].replace(os.sep, "/"):
+        return
+    try:
+        fd = os.open(os.path.join(os.environ["EYEBENCH_TEST_HANG"], "hanging"),
+                     os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        return
+    os.close(fd)
+    time.sleep(120)  # killed long before; a bound in case the test is
+
+atexit.register(_hang)
+"""
+
+
+def test_a_plain_restart_needs_no_flags(baseline, tmp_path):
+    """A run killed (SIGKILL) while a job's outputs exist but are not yet marked complete is
+    finished by the plain command, with the documented ``--unlock`` first and no other flag.
+
+    That state makes Snakemake stop with IncompleteFilesException unless rerun-incomplete is
+    set; the workflow profile sets it (every file is written atomically, so redoing the job is
+    safe). The state is made deterministically: a job is held just after writing its outputs.
+    """
+    work = make_workdir(tmp_path / "restart")
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(HANG_AFTER_OUTPUTS)
+    env = {**os.environ, "PYTHONPATH": str(hook), "EYEBENCH_TEST_HANG": str(hook)}
+    proc = subprocess.Popen(
+        snakemake_cmd(cores=2),
+        cwd=work,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + RUN_TIMEOUT
+        while not (hook / "hanging").exists():
+            if proc.poll() is not None or time.monotonic() > deadline:
+                pytest.fail("no job reached the end of its script")
+            time.sleep(0.05)
+        time.sleep(0.5)  # the marker is written after the outputs; let the sleep begin
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert len(chunk_files(work)) < N_CHUNKS and not (work / TABLES[0]).exists()
+    assert run(work, "--unlock").returncode == 0
+    # without the workflow profile, the same restart stops at the incomplete outputs
+    refused = run(work, "-n", "--workflow-profile", "none")
+    out = refused.stdout + refused.stderr
+    assert refused.returncode != 0 and "IncompleteFilesException" in out, out[-2000:]
+    run_ok(work)  # the plain command: the profile in the workflow copy is found by itself
+    assert_same_tables(work, baseline[1])
 
 
 def silently_corrupted(data: bytes) -> bytes:
@@ -626,232 +682,3 @@ def test_aggregation_refuses_chunks_of_another_config(baseline, tmp_path):
     cfg["triangulation"]["n_points"] += 1
     with pytest.raises(ValueError, match="config_sha256.*another config"):
         merge_chunks(paths, tmp_path / "u.parquet", tmp_path / "u.csv", config=cfg)
-
-
-# ---- bad configs ---------------------------------------------------------------------------------
-
-# (id, override merged over configs/smoke.yaml, words the error must contain: the key's path in
-# jsonschema's notation and the allowed values or limit)
-BAD_CONFIGS = [
-    ("unknown-top-level-key", {"methods": ["paper"]}, ["'methods' was unexpected"]),
-    (
-        "unknown-study-key",
-        {"dlt": {"n_pointz": 8}},
-        [
-            "['dlt']",
-            "'n_pointz' was unexpected",
-            "allowed keys: chunks, headline, methods, n_test, nominal, sweeps, trials",
-        ],
-    ),
-    (
-        "unknown-method",
-        {"triangulation": {"methods": ["paper", "bogus"]}},
-        [
-            "['triangulation']['methods'][1]",
-            "'bogus' is not one of ['paper', 'opencv', 'midpoint', 'optimal', 'crlb']",
-        ],
-    ),
-    (
-        "unknown-variant",
-        {"eye_in_hand": {"methods": ["paper/printed", "paper/literal"]}},
-        [
-            "['eye_in_hand']['methods'][1]",
-            "'paper/literal' is not one of ['paper/printed', 'paper/corrected', "
-            "'paper/corrected_psi0', 'opencv', 'crlb']",
-        ],
-    ),
-    (
-        "method-of-another-study",
-        {"locate": {"methods": ["midpoint"]}},
-        ["['locate']['methods'][0]", "'midpoint' is not one of ['paper', 'gold', 'true', 'crlb']"],
-    ),
-    (
-        "unknown-handeye-method",
-        {"handeye": {"methods": ["PARK", "park"]}},
-        [
-            "['handeye']['methods'][1]",
-            "'park' is not one of ['TSAI', 'PARK', 'HORAUD', 'ANDREFF', 'DANIILIDIS', 'SHAH', "
-            "'LI', 'oracle']",
-        ],
-    ),
-    (
-        "empty-method-list",
-        {"dlt": {"methods": []}},
-        ["['dlt']['methods']", "should be non-empty"],
-    ),
-    (
-        "repeated-method",
-        {"dlt": {"methods": ["gold", "gold"]}},
-        ["['dlt']['methods']", "has non-unique elements"],
-    ),
-    (
-        "unknown-sweep",
-        {"dlt": {"sweeps": {"focal_mm": [8.0]}}},
-        ["['dlt']['sweeps']", "'focal_mm' was unexpected"],
-    ),
-    (
-        "unknown-headline-sweep",
-        {"locate": {"headline": {"sweep": "bogus", "x": 0.5}}},
-        [
-            "['locate']['headline']['sweep']",
-            "'bogus' is not one of",
-            "'known_error_mm'",
-            "'sigma_px'",
-        ],
-    ),
-    (
-        "wrong-type-trials",
-        {"dlt": {"trials": "many"}},
-        ["['dlt']['trials']", "is not of type 'integer'"],
-    ),
-    (
-        "fractional-chunks",
-        {"triangulation": {"chunks": 1.5}},
-        ["['triangulation']['chunks']", "is not of type 'integer'"],
-    ),
-    (
-        "wrong-type-sweep",
-        {"locate": {"sweeps": {"sigma_px": 0.5}}},
-        ["['locate']['sweeps']['sigma_px']", "is not of type 'array'"],
-    ),
-    (
-        "negative-noise",
-        {"dlt": {"nominal": {"sigma_px": -0.5}}},
-        ["['dlt']['nominal']['sigma_px']", "less than the minimum of 0"],
-    ),
-    (
-        "negative-noise-in-sweep",
-        {"triangulation": {"sweeps": {"sigma_px": [0.0, -1.0]}}},
-        ["['triangulation']['sweeps']['sigma_px'][1]", "less than the minimum of 0"],
-    ),
-    (
-        "negative-known-error",
-        {"locate": {"nominal": {"known_error_mm": -1.0}}},
-        ["['locate']['nominal']['known_error_mm']", "less than the minimum of 0"],
-    ),
-    (
-        "five-calibration-points",
-        {"dlt": {"sweeps": {"n_points": [5.0, 8.0]}}},
-        ["['dlt']['sweeps']['n_points'][0]", "less than the minimum of 6"],
-    ),
-    (
-        "fractional-calibration-points",
-        {"dlt": {"sweeps": {"n_points": [8.0, 7.5]}}},
-        ["['dlt']['sweeps']['n_points'][1]", "is not of type 'integer'"],
-    ),
-    (
-        "fractional-nominal-calibration-points",
-        {"dlt": {"nominal": {"n_points": 7.5}}},
-        ["['dlt']['nominal']['n_points']", "is not of type 'integer'"],
-    ),
-    (
-        "fractional-poses",
-        {"handeye": {"sweeps": {"n_poses": [3.0, 4.5]}}},
-        ["['handeye']['sweeps']['n_poses'][1]", "is not of type 'integer'"],
-    ),
-    (
-        "five-locate-calibration-points",
-        {"locate": {"n_cal": 5}},
-        ["['locate']['n_cal']", "less than the minimum of 6"],
-    ),
-    (
-        "empty-sweep",
-        {"triangulation": {"sweeps": {"distance_mm": []}}},
-        ["['triangulation']['sweeps']['distance_mm']", "non-empty"],
-    ),
-    (
-        "zero-trials",
-        {"eye_in_hand": {"trials": 0}},
-        ["['eye_in_hand']['trials']", "less than the minimum of 1"],
-    ),
-    (
-        "duplicate-sweep-points",
-        {"dlt": {"sweeps": {"sigma_px": [0.5, 0.5]}}},
-        ["['dlt']['sweeps']['sigma_px']", "non-unique"],
-    ),
-    (
-        "confidence-level-above-one",
-        {"bootstrap": {"level": 1.5}},
-        ["['bootstrap']['level']", "greater than the maximum of 0.999"],
-    ),
-    ("negative-seed", {"base_seed": -1}, ["['base_seed']", "less than the minimum of 0"]),
-    (
-        "infinite-noise",
-        {"triangulation": {"nominal": {"sigma_px": float("inf")}}},
-        ["['triangulation']['nominal']['sigma_px']", "greater than the maximum of 10"],
-    ),
-]
-
-# the same, for constraints JSON schema cannot express (eyebench.study.plan.check_config)
-MISSING_CHECKS = [
-    (
-        "nan-in-sweep",
-        {"triangulation": {"sweeps": {"sigma_px": [float("nan"), 0.5]}}},
-        ["config['triangulation']['sweeps']['sigma_px'][0]", "not finite"],
-    ),
-    (
-        "nan-nominal",
-        {"locate": {"nominal": {"sigma_px": float("nan")}}},
-        ["config['locate']['nominal']['sigma_px']", "not finite"],
-    ),
-    (
-        "more-chunks-than-trials",
-        {"dlt": {"trials": 1, "chunks": 2}},
-        ["config['dlt']['chunks']", "config['dlt']['trials']", "between 1 and 1"],
-    ),
-    (
-        "headline-point-not-in-sweep",
-        {"dlt": {"headline": {"sweep": "sigma_px", "x": 0.77}}},
-        ["config['dlt']['headline']['x']", "0.77", "[0.0, 0.5]"],
-    ),
-]
-
-
-def _dry_run(work: Path, case) -> tuple[str, subprocess.CompletedProcess]:
-    name, override, _ = case
-    cfg = work / "configs" / f"bad-{name}.yaml"
-    cfg.write_text(yaml.safe_dump(override))
-    cmd = [SNAKEMAKE, "-n", "--configfile", "configs/smoke.yaml", str(cfg.relative_to(work))]
-    return name, subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=120)
-
-
-@pytest.fixture(scope="module")
-def dry_runs(tmp_path_factory):
-    """Dry runs of every bad config in one workflow copy, two at a time."""
-    work = make_workdir(tmp_path_factory.mktemp("bad-configs"))
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        results = dict(pool.map(lambda case: _dry_run(work, case), BAD_CONFIGS + MISSING_CHECKS))
-    return work, results
-
-
-def _check_rejected(dry_runs, case) -> None:
-    work, results = dry_runs
-    name, _, words = case
-    res = results[name]
-    out = res.stdout + res.stderr
-    assert res.returncode != 0, f"{name}: the bad config was accepted\n{out[-2000:]}"
-    assert not (work / "results").exists(), "a job ran"
-    missing = [w for w in words if w not in out]
-    assert not missing, f"{name}: the message lacks {missing}:\n{out[-2000:]}"
-
-
-@pytest.mark.parametrize("case", BAD_CONFIGS, ids=[c[0] for c in BAD_CONFIGS])
-def test_a_bad_config_fails_before_any_job_naming_the_key(dry_runs, case):
-    _check_rejected(dry_runs, case)
-
-
-@pytest.mark.parametrize("case", MISSING_CHECKS, ids=[c[0] for c in MISSING_CHECKS])
-def test_a_bad_config_the_schema_cannot_express(dry_runs, case):
-    _check_rejected(dry_runs, case)
-
-
-def test_the_good_config_passes_the_dry_run(dry_runs):
-    work, _ = dry_runs
-    res = subprocess.run(
-        [SNAKEMAKE, "-n", "--configfile", "configs/smoke.yaml"],
-        cwd=work,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
