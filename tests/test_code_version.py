@@ -7,12 +7,12 @@ chunk is refused, an edited module reruns its study, a docstring edit reruns not
 ``test_reliability_pipeline.py``.
 """
 
-import shutil
 from pathlib import Path
 
 import pytest
 
 from eyebench import _code
+from eyebench._workspace import copy_package
 from eyebench.study import plan, tidy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,11 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture
 def package(tmp_path) -> Path:
     """A copy of the eyebench source to edit."""
-    dest = tmp_path / "eyebench"
-    shutil.copytree(
-        ROOT / "src" / "eyebench", dest, ignore=shutil.ignore_patterns("__pycache__", "data")
-    )
-    return dest
+    return copy_package(tmp_path, data=False)
 
 
 def edit(path: Path, old: str, new: str) -> None:

@@ -14,7 +14,7 @@ from datetime import timedelta
 import numpy as np
 import pytest
 from _hostile import elements, hostile_or, junk
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -209,6 +209,8 @@ tolerances = hostile_or(st.floats(0.0, 1e-2), st.one_of(elements, junk, st.just(
 
 
 @SETTINGS
+# found by a run of this test: LAPACK's determinant of subnormal rotations divides by zero
+@example(G=np.array([[[0.0] + [5e-324] * 3] + [[5e-324] * 4] * 3]), tol=0.0)
 @given(G=pose_stack(), tol=tolerances)
 def test_check_motion_set_hostile(G, tol):
     try:
@@ -221,7 +223,29 @@ def test_check_motion_set_hostile(G, tol):
     event("check_motion_set accepted")
 
 
+# Failures found by this test (issue 12 closing notes): OpenCV's TSAI returns a wrong mount on
+# noise-free data without raising. Issue 13 fixes them; until then each is an expected failure
+# (strict: Hypothesis reports an error once the example passes, and the xfail goes).
+TSAI_REPEATED_POSE = scenes.PUMA560.fk(
+    np.array([[0.0] * 6, [0.0] * 6, [1.0] * 6, [1.0] + [0.0] * 5])
+)
+TSAI_NEAR_PI = scenes.PUMA560.fk(
+    np.array([[0.0] * 6, [3.0, 0, 0, 0, 0, 0], [3.0, 1.0, 0, 2.0, 0, 0], [0.0] * 6])
+)
+
+
 @settings(SETTINGS, max_examples=60)
+@example(G=TSAI_REPEATED_POSE, B=None, method="TSAI", tol=1e-3).xfail(
+    raises=AssertionError,
+    reason="issue 13: TSAI with a repeated pose: rotation right, translation 80 mm off, no error",
+)
+@example(G=TSAI_NEAR_PI, B=None, method="TSAI", tol=1e-3).xfail(
+    raises=AssertionError,
+    reason="issue 13: TSAI with motions near 180 deg (Tsai-Lenz's singularity): 1.6 deg and "
+    "24 mm off, no error",
+)
+@example(G=TSAI_REPEATED_POSE, B=None, method="PARK", tol=1e-3)  # the same motions suffice
+@example(G=TSAI_NEAR_PI, B=None, method="PARK", tol=1e-3)
 @given(
     G=pose_stack(3, 6),
     B=hostile_or(st.none(), hostile_poses(st.integers(3, 6))),

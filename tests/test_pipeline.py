@@ -11,13 +11,17 @@ the exact methods must be exact to 1e-9 (mm, or px for reprojection).
 """
 
 import json
-import shutil
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
+from conftest import SMOKE_GROUP
+
+from eyebench._workspace import copy_workflow
 
 from eyebench.study import plan, registry
 
@@ -43,35 +47,13 @@ NOT_EXACT = {("paper", "printed"), ("paper", "corrected_psi0")}
 # the studies with the generic sweep figures: every metric at every sweep point
 GENERIC = [s.name for s in registry.monte_carlo_studies() if s.figures == registry.SWEEP_FIGURES]
 
-pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
-
-
-def _copy_workflow(dst: Path) -> None:
-    for name in ("Snakefile", "workflow", "configs", "report"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dst / name)
-        else:
-            shutil.copy2(src, dst / name)
+pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group(SMOKE_GROUP)]
 
 
 @pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    work = tmp_path_factory.mktemp("smoke")
-    _copy_workflow(work)
-    cmd = [
-        SNAKEMAKE,
-        "--configfile",
-        "configs/smoke.yaml",
-        "--cores",
-        "2",
-        "--scheduler",
-        "greedy",
-        "-q",
-    ]
-    run = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    return work
+def smoke(smoke_run):
+    """The session's smoke run (tests/conftest.py)."""
+    return smoke_run
 
 
 def headline_records(results: Path) -> list[dict]:
@@ -155,18 +137,132 @@ def test_figures_and_report_inputs_exist(smoke):
     res = smoke / "results"
     pngs = sorted(p.name for p in (res / "figures").rglob("*.png"))
     assert {"psi_map.png", "printed_vs_corrected.png", "scene3d.png", "sigma_px.png"} <= set(pngs)
-    text = (res / "findings.rst").read_text()
-    assert "Findings" in text and "mm" in text
 
 
-def test_report_builds(smoke):
+NUM = r"-?\d+(?:\.\d+)?(?:e[+-]\d+)?"
+STATS = ["rmse", "rmse_lo", "rmse_hi", "mean", "median", "p95", "max"]
+# findings section title -> the study whose summary table its numbers come from
+MC_SECTIONS = {
+    "Eye-in-hand (section 2)": "eye_in_hand",
+    "Fixed camera: calibration (section 3.1)": "dlt",
+    "Fixed camera: one image, one known coordinate (section 3.2)": "locate",
+    "Fixed cameras: two-image triangulation (section 3.2, eq. 3-2)": "triangulation",
+}
+HANDEYE_SECTION = "Eye-in-hand end to end (hand-eye calibration)"
+# the metric and unit of each study's nominal sentence
+HEADLINE_METRIC = {"eye_in_hand": "err3d_mm", "dlt": "reproj_px", "locate": "err3d_mm"}
+HEADLINE_METRIC["triangulation"] = "err3d_mm"
+UNIT = {study: "px" if m.endswith("_px") else "mm" for study, m in HEADLINE_METRIC.items()}
+
+
+def _findings_sections(results: Path) -> dict[str, str]:
+    parts = re.split(r"\n([^\n]+)\n-{3,}\n", (results / "findings.rst").read_text())
+    return dict(zip(parts[1::2], parts[2::2], strict=True))
+
+
+def _cells(df: pd.DataFrame, columns) -> np.ndarray:
+    v = df[list(columns)].to_numpy(float).ravel()
+    return v[np.isfinite(v)]
+
+
+def _numbers_with_units(text: str) -> list[tuple[str, str]]:
+    return re.findall(rf"(?<![\w.])({NUM}) (mm|px|deg|%)", text)
+
+
+def test_the_findings_numbers_are_the_tables_numbers(smoke):
+    """Every number of the findings is a number of the summary tables, as formatted there.
+
+    Per Monte-Carlo study: every RMSE with its interval, ``a [lo, hi] mm``, is one row's
+    (rmse, rmse_lo, rmse_hi) to the three significant digits printed; every other length,
+    pixel or angle is a statistic of a row or a swept value (the psi-map sentence: a statistic
+    of the psi map, and its seam plane at 450 mm along the axis, a constant of the map); every
+    percentage a row's failure rate; every ratio ("r times", "RMSE / bound") the ratio of two
+    RMSEs of one sweep; the first sentence states every method's RMSE and interval of the
+    headline table, the bound and the paper's ratio to it. Hand-eye: every length, angle and
+    percentage is a cell of the hand-eye summary or budget table (medians to two digits), of
+    the method named before it where one is. The Zhang sentences are left out: their
+    numbers come from a calibration the findings run themselves (issue 12, section 1).
+    """
+    from eyebench.study.aggregate import fmt
+    from eyebench.study.findings import _ratio
+
+    res = smoke / "results"
+    sections = _findings_sections(res)
+    assert set(MC_SECTIONS) | {HANDEYE_SECTION} <= set(sections), list(sections)
+    psi = pd.read_parquet(res / "tidy" / "psi_map.parquet").groupby("psi_deg")["err_mm"]
+    psi_numbers = {fmt(v) for v in [*psi.max(), *psi.median(), *psi.min()]}
+    psi_numbers |= {f"{a:.6g}" for a in psi.max().index} | {"450"}
+    checked = 0
+    for title, study in MC_SECTIONS.items():
+        body, t = sections[title], pd.read_csv(res / "tables" / f"{study}.csv")
+        rows = {(fmt(r.rmse), fmt(r.rmse_lo), fmt(r.rmse_hi)) for r in t.itertuples()}
+        triples = re.findall(rf"({NUM}) \[({NUM}), ({NUM})\] (?:mm|px)", body)
+        assert triples, title
+        assert not [x for x in triples if x not in rows], f"{title}: intervals not in {study}.csv"
+        allowed = {fmt(v) for v in _cells(t, STATS)} | {f"{x:.6g}" for x in t["x"]}
+        if study == "eye_in_hand":
+            allowed |= psi_numbers
+        rates = {fmt(100.0 * v) for v in t["failure_rate"]}
+        singles = _numbers_with_units(re.sub(rf"{NUM} \[{NUM}, {NUM}\]", "", body))
+        stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
+        assert not stray, f"{title}: numbers that are in no row of {study}.csv: {stray}"
+        ratios = re.findall(rf"({NUM}) times", body)
+        listed = re.search(r"RMSE / bound: (.*?) \(", body)
+        ratios += re.findall(NUM, listed.group(1)) if listed else []
+        pairs = set()
+        for _, g in t.groupby("sweep"):
+            v = g["rmse"].dropna().to_numpy()
+            pairs |= {_ratio(a, b) for a in v for b in v}
+        assert not [r for r in ratios if r not in pairs], f"{title}: ratios of no two RMSEs"
+        checked += len(triples) + len(singles) + len(ratios)
+
+    # the nominal sentence (a study's first) states the headline table: every method's RMSE
+    # with its interval, the bound, and the paper method's ratio to the bound
+    head = pd.read_csv(res / "tables" / "headline.csv")
+    head["variant"] = head["variant"].fillna("")
+    for title, study in MC_SECTIONS.items():
+        first = next(b for b in re.split(r"^- ", sections[title], flags=re.M) if b.strip())
+        rows = head[(head["study"] == study) & (head["metric"] == HEADLINE_METRIC[study])]
+        assert len(rows) >= 4, study
+        for r in rows.itertuples():
+            if r.method == "crlb":
+                assert f"{fmt(r.rmse)} {UNIT[study]}" in first, (study, "bound")
+            else:
+                triple = f"{fmt(r.rmse)} [{fmt(r.rmse_lo)}, {fmt(r.rmse_hi)}] {UNIT[study]}"
+                assert triple in first, (study, r.method, r.variant, triple)
+        paper = rows[(rows["method"] == "paper") & (rows["variant"].isin(["", "corrected"]))]
+        bound = rows[rows["method"] == "crlb"]
+        assert _ratio(paper["rmse"].iloc[0], bound["rmse"].iloc[0]) in first, (study, "efficiency")
+
+    body = sections[HANDEYE_SECTION]
+    summary = pd.read_csv(res / "tables" / "handeye.csv")
+    budget = pd.read_csv(res / "tables" / "handeye_budget.csv")
+    allowed = {f"{v:.2g}" for v in _cells(summary, STATS)} | {
+        fmt(v) for v in _cells(summary, STATS)
+    }
+    allowed |= {fmt(v) for v in _cells(budget, ["rmse_mm", "total_rmse_mm", "rss_mm"])}
+    allowed |= {f"{x:.6g}" for x in summary["x"]}
+    shares = [*summary["failure_rate"], *budget["share"].dropna()]
+    rates = {f"{100.0 * v:.0f}" for v in shares} | {f"{100.0 * v:.2f}" for v in shares}
+    singles = _numbers_with_units(body)
+    stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
+    assert not stray, f"hand-eye findings: numbers in neither hand-eye table: {stray}"
+    checked += len(singles)
+    assert checked >= 150, checked  # the findings really are numbers
+
+
+def test_report_builds(smoke, source_snapshot):
     cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "--report", "results/report.html", "-q"]
-    run = subprocess.run(cmd, cwd=smoke, capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        cmd, cwd=smoke, env=source_snapshot, capture_output=True, text=True, timeout=300
+    )
     assert run.returncode == 0, run.stderr[-3000:]
     assert (smoke / "results" / "report.html").stat().st_size > 100_000
 
 
-def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_path):
+def test_a_config_listing_only_the_headline_sweeps_runs_only_those(
+    smoke, source_snapshot, tmp_path
+):
     """A config file's sweeps are the sweeps that run (not merged with the default's).
 
     Every study keeps only its headline sweep, so the lens-distance figure and the hand-eye
@@ -175,9 +271,7 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_pa
     """
     import yaml
 
-    work = tmp_path / "narrow"
-    work.mkdir()
-    _copy_workflow(work)
+    work = copy_workflow(tmp_path / "narrow")
     smoke_cfg = yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text())
     default = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
     narrow = {}
@@ -187,7 +281,12 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_pa
     (work / "configs" / "narrow.yaml").write_text(yaml.safe_dump(narrow))
     cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "configs/narrow.yaml"]
     run = subprocess.run(
-        [*cmd, "--cores", "2", "-q"], cwd=work, capture_output=True, text=True, timeout=600
+        [*cmd, "--cores", "2", "-q"],
+        cwd=work,
+        env=source_snapshot,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert "eye_in_hand: the config file lists sweeps ['sigma_px']; not running" in run.stderr
@@ -203,7 +302,7 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(smoke, tmp_pa
 
 
 def test_lint_is_clean_but_for_the_conda_notice(tmp_path):
-    _copy_workflow(tmp_path)  # never in the user's tree: the Snakefile sees its results/
+    copy_workflow(tmp_path)  # never in the user's tree: the Snakefile sees its results/
     run = subprocess.run(
         [SNAKEMAKE, "--lint", "--configfile", "configs/smoke.yaml"],
         cwd=tmp_path,

@@ -1,10 +1,10 @@
-"""Reliability of the Snakemake pipeline: bad configs, determinism, resumption, provenance.
+"""Reliability of the Snakemake pipeline: determinism, resumption, provenance.
 
-Every run is in a temporary copy of the workflow (Snakefile, workflow/, configs/, report/,
-profiles/), never in the user's results/. To stay within a few minutes on two cores the runs use
-the smoke config with :data:`TINY` on top (the triangulation study only, 2 sweep points of
-sigma and one each of the other sweeps, 2 chunks per point, 8 trials) and build only the
-triangulation tables; bad configs are dry runs (``snakemake -n``).
+Every run is in a temporary copy of the workflow (:mod:`eyebench._workspace`), never in the
+user's results/. To stay within a few minutes on two cores the runs use the smoke config with
+:data:`TINY` on top (the triangulation study only, 2 sweep points of sigma and one each of the
+other sweeps, 2 chunks per point, 8 trials) and build only the triangulation tables. Bad
+configs: ``tests/test_config_validation.py``.
 
 Issue 7 asks for (section "Determinism and resumption"):
 
@@ -33,13 +33,16 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 import yaml
 from snakemake.utils import update_config, validate
 
 import eyebench
+from eyebench._workspace import copy_package, copy_workflow, source_env
 from eyebench.study import tidy
 from eyebench.study.aggregate import merge_chunks
 
@@ -47,7 +50,6 @@ pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-WORKFLOW_FILES = ("Snakefile", "workflow", "configs", "report", "profiles")
 TINY = {
     "triangulation": {
         "trials": 8,
@@ -70,13 +72,7 @@ RUN_TIMEOUT = 300
 
 def make_workdir(path: Path, extra: dict | None = None) -> Path:
     """A copy of the workflow in ``path`` with configs/tiny.yaml (TINY, updated by ``extra``)."""
-    path.mkdir(parents=True, exist_ok=True)
-    for name in WORKFLOW_FILES:
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, path / name)
-        elif src.exists():
-            shutil.copy2(src, path / name)
+    copy_workflow(path)
     write_tiny(path, extra)
     return path
 
@@ -358,25 +354,27 @@ def test_a_plain_restart_needs_no_flags(baseline, tmp_path):
 
 
 def silently_corrupted(data: bytes) -> bytes:
-    """``data`` with one byte flipped such that the file still reads, with other error values.
-
-    Parquet's page checksums are optional and pyarrow neither writes nor verifies them by
-    default, so such a byte exists in the data page of the ``value`` column of almost every file.
+    """``data`` (a parquet file) with one value changed by one unit in the last place: a whole,
+    readable file of the same schema and provenance, whose numbers differ. Only the checksum
+    file can tell (parquet's optional page checksums are neither written nor verified by
+    pyarrow by default), as with a flipped bit in a data page that a reader decodes silently.
     """
-    ref = pd.read_parquet(io.BytesIO(data))
-    for offset in range(4, len(data) - 8):
-        damaged = bytearray(data)
-        damaged[offset] ^= 0xFF
-        try:
-            df = tidy.check_frame(pd.read_parquet(io.BytesIO(bytes(damaged))))
-        except Exception:  # noqa: BLE001 - any read error is a detected corruption
-            continue
-        others = [c for c in ref.columns if c != "value"]
-        if df[others].equals(tidy.check_frame(ref)[others]) and not df["value"].equals(
-            ref["value"]
-        ):
-            return bytes(damaged)
-    pytest.skip("no silently corrupting byte in this file")
+    table = pq.read_table(io.BytesIO(data))
+    values = table.column("value").to_numpy(zero_copy_only=False).copy()
+    i = int(np.flatnonzero(np.isfinite(values))[0])
+    values[i] = np.nextafter(values[i], np.inf)
+    damaged = table.set_column(
+        table.schema.get_field_index("value"), "value", pa.array(values, pa.float64())
+    ).replace_schema_metadata(table.schema.metadata)
+    out = io.BytesIO()
+    pq.write_table(damaged, out)
+    # what a reader sees: the same rows and provenance, one value different
+    ref, got = pd.read_parquet(io.BytesIO(data)), pd.read_parquet(io.BytesIO(out.getvalue()))
+    assert got.drop(columns="value").equals(ref.drop(columns="value"))
+    same = (got["value"] == ref["value"]) | (got["value"].isna() & ref["value"].isna())
+    assert (~same).sum() == 1
+    assert pq.read_schema(io.BytesIO(out.getvalue())).metadata == table.schema.metadata
+    return out.getvalue()
 
 
 def _clone(baseline, dst: Path) -> Path:
@@ -398,7 +396,7 @@ def test_a_damaged_chunk_is_detected_and_rebuilt(baseline, tmp_path, damage):
     data = victim.read_bytes()
     if damage.startswith("truncated"):
         victim.write_bytes(data[: len(data) // 2])
-    elif damage == "corrupted":  # the worst case: one flipped byte that parquet reads silently
+    elif damage == "corrupted":  # the worst case: a whole file that reads, with other numbers
         victim.write_bytes(silently_corrupted(data))
     else:  # killed between the chunk and its checksum file
         tidy.checksum_path(victim).unlink()
@@ -429,16 +427,12 @@ def _edited_source(work: Path, old: str, new: str) -> dict:
     puts the copy first, for the Snakemake process and for the jobs it starts.
     """
     src = work / "edited_src"
-    shutil.copytree(  # the source this test process (and the baseline run) imports
-        Path(eyebench.__file__).parent,
-        src / "eyebench",
-        ignore=shutil.ignore_patterns("__pycache__"),
-    )
-    fixed = src / "eyebench" / "paper" / "fixed.py"
+    package = copy_package(src)  # the source this test process (and the baseline run) imports
+    fixed = package / "paper" / "fixed.py"
     text = fixed.read_text()
     assert old in text
     fixed.write_text(text.replace(old, new, 1))
-    return {**os.environ, "PYTHONPATH": str(src)}
+    return source_env(src)
 
 
 def test_a_code_edit_rebuilds_the_chunks_that_run_it(baseline, tmp_path):

@@ -2,12 +2,16 @@
 
 ``workflow/cluster/local_slurm.sh`` installs Debian's slurm-wlm and munge, and starts a
 single-node cluster on localhost (munged, slurmctld, slurmd); the smoke config
-(configs/smoke.yaml) then runs once locally and then once with ``--executor slurm`` and the
-Slurm profile (profiles/slurm: the chunks in groups of 10 per Slurm job, the small rules local),
-each in its own temporary copy of the workflow, and every CSV table under ``results/`` must be
-byte-identical. The local reference omits the rules that write no CSV (figures, findings).
+(configs/smoke.yaml) then runs with ``--executor slurm`` and the Slurm profile (profiles/slurm:
+the chunks in groups of 10 per Slurm job, the small rules local) in a temporary copy of the
+workflow, and every CSV table under ``results/`` must be byte-identical to those of the
+session's local smoke run (``smoke_run`` in tests/conftest.py).
 The daemons are stopped by the process ids the script recorded. Needs root and apt-get (or
 the packages already installed); skips otherwise, with the reason.
+
+It installs system packages and writes ``/etc/slurm`` and ``/etc/munge``, so ``make test``
+runs it only where Slurm is already there (``sbatch`` on ``PATH``) or when asked:
+``EYEBENCH_SLURM_TEST=1 make test`` (``.ci/run`` sets it). It takes about 3 minutes.
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import SMOKE_GROUP
 
-from eyebench.bench import copy_workflow
+from eyebench._workspace import copy_workflow
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "workflow" / "cluster" / "local_slurm.sh"
@@ -32,21 +37,41 @@ INSTALL_TIMEOUT = 900
 DAEMON_TIMEOUT = 120
 RUN_TIMEOUT = 900
 
-# the rules whose outputs include no CSV table (omitted from the local reference run)
-NO_TABLES = [
-    "sweep_figures",
-    "printed_vs_corrected",
-    "psi_map_figure",
-    "scene_figure",
-    "handeye_method_figures",
-    "handeye_findings",
-    "findings",
+#: ``1``: run this test, starting a throw-away local cluster if no Slurm controller answers
+#: (installs slurm-wlm and munge, writes /etc/slurm: root only); ``0``: skip it; unset: run it
+#: against the running cluster only where ``sbatch`` is on PATH, never installing or writing.
+OPT_IN = "EYEBENCH_SLURM_TEST"
+ASKED = os.environ.get(OPT_IN, "")
+NOT_ASKED = (
+    f"{OPT_IN}=0"
+    if ASKED == "0"
+    else f"no sbatch on PATH; {OPT_IN}=1 runs it on a throw-away local cluster (installs "
+    "slurm-wlm and munge, writes /etc/slurm)"
+)
+
+pytestmark = [
+    pytest.mark.slurm,
+    pytest.mark.xdist_group(SMOKE_GROUP),  # shares the session's smoke run
+    pytest.mark.skipif(
+        ASKED == "0" or (ASKED != "1" and shutil.which("sbatch") is None), reason=NOT_ASKED
+    ),
 ]
 
-pytestmark = [pytest.mark.slurm, pytest.mark.xdist_group("slurm")]
+
+def _controller_answers() -> bool:
+    if shutil.which("scontrol") is None:
+        return False
+    ping = subprocess.run(["scontrol", "ping"], capture_output=True, text=True, timeout=30)
+    return ping.returncode == 0 and "UP" in ping.stdout
 
 
 def _skip_reason() -> str | None:
+    """Why the throw-away cluster cannot be started here (None: it can)."""
+    if ASKED != "1":
+        return (
+            "sbatch is on PATH but no Slurm controller answers; the test does not start one "
+            f"unless {OPT_IN}=1 (installs slurm-wlm and munge, writes /etc/slurm)"
+        )
     if os.geteuid() != 0:
         return "needs root: installs slurm-wlm and munge with apt-get and starts Slurm daemons"
     have_slurm = all(shutil.which(exe) for exe in ("slurmctld", "slurmd", "munged", "sbatch"))
@@ -67,14 +92,18 @@ def _run(cmd: list, cwd: Path, timeout: float, env: dict | None = None):
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    reason = _skip_reason()
-    if reason:
-        pytest.skip(reason)
+    """A Slurm cluster to submit to: the running one, or a throw-away local one."""
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
         pytest.fail(
             "snakemake-executor-plugin-slurm is not installed: it is pinned in "
             "constraints.txt, run `make venv`"
         )
+    if _controller_answers():
+        yield None  # nothing installed, started or written
+        return
+    reason = _skip_reason()
+    if reason:
+        pytest.skip(reason)
     _run(["bash", SCRIPT, "install"], ROOT, INSTALL_TIMEOUT)
     state = tmp_path_factory.mktemp("slurm-state")
     try:
@@ -90,7 +119,7 @@ def _tables(results: Path) -> dict[str, bytes]:
 
 def _completed_jobs() -> int:
     out = subprocess.run(
-        ["squeue", "--states=all", "--noheader", "--format=%T"],
+        ["squeue", "--me", "--states=all", "--noheader", "--format=%T"],
         capture_output=True,
         text=True,
         timeout=30,
@@ -99,26 +128,11 @@ def _completed_jobs() -> int:
     return out.split().count("COMPLETED")
 
 
-def test_smoke_study_on_slurm_matches_local_run(cluster, tmp_path):
+def test_smoke_study_on_slurm_matches_local_run(cluster, smoke_run, source_snapshot, tmp_path):
+    """The session's local smoke run (tests/conftest.py) is the reference; both import the
+    session's snapshot of the package (Slurm jobs inherit the environment)."""
     jobs_before = _completed_jobs()
-    local, slurm = tmp_path / "local", tmp_path / "slurm"
-    for work in (local, slurm):
-        work.mkdir()
-        copy_workflow(ROOT, work)
-    # both runs import one snapshot of the package (Slurm jobs inherit the environment), so
-    # that an edit of src/ during the test cannot make them differ
-    shutil.copytree(
-        ROOT / "src" / "eyebench",
-        tmp_path / "src" / "eyebench",
-        ignore=shutil.ignore_patterns("__pycache__"),
-    )
-    env = {**os.environ, "PYTHONPATH": str(tmp_path / "src")}
-    cores = str(len(os.sched_getaffinity(0)))
-    # The reference first, then the cluster run: one after the other, since both would compete
-    # for the same cores. The reference omits the rules that write no CSV table (figures and
-    # findings: nothing of theirs is compared); the Slurm run runs the whole smoke study.
-    local_cmd = [SNAKEMAKE, "--configfile", SMOKE, "--cores", cores, "--quiet"]
-    _run([*local_cmd, "--omit-from", *NO_TABLES], local, RUN_TIMEOUT, env)
+    slurm = copy_workflow(tmp_path / "slurm")
     slurm_cmd = [
         SNAKEMAKE,
         "--configfile",
@@ -132,9 +146,9 @@ def test_smoke_study_on_slurm_matches_local_run(cluster, tmp_path):
         "1",
         "--quiet",
     ]
-    _run(slurm_cmd, slurm, RUN_TIMEOUT, env)
+    _run(slurm_cmd, slurm, RUN_TIMEOUT, source_snapshot)
 
-    ours, theirs = _tables(local / "results"), _tables(slurm / "results")
+    ours, theirs = _tables(smoke_run / "results"), _tables(slurm / "results")
     assert ours, "the local smoke run wrote no CSV table under results/"
     assert sorted(theirs) == sorted(ours)
     differ = [name for name in ours if ours[name] != theirs[name]]

@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import functools
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -50,6 +49,7 @@ from eyebench import paper, scenes
 from eyebench._checks import (
     check_axis,
 )
+from eyebench._workspace import copy_workflow, snakemake_executable
 
 #: Points per trial of the batched DLT benchmark.
 DLT_POINTS = 100
@@ -71,8 +71,6 @@ STUDY_COLUMNS = ["config", "cores", "seconds", "speedup", "jobs"]
 TARGETS = {"triangulate": 0.5, "backproject": 1.0, "dlt_calibrate": 0.2}
 #: The target of issue 12 at every size: no kernel slower than its peer.
 EVERY_SIZE_TARGET = 1.0
-#: Files and folders of the workflow copied for a cold study run.
-WORKFLOW_FILES = ("Snakefile", "workflow", "configs", "report", "profiles")
 
 
 # --------------------------------------------------------------------------------------------
@@ -398,22 +396,6 @@ def plot_throughput(table: pd.DataFrame, path: Path) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def copy_workflow(root: Path, dest: Path) -> None:
-    """Copy the workflow (:data:`WORKFLOW_FILES` that exist under ``root``) into ``dest``."""
-    for name in WORKFLOW_FILES:
-        src = root / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
-        elif src.is_file():
-            shutil.copy2(src, dest / name)
-
-
-def snakemake_executable() -> str:
-    """The ``snakemake`` of the running interpreter's environment (or the one on PATH)."""
-    local = Path(sys.executable).with_name("snakemake")
-    return str(local) if local.exists() else "snakemake"
-
-
 def time_study(
     root: Path,
     config: str = "configs/default.yaml",
@@ -455,7 +437,7 @@ def time_study(
     rows = []
     for c in cores:
         with tempfile.TemporaryDirectory(prefix="eyebench-bench-") as tmp:
-            copy_workflow(root, Path(tmp))
+            copy_workflow(Path(tmp), root)
             cmd = [snakemake_executable(), "--configfile", config, "--cores", str(c), "--quiet"]
             t0 = time.perf_counter()
             proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=timeout)
@@ -475,7 +457,7 @@ def count_jobs(root: Path, config: str, timeout: float | None = None) -> int:
     import re
 
     with tempfile.TemporaryDirectory(prefix="eyebench-bench-dry-") as tmp:
-        copy_workflow(Path(root), Path(tmp))
+        copy_workflow(Path(tmp), Path(root))
         proc = subprocess.run(
             [snakemake_executable(), "--configfile", config, "-n"],
             cwd=tmp,

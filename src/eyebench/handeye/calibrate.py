@@ -111,8 +111,9 @@ def check_poses(T, name: str, n: int = -1) -> np.ndarray:
     if len(T) == 0:
         return T
     R = T[:, :3, :3]
-    # huge entries overflow R^T R to inf or NaN: those are no rotations either
-    with np.errstate(over="ignore", invalid="ignore"):
+    # huge entries overflow R^T R to inf or NaN, and LAPACK's determinant of subnormal ones
+    # divides by zero: those are no rotations either
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(1, 2))
         det = np.linalg.det(R)
     bad = np.flatnonzero(~(err <= ROTATION_TOL) | ~(det > 0))
