@@ -68,8 +68,9 @@ def headline_records(results: Path) -> list[dict]:
     return out
 
 
-def test_headline_matches_expected(smoke):
-    got = {tuple(r[k] for k in KEY): r for r in headline_records(smoke / "results")}
+def assert_headline_is_the_expected(results: Path) -> None:
+    """The headline table of a run equals tests/expected/smoke_headline.json (rtol RTOL)."""
+    got = {tuple(r[k] for k in KEY): r for r in headline_records(results)}
     want = {tuple(r[k] for k in KEY): r for r in json.loads(EXPECTED.read_text())["headline"]}
     assert got.keys() == want.keys()
     for key, w in want.items():
@@ -78,6 +79,10 @@ def test_headline_matches_expected(smoke):
                 assert got[key][s] is None, (key, s)
             else:
                 assert got[key][s] == pytest.approx(w[s], rel=RTOL, abs=1e-12), (key, s)
+
+
+def test_headline_matches_expected(smoke):
+    assert_headline_is_the_expected(smoke / "results")
 
 
 def test_noise_free_rows_are_exact(smoke):
@@ -260,14 +265,14 @@ def test_report_builds(smoke, source_snapshot):
     assert (smoke / "results" / "report.html").stat().st_size > 100_000
 
 
-def test_a_config_listing_only_the_headline_sweeps_runs_only_those(
-    smoke, source_snapshot, tmp_path
-):
+@pytest.mark.xdist_group("narrow")  # not the smoke run's: it runs beside it
+def test_a_config_listing_only_the_headline_sweeps_runs_only_those(source_snapshot, tmp_path):
     """A config file's sweeps are the sweeps that run (not merged with the default's).
 
     Every study keeps only its headline sweep, so the lens-distance figure and the hand-eye
-    budget are not built; the headline table is the smoke run's, number for number (each job's
-    seed is a hash of its identity).
+    budget are not built; the headline table is the smoke run's (each job's seed is a hash of
+    its identity): the committed one, as :func:`test_headline_matches_expected` checks the
+    smoke run's. (It does not wait for the session's smoke run, so that the two run at once.)
     """
     import yaml
 
@@ -296,9 +301,7 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(
     assert not (work / "results" / "figures" / "printed_vs_corrected.png").exists()
     assert not (work / "results" / "tables" / "handeye_budget.csv").exists()
     assert "Triangulation, nominal" in (work / "results" / "findings.rst").read_text()
-    got = pd.read_csv(work / "results" / "tables" / "headline.csv")
-    want = pd.read_csv(smoke / "results" / "tables" / "headline.csv")
-    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    assert_headline_is_the_expected(work / "results")
 
 
 def test_lint_is_clean_but_for_the_conda_notice(tmp_path):
