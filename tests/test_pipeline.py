@@ -22,7 +22,6 @@ import pytest
 from conftest import SMOKE_GROUP
 
 from eyebench._workspace import copy_workflow
-
 from eyebench.study import plan, registry
 
 ROOT = Path(__file__).resolve().parents[1]
