@@ -153,6 +153,7 @@ MC_SECTIONS = {
     "Fixed cameras: two-image triangulation (section 3.2, eq. 3-2)": "triangulation",
 }
 HANDEYE_SECTION = "Eye-in-hand end to end (hand-eye calibration)"
+ZHANG_SECTION = "Real data: Zhang (1998)"
 # the metric and unit of each study's nominal sentence
 HEADLINE_METRIC = {"eye_in_hand": "err3d_mm", "dlt": "reproj_px", "locate": "err3d_mm"}
 HEADLINE_METRIC["triangulation"] = "err3d_mm"
@@ -180,19 +181,30 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     (rmse, rmse_lo, rmse_hi) to the three significant digits printed; every other length,
     pixel or angle is a statistic of a row or a swept value (the psi-map sentence: a statistic
     of the psi map, and its seam plane at 450 mm along the axis, a constant of the map); every
-    percentage a row's failure rate; every ratio ("r times", "RMSE / bound") the ratio of two
+    percentage a row's failure rate (and any number may be a named threshold of
+    :mod:`eyebench.study.findings`); every ratio ("r times", "RMSE / bound") the ratio of two
     RMSEs of one sweep; the first sentence states every method's RMSE and interval of the
     headline table, the bound and the paper's ratio to it. Hand-eye: every length, angle and
     percentage is a cell of the hand-eye summary or budget table (medians to two digits), of
-    the method named before it where one is. The Zhang sentences are left out: their
-    numbers come from a calibration the findings run themselves (issue 12, section 1).
+    the medians of the method named before it where one is. Zhang: every decimal and
+    percentage is a cell of zhang.csv. (Membership, not position: a number swapped for another
+    of the same table is not caught, except in the nominal sentences.)
     """
+    from eyebench.study import findings
     from eyebench.study.aggregate import fmt
     from eyebench.study.findings import _ratio
 
+    # the findings' named thresholds (module constants), which sentences may state
+    limits = [
+        v
+        for k, v in vars(findings).items()
+        if k.isupper() and isinstance(v, int | float) and not isinstance(v, bool)
+    ]
+    named = {f"{v:g}" for v in limits} | {fmt(v) for v in limits}
+    named_rates = {f"{100.0 * v:g}" for v in limits}
     res = smoke / "results"
     sections = _findings_sections(res)
-    assert set(MC_SECTIONS) | {HANDEYE_SECTION} <= set(sections), list(sections)
+    assert set(MC_SECTIONS) | {HANDEYE_SECTION, ZHANG_SECTION} <= set(sections), list(sections)
     psi = pd.read_parquet(res / "tidy" / "psi_map.parquet").groupby("psi_deg")["err_mm"]
     psi_numbers = {fmt(v) for v in [*psi.max(), *psi.median(), *psi.min()]}
     psi_numbers |= {f"{a:.6g}" for a in psi.max().index} | {"450"}
@@ -203,18 +215,18 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
         triples = re.findall(rf"({NUM}) \[({NUM}), ({NUM})\] (?:mm|px)", body)
         assert triples, title
         assert not [x for x in triples if x not in rows], f"{title}: intervals not in {study}.csv"
-        allowed = {fmt(v) for v in _cells(t, STATS)} | {f"{x:.6g}" for x in t["x"]}
+        allowed = {fmt(v) for v in _cells(t, STATS)} | {f"{x:.6g}" for x in t["x"]} | named
         if study == "eye_in_hand":
             allowed |= psi_numbers
-        rates = {fmt(100.0 * v) for v in t["failure_rate"]}
+        rates = {fmt(100.0 * v) for v in t["failure_rate"]} | named_rates
         singles = _numbers_with_units(re.sub(rf"{NUM} \[{NUM}, {NUM}\]", "", body))
         stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
         assert not stray, f"{title}: numbers that are in no row of {study}.csv: {stray}"
         ratios = re.findall(rf"({NUM}) times", body)
         listed = re.search(r"RMSE / bound: (.*?) \(", body)
         ratios += re.findall(NUM, listed.group(1)) if listed else []
-        pairs = set()
-        for _, g in t.groupby("sweep"):
+        pairs = set(named)  # two rows of one condition, or a row's values at two sweep points
+        for _, g in [*t.groupby(["sweep", "x"]), *t.groupby(["sweep", "method", "variant"])]:
             v = g["rmse"].dropna().to_numpy()
             pairs |= {_ratio(a, b) for a in v for b in v}
         assert not [r for r in ratios if r not in pairs], f"{title}: ratios of no two RMSEs"
@@ -241,17 +253,50 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     body = sections[HANDEYE_SECTION]
     summary = pd.read_csv(res / "tables" / "handeye.csv")
     budget = pd.read_csv(res / "tables" / "handeye_budget.csv")
-    allowed = {f"{v:.2g}" for v in _cells(summary, STATS)} | {
-        fmt(v) for v in _cells(summary, STATS)
-    }
-    allowed |= {fmt(v) for v in _cells(budget, ["rmse_mm", "total_rmse_mm", "rss_mm"])}
-    allowed |= {f"{x:.6g}" for x in summary["x"]}
-    shares = [*summary["failure_rate"], *budget["share"].dropna()]
-    rates = {f"{100.0 * v:.0f}" for v in shares} | {f"{100.0 * v:.2f}" for v in shares}
+
+    def handeye_numbers(method: str | None, stats=STATS) -> dict[str, set]:
+        """Allowed numbers by unit: any row's (method None), or the median of that method's
+        rows of a metric in that unit, and its budget rows."""
+        s = summary if method is None else summary[summary["method"] == method]
+        b = budget if method is None else budget[budget["method"] == method]
+        out = {}
+        for unit in ("mm", "deg", "px"):
+            cells = _cells(s[s["metric"].str.endswith("_" + unit)], stats)
+            out[unit] = {f"{v:.2g}" for v in cells} | {fmt(v) for v in cells} | named
+            out[unit] |= {f"{x:.6g}" for x in summary["x"]}
+        out["mm"] |= {fmt(v) for v in _cells(b, ["rmse_mm", "total_rmse_mm", "rss_mm"])}
+        shares = [*s["failure_rate"], *b["share"].dropna()]
+        out["%"] = {f"{100.0 * v:.0f}" for v in shares} | {f"{100.0 * v:.2f}" for v in shares}
+        out["%"] |= named_rates
+        return out
+
+    def stray(numbers, allowed):
+        return [(n, u) for n, u in numbers if n not in allowed[u]]
+
+    # the numbers right after a method's name (up to the next , ; : or parenthesis) are
+    # medians of that method's rows in that unit (or its budget's); the others any row's
+    methods = "|".join(sorted(set(summary["method"]), key=len, reverse=True))
+    for method, chunk in re.findall(rf"\b({methods}) ([^,;:()]*)", body):
+        wrong = stray(_numbers_with_units(chunk), handeye_numbers(method, ["median"]))
+        assert not wrong, f"hand-eye findings: {method} {chunk!r}: not {method}'s: {wrong}"
     singles = _numbers_with_units(body)
-    stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
-    assert not stray, f"hand-eye findings: numbers in neither hand-eye table: {stray}"
+    wrong = stray(singles, handeye_numbers(None))
+    assert not wrong, f"hand-eye findings: numbers in neither hand-eye table: {wrong}"
     checked += len(singles)
+    # Zhang: every decimal and percentage is a cell of zhang.csv (or the share of a difference
+    # its skew effect explains), as formatted there
+    z = pd.read_csv(res / "tables" / "zhang.csv").set_index("parameter")
+    cells = _cells(z, ["published", "opencv", "diff", "rel_diff", "skew_effect"])
+    allowed = {f"{v:{f}}" for v in cells for f in (".2f", ".3f", "+.3f", ".4g")} | named
+    rates = {f"{100.0 * v:+.3f}" for v in cells} | named_rates
+    rates |= {f"{100.0 * v:.0f}" for v in (z["skew_effect"] / z["diff"]).dropna()}
+    body = sections[ZHANG_SECTION]
+    decimals = re.findall(r"(?<![\w.])([-+]?\d+\.\d+)(?![\d.]| %)", body)
+    percents = re.findall(r"(?<![\w.])([-+]?\d+(?:\.\d+)?) %", body)
+    assert decimals and percents
+    assert not [n for n in decimals if n not in allowed], "Zhang: numbers not in zhang.csv"
+    assert not [n for n in percents if n not in rates], "Zhang: percentages not from zhang.csv"
+    checked += len(decimals) + len(percents)
     assert checked >= 150, checked  # the findings really are numbers
 
 
