@@ -8,8 +8,9 @@ no deadline and no timing health check (both depend on the machine's load). Ever
 so far is an explicit ``@example`` of its test, so it is tested under both profiles.
 ``HYPOTHESIS_PROFILE=ci`` selects the CI profile anywhere.
 
-Slurm. ``tests/test_slurm.py`` runs a local Slurm cluster (and may install it); it runs only
-when ``sbatch`` is on ``PATH`` or ``EYEBENCH_SLURM_TEST=1`` asks for it (``.ci/run`` does).
+Slurm. ``tests/test_slurm.py`` runs only where ``sbatch`` is on ``PATH`` (against the cluster
+whose controller answers; it installs and writes nothing) or when ``EYEBENCH_SLURM_TEST=1``
+asks (``.ci/run`` does): then, as root, it may install Slurm and start a throw-away cluster.
 """
 
 from __future__ import annotations
