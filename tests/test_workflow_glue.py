@@ -128,3 +128,19 @@ def test_the_findings_job_reads_the_paths_its_rule_passes(tmp_path):
     text = (tmp_path / "f.rst").read_text()
     assert "Triangulation, nominal (sigma_px = 0.5)" in text
     assert "<html" in (tmp_path / "f.html").read_text()
+
+
+def test_a_chunk_job_imports_neither_pandas_nor_matplotlib():
+    """Start-up: a chunk job imports its study's code, not the table and figure libraries."""
+    import subprocess
+    import sys
+
+    modules = [s.module for s in registry.monte_carlo_studies()]
+    code = (
+        "import sys, eyebench.workflow, eyebench.study.runner, "
+        + ", ".join(modules)
+        + "; heavy = [m for m in ('pandas', 'matplotlib', 'snakemake') if m in sys.modules]"
+        + "; print(heavy); raise SystemExit(bool(heavy))"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr

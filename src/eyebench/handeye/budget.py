@@ -23,10 +23,14 @@ intrinsic error absorbed by the hand-eye estimate) are visible, not hidden.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from eyebench.handeye.calibrate import METHODS
+
+if TYPE_CHECKING:  # pandas is imported by the function that needs it, not by the chunk jobs
+    import pandas as pd
 
 __all__ = ["BUDGETS", "SOURCE_LABELS", "budget_table"]
 
@@ -82,6 +86,8 @@ def budget_table(tidy: pd.DataFrame, methods=None) -> pd.DataFrame:
         dropped because a configuration failed). A method with no complete trial has NaN
         values.
     """
+    import pandas as pd
+
     rows = tidy[(tidy["sweep"] == "budget") & (tidy["metric"] == "budget_mm")]
     if rows.empty:
         raise ValueError("budget_table: no rows of the budget sweep (metric budget_mm)")

@@ -17,7 +17,7 @@ from eyebench._checks import check_choice, check_matrix, check_scalar
 from eyebench.handeye.calibrate import cv_from_paper_pose
 from eyebench.variants import VARIANTS
 
-__all__ = ["VARIANTS", "estimated_camera", "locate_seam"]
+__all__ = ["VARIANTS", "estimated_camera", "locate_seam", "locate_seam_with"]
 
 
 def estimated_camera(K, cam2flange, flange2base, f: float) -> paper.PaperCamera:
@@ -73,8 +73,30 @@ def locate_seam(K, dist, cam2flange, flange2base, uv, height, variant: str, f: f
     ok : ndarray of bool, shape (N,)
     """
     check_choice(variant, "variant", VARIANTS)
-    spec = VARIANTS[variant]
     cam = estimated_camera(K, cam2flange, flange2base, f)
+    return locate_seam_with(cam, K, dist, uv, height, variant)
+
+
+def locate_seam_with(cam: paper.PaperCamera, K, dist, uv, height, variant: str):
+    """:func:`locate_seam` with the camera already built by :func:`estimated_camera`.
+
+    The variants of one measurement share its camera; building it once saves most of the
+    cost of a seam measurement.
+
+    Parameters
+    ----------
+    cam : PaperCamera
+        ``estimated_camera(K, cam2flange, flange2base, f)``.
+    K, dist, uv, height, variant
+        As :func:`locate_seam`.
+
+    Returns
+    -------
+    points : ndarray, shape (N, 3), mm
+    ok : ndarray of bool, shape (N,)
+    """
+    check_choice(variant, "variant", VARIANTS)
+    spec = VARIANTS[variant]
     if spec.formula == "opencv":
         cam2base_cv = cv_from_paper_pose(cam.cam2base)
         return baselines.backproject_opencv(K, dist, cam2base_cv, uv, "z", height, errors="mask")

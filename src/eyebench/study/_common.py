@@ -1,15 +1,24 @@
-"""Helpers shared by the study modules: trial indices, per-trial error summaries, row building."""
+"""Helpers shared by the study modules: conditions, trial indices, per-trial error summaries,
+row building and failure reasons.
+
+Nothing here imports pandas: a chunk job builds its rows as numpy columns (:class:`Rows`) and
+writes them with pyarrow (:func:`eyebench.study.tidy.write_rows`); :meth:`Rows.frame` builds the
+pandas frame for the callers that want one.
+"""
 
 from __future__ import annotations
 
 import re
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench.study.plan import trials_per_chunk
-from eyebench.study.tidy import COLUMNS, check_frame
+from eyebench.study.tidy import COLUMNS, check_columns, check_frame
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def condition(section: Mapping, sweep: str, x: float, extra_sweeps: tuple[str, ...] = ()) -> dict:
@@ -78,7 +87,7 @@ class Rows:
     def __init__(self, study: str, sweep: str, x: float, chunk: int, first: int):
         self.ids = {"study": study, "sweep": sweep, "x": float(x), "chunk": int(chunk)}
         self.first = int(first)
-        self.frames: list[pd.DataFrame] = []
+        self.parts: list[dict[str, np.ndarray]] = []
 
     def add(
         self,
@@ -108,25 +117,30 @@ class Rows:
             reason = np.full(value.shape, reason or "failed", dtype=object)
         reason = np.where(failed, np.asarray(reason, dtype=object), "")
         n = value.size
-        frame = pd.DataFrame(
-            {
-                **{k: np.full(n, v) for k, v in self.ids.items()},
-                "method": method,
-                "variant": variant,
-                "trial": self.first + np.arange(n),
-                "metric": metric,
-                "value": value,
-                "failed": failed,
-                "reason": reason.astype(str),
-            }
-        )
-        self.frames.append(frame[list(COLUMNS)])
+        part = {
+            **{k: np.full(n, v) for k, v in self.ids.items()},
+            "method": np.full(n, method),
+            "variant": np.full(n, variant),
+            "trial": self.first + np.arange(n),
+            "metric": np.full(n, metric),
+            "value": value,
+            "failed": failed,
+            "reason": reason.astype(str),
+        }
+        self.parts.append({c: part[c] for c in COLUMNS})
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """All rows collected as columns, validated against the tidy contract
+        (:func:`eyebench.study.tidy.check_columns`)."""
+        if not self.parts:
+            raise ValueError("no rows were added")
+        return check_columns({c: np.concatenate([p[c] for p in self.parts]) for c in COLUMNS})
 
     def frame(self) -> pd.DataFrame:
-        """All rows collected, validated against the tidy contract."""
-        if not self.frames:
-            raise ValueError("no rows were added")
-        return check_frame(pd.concat(self.frames, ignore_index=True))
+        """All rows collected as a tidy frame, validated against the tidy contract."""
+        import pandas as pd
+
+        return check_frame(pd.DataFrame(self.columns()))
 
 
 def failure_reason(exc: BaseException) -> str:

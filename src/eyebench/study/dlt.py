@@ -30,9 +30,9 @@ held-out points located from their exact pixels with their z known
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
 from eyebench.scenes.setups import cube_points, fixed_study_camera, world_frame
@@ -44,6 +44,9 @@ from eyebench.study._common import (
     selected_methods,
     trial_rms,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 METHODS = ("paper", "normalized", "gold", "opencv")
 #: What ``methods`` in the config may select (every method and the bound).
@@ -151,9 +154,9 @@ def crlb_rows(
     return rep, loc, reasons
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` calibration trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
     cam = fixed_study_camera()
@@ -184,10 +187,17 @@ def run_chunk(
         rep, loc, reasons = crlb_rows(cam, Xcal, Xtest, sigma)
         rows.add("crlb", "", "reproj_px", rep, None, _reasons(reasons, "crlb"))
         rows.add("crlb", "", "err3d_mm", loc, None, _reasons(reasons, "crlb"))
-    return rows.frame()
+    return rows
 
 
 def _reasons(reasons: list[str], method: str, stage: str = "calibration") -> np.ndarray:
     """Failure reasons; a trial whose calibration succeeded but whose metric is NaN failed later."""
     default = f"{method}: {stage} failed or gave a non-finite result"
     return np.array([r or default for r in reasons], dtype=object)
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()

@@ -35,9 +35,9 @@ the trials that share a camera.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import baselines, bounds, paper, scenes
 from eyebench.scenes.setups import free_camera, free_seam, robot_pose, spatial_seam
@@ -51,6 +51,9 @@ from eyebench.study._common import (
     trial_rms,
 )
 from eyebench.variants import SWEPT, VARIANTS
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Robot poses shared by all jobs of the study.
 N_POSES = 8
@@ -116,9 +119,9 @@ def crlb_rms(cam: paper.PaperCamera, X: np.ndarray, sigma: float, n: int) -> np.
     return value
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` eye-in-hand trials at one sweep point (the study contract).
 
     Scenes are drawn trial by trial; the methods then run once per camera (all trials of one
@@ -189,4 +192,11 @@ def run_chunk(
         rows.add(method, variant, metric, value, failed, trial_reasons(failed, rerun, default))
     for metric in METRICS if "crlb" in run else ():
         rows.add("crlb", "", metric, bound[metric], None, "crlb: ray parallel to the plane")
-    return rows.frame()
+    return rows
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()

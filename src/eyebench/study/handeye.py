@@ -54,9 +54,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import DegenerateGeometryError, scenes
 from eyebench.handeye.calibrate import (
@@ -66,7 +66,7 @@ from eyebench.handeye.calibrate import (
     calibrate_hand_eye,
     pose_error,
 )
-from eyebench.handeye.chain import locate_seam
+from eyebench.handeye.chain import estimated_camera, locate_seam_with
 from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
 from eyebench.study import _common
 from eyebench.study._common import (
@@ -78,6 +78,9 @@ from eyebench.study._common import (
     trial_rms,
 )
 from eyebench.variants import SWEPT
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 STUDY = "handeye"
 #: Variants of the sweep rows.
@@ -205,15 +208,25 @@ def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) ->
     return Measurement(*(np.array(out[k]) for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")))
 
 
-def _seam_error(K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping) -> np.ndarray:
-    """Per-point 3D error (P * N,), mm, NaN where a point failed."""
+def _seam_error(
+    K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping, cameras=None
+) -> np.ndarray:
+    """Per-point 3D error (P * N,), mm, NaN where a point failed.
+
+    ``cameras`` (a dict kept per trial and method) holds the estimated camera of each
+    (intrinsics, mount, joints) choice and pose, shared by the variants that measure with it.
+    """
     intr = scenes.HAND_INTRINSICS
+    cameras = {} if cameras is None else cameras
     errs = []
     for p in range(meas.points.shape[0]):
         G = meas.flange2base_meas[p] if noisy["joints"] else meas.flange2base[p]
         uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
         h = meas.height_meas[p] if noisy["height"] else meas.height[p]
-        X, _ = locate_seam(K, dist, cam2flange, G, uv, h, variant, intr.f)
+        key = (noisy["K"], noisy["X"], noisy["joints"], p)
+        if key not in cameras:
+            cameras[key] = estimated_camera(K, cam2flange, G, intr.f)
+        X, _ = locate_seam_with(cameras[key], K, dist, uv, h, variant)
         errs.append(np.linalg.norm(X - meas.points[p], axis=1))
     return np.concatenate(errs)
 
@@ -307,9 +320,9 @@ def run_trial(
     return Trial(calib, "", rotation_spread(G), estimates, meas)
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` end-to-end trials at one sweep point (the study contract).
 
     Parameters
@@ -380,6 +393,7 @@ def run_chunk(
                         np.rad2deg(rot),
                         trans,
                     )
+            cameras: dict = {}  # this trial's and method's estimated cameras
             for name in names:
                 spec = (
                     BUDGET[name]
@@ -393,6 +407,7 @@ def run_chunk(
                     trial.measurement,
                     spec["variant"],
                     spec,
+                    cameras,
                 )
 
     rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
@@ -409,4 +424,11 @@ def run_chunk(
             f"{m}/{name}: degenerate seam point (ray parallel to or behind the plane)",
         )
         rows.add(m, name, metric, value, bad, reason)
-    return rows.frame()
+    return rows
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()

@@ -17,9 +17,9 @@ Metric ``err3d_mm``: per trial, the RMS 3D error of the located points, mm.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import DegenerateGeometryError, bounds, paper, scenes
 from eyebench.scenes.setups import cube_points, fixed_study_camera
@@ -33,15 +33,18 @@ from eyebench.study._common import (
     trial_rms,
 )
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 METHODS = ("paper", "gold", "true")
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
 METRICS = ("err3d_mm",)
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` location trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
     cam = fixed_study_camera()
@@ -69,7 +72,7 @@ def run_chunk(
         rows.add(method, "", "err3d_mm", value, failed, dlt._reasons(reasons, method, "locate"))
     if "crlb" in run:
         rows.add("crlb", "", "err3d_mm", *crlb(cam, Xcal, Xtest, sigma))
-    return rows.frame()
+    return rows
 
 
 def crlb(cam, Xcal: np.ndarray, Xtest: np.ndarray, sigma: float):
@@ -86,3 +89,10 @@ def crlb(cam, Xcal: np.ndarray, Xtest: np.ndarray, sigma: float):
         except (DegenerateGeometryError, np.linalg.LinAlgError) as exc:
             reasons[t] = failure_reason(exc)
     return value, ~np.isfinite(value), reasons
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()

@@ -11,11 +11,14 @@ Two kinds of study:
 ``monte_carlo``
     Seeded Monte-Carlo trials over the sweeps of the config section of the same name
     (``trials``, ``chunks``, ``nominal``, ``sweeps``, ``headline``, optional ``methods``). Its
-    module defines ``METHOD_LABELS`` (what ``methods`` may select), ``METRICS`` and
-    ``run_chunk(section, sweep, x, chunk, n_trials, rng) -> pandas.DataFrame`` (tidy rows,
+    module defines ``METHOD_LABELS`` (what ``methods`` may select), ``METRICS``,
+    ``run_rows(section, sweep, x, chunk, n_trials, rng) -> eyebench.study._common.Rows`` (the
+    condition from :func:`eyebench.study._common.condition`; tidy rows,
     :data:`eyebench.study.tidy.COLUMNS`; a failure is a row with ``failed=True``, ``value=NaN``
     and its reason, :func:`eyebench.study._common.failure_reason` or the method's own
-    exception via :func:`eyebench.study._common.trial_reasons`). One job per
+    exception via :func:`eyebench.study._common.trial_reasons`) and ``run_chunk``, the same
+    as a pandas frame (``run_rows(...).frame()``). The module imports no pandas at module
+    level, so that a chunk job does not pay for it. One job per
     ``(sweep, x, chunk)`` writes ``results/raw/<study>/<sweep>/<x>/chunk<k>.parquet``;
     the merge writes ``results/tidy/<study>.parquet``; :attr:`Study.summary` (by default the
     bootstrap summary :func:`eyebench.study.aggregate.summarize_tidy`) writes
@@ -38,7 +41,7 @@ named module-level threshold.
 
 How to add a study
 ------------------
-1. Write ``eyebench/study/<name>.py``: for ``monte_carlo`` the three names above (draw scenes
+1. Write ``eyebench/study/<name>.py``: for ``monte_carlo`` the names above (draw scenes
    with builders in :mod:`eyebench.scenes`, run methods from the domain packages, return tidy
    rows); for ``table`` a ``run_table``.
 2. Add one :class:`Study` entry to :data:`STUDIES` below (its position is the report order).
@@ -153,8 +156,12 @@ class Study:
         """The metrics of its tidy rows (the module's ``METRICS``)."""
         return tuple(getattr(self._module(), "METRICS", ()))
 
+    def run_rows(self, section: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng):
+        """The module's ``run_rows`` (monte_carlo): a :class:`~eyebench.study._common.Rows`."""
+        return self._module().run_rows(section, sweep, x, chunk, n_trials, rng)
+
     def run_chunk(self, section: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng):
-        """The module's ``run_chunk`` (monte_carlo)."""
+        """The module's ``run_chunk`` (monte_carlo): the rows as a tidy pandas frame."""
         return self._module().run_chunk(section, sweep, x, chunk, n_trials, rng)
 
     def run_table(self, section: Mapping, outputs: Mapping[str, str], config: Mapping):

@@ -29,14 +29,17 @@ import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 import eyebench
 from eyebench._code import code_sha256, package_modules
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Column name -> dtype of a tidy result table, in order.
 COLUMNS: dict[str, str] = {
@@ -163,6 +166,8 @@ def make_frame(rows: Mapping[str, object]) -> pd.DataFrame:
     -------
     pandas.DataFrame, shape (R, 11)
     """
+    import pandas as pd
+
     rows = dict(rows)
     value = np.asarray(rows["value"], dtype=np.float64)
     n = value.shape[0] if value.ndim else 1
@@ -177,6 +182,43 @@ def make_frame(rows: Mapping[str, object]) -> pd.DataFrame:
             arr = np.full(n, arr.item())
         data[col] = arr
     return check_frame(pd.DataFrame(data))
+
+
+def check_columns(columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """:func:`check_frame` for numpy columns (no pandas): the contract's columns, in order.
+
+    Parameters
+    ----------
+    columns : mapping of str to array-like
+        Column name -> array of length R.
+
+    Returns
+    -------
+    dict of str to ndarray
+        String columns as object arrays of ``str``, the others in their contract dtype.
+    """
+    missing = [c for c in COLUMNS if c not in columns]
+    extra = [c for c in columns if c not in COLUMNS]
+    if missing or extra:
+        raise ValueError(f"tidy columns: missing {missing}, unexpected {extra}")
+    out = {}
+    for c, t in COLUMNS.items():
+        arr = np.asarray(columns[c])
+        out[c] = arr.astype(str).astype(object) if t == "str" else arr.astype(t)
+    sizes = {arr.shape for arr in out.values()}
+    if len(sizes) != 1 or len(next(iter(sizes))) != 1:
+        raise ValueError(f"tidy columns: expected 1-D columns of one length, got shapes {sizes}")
+    _check_failures(out["value"], out["failed"], out["reason"])
+    return out
+
+
+def _check_failures(value: np.ndarray, failed: np.ndarray, reason: np.ndarray) -> None:
+    if np.any(failed & np.isfinite(value)):
+        raise ValueError("tidy frame: rows with failed=True must have value NaN")
+    if np.any(~failed & ~np.isfinite(value)):
+        raise ValueError("tidy frame: rows with a NaN value must have failed=True")
+    if np.any(~failed & (reason != "")):
+        raise ValueError("tidy frame: rows with failed=False must have an empty reason")
 
 
 def check_frame(df: pd.DataFrame) -> pd.DataFrame:
@@ -195,6 +237,8 @@ def check_frame(df: pd.DataFrame) -> pd.DataFrame:
     pandas.DataFrame
         Columns in the order of :data:`COLUMNS`, cast to the contract dtypes.
     """
+    import pandas as pd
+
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:
         raise ValueError(f"tidy frame: missing column(s) {missing}")
@@ -207,14 +251,7 @@ def check_frame(df: pd.DataFrame) -> pd.DataFrame:
     for c, t in COLUMNS.items():
         if t == "str":
             out[c] = out[c].astype(str)
-    value = out["value"].to_numpy()
-    failed = out["failed"].to_numpy()
-    if np.any(failed & np.isfinite(value)):
-        raise ValueError("tidy frame: rows with failed=True must have value NaN")
-    if np.any(~failed & ~np.isfinite(value)):
-        raise ValueError("tidy frame: rows with a NaN value must have failed=True")
-    if np.any(~failed & (out["reason"].to_numpy() != "")):
-        raise ValueError("tidy frame: rows with failed=False must have an empty reason")
+    _check_failures(out["value"].to_numpy(), out["failed"].to_numpy(), out["reason"].to_numpy())
     return out
 
 
@@ -252,6 +289,35 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike, prov: Mapping | Non
         meta = dict(table.schema.metadata or {})
         meta[PROVENANCE_KEY] = json.dumps(prov, sort_keys=True).encode("utf-8")
         table = table.replace_schema_metadata(meta)
+    atomic_write(Path(path), lambda tmp: pq.write_table(table, tmp))
+
+
+#: pyarrow type of each contract dtype, for :func:`write_rows`.
+_ARROW_TYPES = {
+    "str": pa.string(),
+    "float64": pa.float64(),
+    "int64": pa.int64(),
+    "bool": pa.bool_(),
+}
+
+
+def write_rows(columns: Mapping[str, np.ndarray], path: str | os.PathLike, prov: Mapping) -> None:
+    """Write tidy columns (:func:`check_columns`) to parquet atomically, with pyarrow only.
+
+    The chunk jobs' writer: no pandas import. :func:`read_tidy` reads the file as it reads one
+    of :func:`write_tidy`.
+
+    Parameters
+    ----------
+    columns : mapping of str to ndarray
+    path : path-like
+    prov : mapping
+        Provenance record, stored under ``eyebench_provenance``.
+    """
+    columns = check_columns(columns)
+    table = pa.table({c: pa.array(columns[c], type=_ARROW_TYPES[t]) for c, t in COLUMNS.items()})
+    meta = {PROVENANCE_KEY: json.dumps(prov, sort_keys=True).encode("utf-8")}
+    table = table.replace_schema_metadata(meta)
     atomic_write(Path(path), lambda tmp: pq.write_table(table, tmp))
 
 
@@ -511,4 +577,6 @@ def read_tidy(
                     "mixed; rebuild them (snakemake --forcerun)"
                 )
         frames.append(table.to_pandas())
+    import pandas as pd
+
     return check_frame(pd.concat(frames, ignore_index=True))

@@ -20,9 +20,9 @@ Metric ``err3d_mm``: per trial, the RMS over its points of the 3D distance to th
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import baselines, bounds, paper, scenes
 from eyebench.scenes.setups import converging_rig
@@ -34,6 +34,9 @@ from eyebench.study._common import (
     trial_reasons,
     trial_rms,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 METHODS = {
     "paper": paper.triangulate,
@@ -56,9 +59,9 @@ def crlb_rms(P1, P2, X, sigma: float, n_trials: int, n: int):
     return value, failed, "crlb: singular Fisher information"
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` triangulation trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
     cam1, cam2 = converging_rig(cond)
@@ -88,4 +91,11 @@ def run_chunk(
         rows.add(name, "", "err3d_mm", value, failed, reasons)
     if "crlb" in run:
         rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
-    return rows.frame()
+    return rows
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()
