@@ -37,14 +37,15 @@ SUMMARY_COLUMNS = [
     "max",
     "top_reason",
 ]
+#: Panel titles of the per-view figure, in panel order (best model first).
 _VARIANT_TITLE = {
+    "opencv": "OpenCV (undistortPoints + ray cut)",
+    "paper/corrected_undistorted": "paper, corrected, undistorted pixels",
+    "paper/corrected": "paper, corrected, raw pixels",
+    "paper/corrected_psi0_undistorted": "paper, corrected, psi = 0, undistorted",
+    "paper/corrected_psi0": "paper, corrected, psi = 0, raw pixels",
     "paper/printed": "paper, as printed (board frame)",
     "paper/printed_robot_base": "paper, as printed (robot base frame)",
-    "paper/corrected": "paper, corrected, raw pixels",
-    "paper/corrected_psi0": "paper, corrected, psi = 0, raw pixels",
-    "paper/corrected_undistorted": "paper, corrected, undistorted pixels",
-    "paper/corrected_psi0_undistorted": "paper, corrected, psi = 0, undistorted",
-    "opencv": "OpenCV (undistortPoints + ray cut)",
 }
 
 
@@ -112,7 +113,9 @@ def per_view_figure(tidy: pd.DataFrame, dataset: str, path) -> None:
     if d.empty:
         raise ValueError(f"per_view_figure: no rows of data set {dataset!r}")
     methods = _methods(d)
-    variants = [v for v in VARIANTS if v in set(d["variant"])]
+    present = set(d["variant"])
+    variants = [v for v in _VARIANT_TITLE if v in present]
+    variants += [v for v in VARIANTS if v in present and v not in _VARIANT_TITLE]
     panels = len(variants) + 2
     ncols = 3
     nrows = -(-panels // ncols)
