@@ -36,6 +36,7 @@ from eyebench.study.real_eye_in_hand import (
     SUMMARY_COLUMNS,
     findings_lines,
     per_view_figure,
+    run_table,
     summary_table,
 )
 from eyebench.study.tidy import check_frame
@@ -284,10 +285,10 @@ def test_summary_table_findings_and_figure(tmp_path, kuka):
     best = loo[loo["variant"] == "opencv"].sort_values("median").iloc[0]
     assert f"{best['median']:.2f} mm by the OpenCV route with {best['handeye']}" in lines[0]
     png = tmp_path / "views.png"
-    per_view_figure(df, data.name, png)
+    per_view_figure(df, png)
     assert png.stat().st_size > 10_000
     with pytest.raises(ValueError, match="no rows"):
-        per_view_figure(df, "other", png)
+        per_view_figure(df, png, ["other"])
 
 
 def test_only_the_printed_formula_depends_on_the_image_distance():
@@ -306,3 +307,75 @@ def test_only_the_printed_formula_depends_on_the_image_distance():
             assert 0.0 < diff < 2.0 * 10.0, variant
         else:
             assert diff < 1e-9, variant
+
+
+def _outputs(d: Path) -> dict:
+    names = {
+        "tidy": "tidy/real_eye_in_hand.parquet",
+        "tidy_csv": "tidy/real_eye_in_hand.csv",
+        "csv": "tables/real_eye_in_hand.csv",
+        "parquet": "tables/real_eye_in_hand.parquet",
+        "html": "tables/real_eye_in_hand.html",
+        "figure": "figures/real_eye_in_hand/per_view.png",
+    }
+    out = {k: d / v for k, v in names.items()}
+    for p in out.values():
+        p.parent.mkdir(parents=True, exist_ok=True)
+    return {k: str(v) for k, v in out.items()}
+
+
+def test_run_table_writes_every_file_from_the_configured_directories(tmp_path):
+    from eyebench.study.tidy import read_tidy, verify_checksum
+
+    a = _synthetic_set(tmp_path / "a", 15, False)
+    b = _synthetic_set(tmp_path / "b", 16, True)
+    config = {
+        "base_seed": 5,
+        "bootstrap": {"n_resamples": 50, "level": 0.9},
+        "real_data": {"eye_in_hand": [str(a), str(b)]},
+    }
+    out = _outputs(tmp_path / "results")
+    summary = run_table({}, out, config)
+    for key in ("tidy", "csv", "parquet"):
+        verify_checksum(out[key])
+    tidy = read_tidy(out["tidy"])
+    assert set(tidy["sweep"]) == {"synthetic_15", "synthetic_16"}
+    assert set(summary["dataset"]) == {"synthetic_15", "synthetic_16"}
+    csv = pd.read_csv(out["csv"], keep_default_na=False, na_values=[""])
+    assert len(csv) == len(summary)
+    assert Path(out["html"]).read_text().count("<tr") > len(summary)
+    assert Path(out["figure"]).stat().st_size > 10_000
+
+
+def test_run_table_checks_every_data_set_before_computing_any(tmp_path):
+    a = _synthetic_set(tmp_path / "a", 15, False)
+    b = _synthetic_set(tmp_path / "b", 16, False)
+    (b / "corners.csv").write_text((b / "corners.csv").read_text().replace("\n0,", "\n0.5,", 1))
+    config = {
+        "base_seed": 5,
+        "bootstrap": {"n_resamples": 50, "level": 0.9},
+        "real_data": {"eye_in_hand": [str(a), str(b)]},
+    }
+    out = _outputs(tmp_path / "results")
+    with pytest.raises(ValueError, match=r"b/corners\.csv: line 2: column 'view'"):
+        run_table({}, out, config)
+    assert not any(Path(p).exists() for p in out.values())
+    # two data sets with one name
+    config["real_data"]["eye_in_hand"] = [str(a), str(a)]
+    with pytest.raises(ValueError, match="same name 'synthetic_15'"):
+        run_table({}, out, config)
+
+
+def test_data_dirs_default_and_relative_paths(tmp_path):
+    from eyebench.study.real_eye_in_hand import DEFAULT_DIRS, data_dirs
+
+    assert data_dirs({}, tmp_path) == [tmp_path / DEFAULT_DIRS[0]]
+    assert data_dirs({"real_data": {"eye_in_hand": ["x", "/abs/y"]}}, tmp_path) == [
+        tmp_path / "x",
+        Path("/abs/y"),
+    ]
+    with pytest.raises(ValueError, match="list of directories"):
+        data_dirs({"real_data": {"eye_in_hand": "x"}})
+    # the default is the project's own copy, relative to the project root
+    root = Path(__file__).resolve().parents[1]
+    assert load_eye_in_hand(data_dirs({}, root)[0]).name == "ali2019_kuka1"

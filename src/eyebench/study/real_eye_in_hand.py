@@ -1,7 +1,12 @@
-"""The real eye-in-hand study's table, figure and findings (issue 11, sections 1 and 4).
+"""The real eye-in-hand study's job, table, figure and findings (issue 11, sections 1 and 4).
 
 The experiment itself is :func:`eyebench.real.eye_in_hand.leave_one_view_out` (its docstring
-has the protocol and the choice of frame); this module turns its tidy rows into
+has the protocol and the choice of frame), on every data set directory of the config's
+``real_data: {eye_in_hand: [...]}`` (relative to the project root or absolute; default the
+project's own copy :data:`DEFAULT_DIRS`), each read and checked by
+:func:`eyebench.real.eye_in_hand_data.load_eye_in_hand` before any of them is computed
+(:func:`load_datasets`). :func:`run_table` runs them all and writes the tidy rows, the summary
+and the figure. This module turns the tidy rows into
 
 - :func:`summary_table`: one row per (dataset, handeye, variant, metric) with ``n``,
   ``n_failed``, ``failure_rate``, ``rmse``, ``mean``, ``median``, ``p95`` with percentile
@@ -15,17 +20,38 @@ has the protocol and the choice of frame); this module turns its tidy rows into
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from eyebench.handeye.calibrate import METHODS
-from eyebench.real.eye_in_hand import CALIBRATION, MAIN_METRIC, STUDY, VARIANTS
+from eyebench.real.eye_in_hand import (
+    CALIBRATION,
+    MAIN_METRIC,
+    STUDY,
+    VARIANTS,
+    leave_one_view_out,
+)
+from eyebench.real.eye_in_hand_data import EyeInHandData, load_eye_in_hand
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, summarize
 
-__all__ = ["SUMMARY_COLUMNS", "findings_lines", "per_view_figure", "summary_table"]
+__all__ = [
+    "DEFAULT_DIRS",
+    "SUMMARY_COLUMNS",
+    "data_dirs",
+    "findings_lines",
+    "load_datasets",
+    "per_view_figure",
+    "run_table",
+    "summary_table",
+]
+
+#: The default of ``real_data.eye_in_hand``: the project's own copy of the KUKA set.
+DEFAULT_DIRS = ("src/eyebench/data/ali2019_kuka1",)
 
 KEY = ["dataset", "handeye", "variant", "metric"]
 SUMMARY_COLUMNS = [
@@ -47,6 +73,49 @@ _VARIANT_TITLE = {
     "paper/printed": "paper, as printed (board frame)",
     "paper/printed_robot_base": "paper, as printed (robot base frame)",
 }
+
+
+def data_dirs(config: Mapping, root: str | os.PathLike = ".") -> list[Path]:
+    """The data set directories of ``real_data.eye_in_hand``, relative ones under ``root``.
+
+    Parameters
+    ----------
+    config : mapping
+        The experiment config (``real_data`` optional; default :data:`DEFAULT_DIRS`).
+    root : path-like
+        The project root (the workflow's working directory).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    section = config.get("real_data") or {}
+    dirs = section.get("eye_in_hand", list(DEFAULT_DIRS))
+    if isinstance(dirs, str | os.PathLike) or not isinstance(dirs, Sequence):
+        raise ValueError(f"real_data.eye_in_hand: expected a list of directories, got {dirs!r}")
+    out = [Path(d) if Path(d).is_absolute() else Path(root) / d for d in dirs]
+    return out
+
+
+def load_datasets(config: Mapping, root: str | os.PathLike = ".") -> list[EyeInHandData]:
+    """Read and check every data set of the config, before anything is computed.
+
+    Raises
+    ------
+    ValueError
+        A data set's fault (file and line, :func:`load_eye_in_hand`), or two data sets with
+        the same ``name``.
+    """
+    data = [load_eye_in_hand(d) for d in data_dirs(config, root)]
+    seen: dict[str, Path] = {}
+    for d in data:
+        if d.name in seen:
+            raise ValueError(
+                f"real_data.eye_in_hand: {d.directory} and {seen[d.name]} have the same name "
+                f"{d.name!r} (dataset.yaml); the tables tell data sets apart by it"
+            )
+        seen[d.name] = d.directory
+    return data
 
 
 def summary_table(
@@ -89,39 +158,19 @@ def _methods(df: pd.DataFrame) -> list[str]:
     return [m for m in METHODS if m in present]
 
 
-def per_view_figure(tidy: pd.DataFrame, dataset: str, path) -> None:
-    """Every method's error per held-out view of one data set (PNG).
+_NCOLS = 3
 
-    One panel per variant (``loo_err_mm`` against the held-out view, one line per hand-eye
-    method; y scales differ: the printed formula is off by decimetres, the others by
-    millimetres), then the chain's reprojection error with the calibration RMS, then psi.
 
-    Parameters
-    ----------
-    tidy : pandas.DataFrame
-        Rows of :func:`eyebench.real.eye_in_hand.leave_one_view_out`.
-    dataset : str
-        The data set's name (``sweep``).
-    path : path-like
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    d = tidy[(tidy["study"] == STUDY) & (tidy["sweep"] == dataset)]
-    if d.empty:
-        raise ValueError(f"per_view_figure: no rows of data set {dataset!r}")
-    methods = _methods(d)
+def _variants(d: pd.DataFrame) -> list[str]:
     present = set(d["variant"])
-    variants = [v for v in _VARIANT_TITLE if v in present]
-    variants += [v for v in VARIANTS if v in present and v not in _VARIANT_TITLE]
-    panels = len(variants) + 2
-    ncols = 3
-    nrows = -(-panels // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(13.0, 3.0 * nrows), sharex=True)
-    axes = axes.ravel()
-    colors = plt.get_cmap("tab10")
+    out = [v for v in _VARIANT_TITLE if v in present]
+    return out + [v for v in VARIANTS if v in present and v not in _VARIANT_TITLE]
+
+
+def _draw_dataset(axes, d: pd.DataFrame, dataset: str, colors) -> None:
+    """The panels of one data set on ``axes`` (flat, at least len(variants) + 2)."""
+    methods = _methods(d)
+    variants = _variants(d)
     markers = "osD^v<>"
 
     def lines(ax, metric, variant):
@@ -143,36 +192,82 @@ def per_view_figure(tidy: pd.DataFrame, dataset: str, path) -> None:
 
     for ax, variant in zip(axes, variants, strict=False):
         lines(ax, MAIN_METRIC, variant)
-        ax.set_title(_VARIANT_TITLE.get(variant, variant), fontsize=9)
+        ax.set_title(f"{dataset}: {_VARIANT_TITLE.get(variant, variant)}", fontsize=9)
         ax.set_ylabel("held-out view error, mm (RMS)", fontsize=8)
     ax = axes[len(variants)]
     lines(ax, "chain_reproj_px", "")
     calib = d[(d["method"] == CALIBRATION) & (d["metric"] == "calib_rms_px")].sort_values("trial")
     ax.plot(calib["trial"], calib["value"], "k--", lw=1.2, label="calibration RMS")
     ax.set_yscale("log")
-    ax.set_title("chain reprojection of the held-out view vs calibration RMS", fontsize=9)
+    ax.set_title(f"{dataset}: chain reprojection of the held-out view", fontsize=9)
     ax.set_ylabel("px (RMS)", fontsize=8)
     ax = axes[len(variants) + 1]
     lines(ax, "psi_deg", "")
     ax.axhline(0.0, color="k", lw=0.5)
-    ax.set_title("camera roll psi in the measurement frame", fontsize=9)
+    ax.set_title(f"{dataset}: camera roll psi (board frame)", fontsize=9)
     ax.set_ylabel("psi, deg", fontsize=8)
+    panels = len(variants) + 2
     for ax in axes[panels:]:
         ax.set_visible(False)
     for ax in axes[:panels]:
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
-    for ax in axes[max(0, panels - ncols) : panels]:
+    for ax in axes[max(0, panels - _NCOLS) : panels]:
         ax.set_xlabel("held-out view", fontsize=8)
-        ax.xaxis.set_tick_params(labelbottom=True)
-    handles, labels = axes[len(variants)].get_legend_handles_labels()
+
+
+def per_view_figure(tidy: pd.DataFrame, path, datasets: Sequence[str] | None = None) -> None:
+    """Every method's error per held-out view, one block of panels per data set (PNG).
+
+    Per data set: one panel per variant (``loo_err_mm`` against the held-out view, one line
+    per hand-eye method; the y scales differ: the printed formula is off by decimetres, the
+    others by millimetres), the chain's reprojection error against the calibration's RMS
+    (log scale), and the camera's roll psi.
+
+    Parameters
+    ----------
+    tidy : pandas.DataFrame
+        Rows of :func:`eyebench.real.eye_in_hand.leave_one_view_out`.
+    path : path-like
+    datasets : sequence of str or None
+        Data set names (``sweep``) to draw; None: all, in the order of the rows.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tidy = tidy[tidy["study"] == STUDY]
+    if datasets is None:
+        datasets = list(dict.fromkeys(tidy["sweep"]))
+    blocks = []
+    for name in datasets:
+        d = tidy[tidy["sweep"] == name]
+        if d.empty:
+            raise ValueError(f"per_view_figure: no rows of data set {name!r}")
+        blocks.append((name, d, -(-(len(_variants(d)) + 2) // _NCOLS)))
+    if not blocks:
+        raise ValueError("per_view_figure: no rows of the real eye-in-hand study")
+    nrows = sum(b[2] for b in blocks)
+    fig, axes = plt.subplots(nrows, _NCOLS, figsize=(13.0, 3.0 * nrows + 0.6), squeeze=False)
+    colors = plt.get_cmap("tab10")
+    row = 0
+    for name, d, n in blocks:
+        block = axes[row : row + n].ravel()
+        for ax in block[1:]:
+            ax.sharex(block[0])
+        _draw_dataset(block, d, name, colors)
+        row += n
+    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    handles.append(plt.Line2D([], [], color="k", ls="--", lw=1.2))
+    labels.append("calibration RMS")
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(
-        f"{dataset}: leave one view out, error of every hand-eye method per held-out view "
-        "(x: failed)",
+        "Real eye-in-hand data, leave one view out: error of every hand-eye method per held-out "
+        "view (x: failed)",
         fontsize=10,
     )
-    fig.tight_layout(rect=(0.0, 0.03, 1.0, 1.0))
+    fig.tight_layout(rect=(0.0, 0.6 / (3.0 * nrows + 0.6), 1.0, 1.0))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -320,3 +415,100 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
             if line:
                 lines.append(line)
     return lines
+
+
+def _scope(config: Mapping, dirs: Sequence[Path]) -> dict:
+    """What determines the study's files: the data sets (paths and contents) and the bootstrap."""
+    from eyebench.study.tidy import file_sha256
+
+    data = {
+        str(d): {
+            name: file_sha256(d / name)
+            for name in sorted(p.name for p in d.iterdir() if p.is_file())
+        }
+        for d in dirs
+    }
+    return {
+        "base_seed": config.get("base_seed"),
+        "bootstrap": config.get("bootstrap"),
+        "real_data": {"eye_in_hand": data},
+    }
+
+
+def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> pd.DataFrame:
+    """The study's one job: every data set through the protocol, then its files.
+
+    Every data set is read and checked first (:func:`load_datasets`), so a fault in the
+    second stops the job before the first is computed.
+
+    Parameters
+    ----------
+    section : mapping
+        Unused (the data sets are in ``config["real_data"]``).
+    outputs : mapping of str to path
+        ``tidy`` (parquet, with its checksum, CSV copy ``tidy_csv`` and provenance sidecar),
+        ``csv`` and ``parquet`` (the summary table, each with its checksum), ``html``,
+        ``figure`` (PNG, :func:`per_view_figure`).
+    config : mapping
+        The whole experiment config (``real_data``, ``bootstrap``, ``base_seed``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The summary table.
+    """
+    from eyebench.study.aggregate import to_html
+    from eyebench.study.tidy import (
+        provenance,
+        write_checksum,
+        write_csv,
+        write_parquet,
+        write_text,
+        write_tidy,
+    )
+
+    dirs = data_dirs(config)
+    datasets = load_datasets(config)
+    tidy = pd.concat([leave_one_view_out(d) for d in datasets], ignore_index=True)
+    prov = provenance(_scope(config, dirs), code=[__name__])
+    write_tidy(tidy, outputs["tidy"], outputs.get("tidy_csv"), prov=prov)
+    boot = config.get("bootstrap", {})
+    summary = summary_table(
+        tidy,
+        int(boot.get("n_resamples", 1000)),
+        float(boot.get("level", 0.95)),
+        int(config.get("base_seed", 0)),
+    )
+    write_csv(summary, outputs["csv"])
+    write_checksum(outputs["csv"])
+    write_parquet(summary, outputs["parquet"], prov)
+    write_checksum(outputs["parquet"])
+    shown = _readable(summary)
+    write_text(
+        to_html(shown, "Real eye-in-hand data: leave one view out", _TABLE_NOTE), outputs["html"]
+    )
+    per_view_figure(tidy, outputs["figure"], [d.name for d in datasets])
+    return summary
+
+
+def _readable(summary: pd.DataFrame) -> pd.DataFrame:
+    """Display version of the summary: statistics with their intervals in brackets."""
+    from eyebench.study.aggregate import fmt
+
+    rows = []
+    for _, r in summary.iterrows():
+        row = {c: r[c] for c in KEY}
+        row["n"] = int(r["n"])
+        row["failed"] = int(r["n_failed"])
+        for st in ("median", "rmse", "p95"):
+            row[st] = f"{fmt(r[st])} [{fmt(r[f'{st}_lo'])}, {fmt(r[f'{st}_hi'])}]"
+        row["max"] = fmt(r["max"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+_TABLE_NOTE = (
+    "One row per (data set, hand-eye method, variant, metric); statistics over the held-out "
+    "views (n), 95 % percentile-bootstrap intervals. loo_err_mm: RMS over a held-out view's "
+    "corners of the 3D error on the board plane, mm."
+)
