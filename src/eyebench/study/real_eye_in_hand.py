@@ -374,7 +374,7 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
             f"{_f(rms, 3)} px, median over folds), the mount and the board's pose in base from "
             f"the others locate the held-out view's corners on the board plane with a median "
             f"RMS error of {_f(cv[best])} mm by the OpenCV route with {best}, "
-            f"{_f(cv.min())}-{_f(cv.max())} mm over the seven hand-eye methods "
+            f"{_f(cv.min())}-{_f(cv.max())} mm over the {len(methods)} hand-eye methods "
             f"(95 % interval of the best: {_f(lo)}-{_f(hi)} mm){fail_txt}."
         )
         corr, und = med("paper/corrected"), med("paper/corrected_undistorted")
@@ -384,17 +384,17 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
         printed = med("paper/printed")
         printed_base = med("paper/printed_robot_base")
         lines.append(
-            f"What each of the paper's simplifications adds on real data ({best}, medians): "
-            f"the missing lens model {_f(corr[best] - und[best])} mm (corrected formula on "
-            f"raw pixels {_f(corr[best])} mm, on undistorted pixels {_f(und[best])} mm, the "
-            f"same as OpenCV's {_f(cv[best])} mm); psi = 0 (eq. 2-1) another "
-            f"{_f(psi0u[best] - und[best])} mm ({_f(psi0u[best])} mm on undistorted pixels) "
-            f"with the camera rolled by a median {_f(psi_med[best])} degrees against the board's "
-            f"rows (largest roll {_f(psi_max[best], 1)} degrees, largest error "
-            f"{_f(psi0_max[best])} mm); the printed formula (erratum E8) misses by "
-            f"{_f(printed[best])} mm in the board frame and {_f(printed_base[best])} mm in the "
-            f"robot base frame: its error is a property of the frame whose origin its line "
-            f"passes through."
+            f"What the paper's simplifications cost on real data ({best}, medians over the "
+            f"held-out views): without a lens model (the corrected formula on raw pixels) "
+            f"{_f(corr[best])} mm against {_f(und[best])} mm on undistorted pixels "
+            f"(+{_f(corr[best] - und[best])} mm; OpenCV's route gives {_f(cv[best])} mm); "
+            f"psi = 0 (eq. 2-1) {_f(psi0u[best])} mm on undistorted pixels "
+            f"(+{_f(psi0u[best] - und[best])} mm), the camera being rolled by a median "
+            f"{_f(psi_med[best])} degrees against the board's rows (up to "
+            f"{_f(psi_max[best], 1)} degrees; the largest error is {_f(psi0_max[best])} mm); "
+            f"the printed formula (erratum E8) {_f(printed[best])} mm with the board frame as "
+            f"the paper's base and {_f(printed_base[best])} mm with the robot's base: its line "
+            f"passes through the chosen frame's origin, so its error depends on that choice."
         )
         chain = med("", "chain_reproj_px")
         scatter_mm = med("", "board_scatter_mm")
