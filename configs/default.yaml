@@ -34,8 +34,14 @@ eye_in_hand:
 # Real data recorded by others: data set directories per kind, relative to the project root or
 # absolute (format of each kind: docs/real-data.md). Default: the project's own copies.
 real_data:
+  # eyebench:<name> is a data set shipped inside the package (src/eyebench/data/<name>),
+  # found wherever the workflow runs
+  eye_in_hand: ["eyebench:ali2019_kuka1"]
   rig: [src/eyebench/data/heikkila1997]
   stereo: [src/eyebench/data/opencv_stereo]
+
+real_eye_in_hand:
+  folds: null  # every view held out in turn
 
 psi_map:
   grid_u: 64

@@ -19,6 +19,9 @@ real_data:  # the shipped sets, as in the default (both fixed-camera studies tak
   rig: [src/eyebench/data/heikkila1997]
   stereo: [src/eyebench/data/opencv_stereo]
 
+real_eye_in_hand:
+  folds: 4  # of the KUKA set's 30 views (all 30: about 20 s)
+
 psi_map:
   grid_u: 16
   grid_v: 12

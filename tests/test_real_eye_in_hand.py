@@ -379,3 +379,38 @@ def test_data_dirs_default_and_relative_paths(tmp_path):
     # the default is the project's own copy, relative to the project root
     root = Path(__file__).resolve().parents[1]
     assert load_eye_in_hand(data_dirs({}, root)[0]).name == "ali2019_kuka1"
+
+
+def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):
+    from eyebench.study.findings import FindingsInput, read_table, real_eye_in_hand_findings
+    from eyebench.study.tidy import write_csv
+
+    _, df = kuka
+    summary = summary_table(df, n_boot=100, base_seed=1)
+    write_csv(summary, tmp_path / "real.csv")
+    # a synthetic hand-eye summary: seam errors at three corner-noise sweep points
+    rows = [
+        {"study": "handeye", "sweep": "calib_sigma_px", "x": x, "method": m, "variant": v,
+         "metric": "seam_mm", "median": med}
+        for x, med in ((0.0, 0.05), (0.1, 0.5), (0.2, 0.9))
+        for m in METHODS
+        for v in ("opencv", "corrected")
+    ]  # fmt: skip
+    write_csv(pd.DataFrame(rows), tmp_path / "handeye.csv")
+    inp = FindingsInput(
+        None,
+        {},
+        {"real_eye_in_hand": read_table(tmp_path / "real.csv"),
+         "handeye_summary": read_table(tmp_path / "handeye.csv")},
+    )  # fmt: skip
+    lines = real_eye_in_hand_findings(inp)
+    assert len(lines) == 4
+    cv = summary[(summary["variant"] == "opencv") & (summary["metric"] == MAIN_METRIC)]
+    lo, hi = cv["median"].min(), cv["median"].max()
+    # calibration RMS 0.117 px is 0.083 px per coordinate: the nearest sweep point is 0.1 px
+    assert "calib_sigma_px = 0.1 px" in lines[3]
+    assert "predicts a median OpenCV seam error of 0.50-0.50 mm" in lines[3]
+    assert f"{lo / 0.5:.1f}-{hi / 0.5:.1f} times as much" in lines[3]
+    # without the hand-eye summary, no comparison
+    assert len(real_eye_in_hand_findings(FindingsInput(None, {}, {
+        "real_eye_in_hand": read_table(tmp_path / "real.csv")}))) == 3  # fmt: skip

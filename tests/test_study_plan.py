@@ -203,6 +203,7 @@ def test_intermediate_files_are_the_chunks_tidy_and_summary_tables_and_the_psi_m
     assert len(files) == len(plan.jobs(cfg)) + 3 * len(plan.MC_STUDIES) + len(table_outputs)
     assert files[0].startswith("results/raw/") and files[-len(table_outputs) :] == table_outputs
     assert "results/tidy/psi_map.parquet" in table_outputs
+    assert "results/tidy/real_eye_in_hand.parquet" in table_outputs
     for name in plan.MC_STUDIES:
         for path in (f"tidy/{name}.parquet", f"tables/{name}.csv", f"tables/{name}.parquet"):
             assert f"results/{path}" in files

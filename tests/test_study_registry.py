@@ -31,6 +31,7 @@ def test_every_study_is_registered_once_in_report_order():
         "handeye",
         "psi_map",
         "zhang",
+        "real_eye_in_hand",
         "real_rig",
         "real_stereo",
     )

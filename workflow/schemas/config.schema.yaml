@@ -291,6 +291,16 @@ properties:
     default: {}
     additionalProperties: false
     properties:
+      eye_in_hand:
+        type: array
+        description: 'Eye-in-hand data sets (kind: eye_in_hand), a camera on a robot''s hand and a fixed
+          chessboard (dataset.yaml, RobotPosesVec.txt, corners.csv); the study real_eye_in_hand. Also
+          eyebench:<name>, a data set shipped in the package (src/eyebench/data/<name>)'
+        default: ['eyebench:ali2019_kuka1']
+        items: {type: string, description: a directory, minLength: 1, maxLength: 4096, pattern: '^[^\x00]+$'}
+        minItems: 1
+        maxItems: 20
+        uniqueItems: true
       rig:
         type: array
         description: 'Fixed-camera rig data sets (kind: rig), one image of a non-coplanar rig with
@@ -309,6 +319,21 @@ properties:
         minItems: 1
         maxItems: 20
         uniqueItems: true
+  real_eye_in_hand:
+    type: object
+    description: The real eye-in-hand study (one deterministic job over the data sets of real_data.eye_in_hand)
+    default: {}
+    additionalProperties: false
+    properties:
+      folds:
+        type:
+        - integer
+        - 'null'
+        description: Held-out views per data set, evenly spaced over the views (null, the default, holds
+          out every view in turn; fewer make a quick run)
+        default: null
+        minimum: 1
+        maximum: 100000
   psi_map:
     type: object
     description: The psi = 0 error map over the image (one deterministic job)

@@ -776,6 +776,22 @@ def handeye_findings(inp: FindingsInput) -> list[str]:
     return handeye_lines(inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget"))
 
 
+def real_eye_in_hand_findings(inp: FindingsInput) -> list[str]:
+    """Real data, a camera on a robot's hand: the leave-one-view-out error of every method and
+    what each of the paper's simplifications adds, read from the study's summary table, and its
+    comparison with the synthetic hand-eye study's summary
+    (:func:`eyebench.study.real_eye_in_hand.findings_lines`)."""
+    from eyebench.study.real_eye_in_hand import findings_lines
+
+    summary = inp.tables["real_eye_in_hand"].copy()
+    summary["variant"] = summary["variant"].fillna("").astype(str)
+    handeye = inp.tables.get("handeye_summary")
+    if handeye is not None:
+        handeye = handeye.copy()
+        handeye["variant"] = handeye["variant"].fillna("").astype(str)
+    return findings_lines(summary, handeye)
+
+
 def read_table(path: str | os.PathLike) -> pd.DataFrame:
     """A table a findings function reads: parquet verified against its checksum, or CSV."""
     if os.fspath(path).endswith(".parquet"):

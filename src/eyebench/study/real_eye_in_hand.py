@@ -46,7 +46,9 @@ __all__ = [
     "findings_lines",
     "load_datasets",
     "per_view_figure",
+    "input_files",
     "run_table",
+    "select_folds",
     "summary_table",
 ]
 
@@ -95,6 +97,72 @@ def data_dirs(config: Mapping, root: str | os.PathLike = ".") -> list[Path]:
         raise ValueError(f"real_data.eye_in_hand: expected a list of directories, got {dirs!r}")
     out = [Path(d) if Path(d).is_absolute() else Path(root) / d for d in dirs]
     return out
+
+
+def input_files(config: Mapping, check: bool = True, root: str | os.PathLike = ".") -> list[str]:
+    """The files the study's job reads, each data set's three, after reading and checking every
+    data set (the registry's ``inputs``: the workflow calls it while it builds its DAG, so that
+    a bad data set stops the run before any job, naming the file and line).
+
+    Parameters
+    ----------
+    config : mapping
+        The experiment config.
+    check : bool
+        Read and check every data set (:func:`load_datasets`, about 0.3 s for the KUKA set);
+        False: only each ``dataset.yaml`` is read, for the two file names.
+    root : path-like
+        The project root; the returned paths are relative to it when the config's are.
+
+    Returns
+    -------
+    list of str
+    """
+    import yaml
+
+    if check:
+        load_datasets(config, root)
+    out = []
+    for d in data_dirs(config):
+        meta = {}
+        path = Path(root) / d / "dataset.yaml" if not d.is_absolute() else d / "dataset.yaml"
+        if path.is_file():
+            try:
+                meta = yaml.safe_load(path.read_text()) or {}
+            except yaml.YAMLError:
+                meta = {}
+        if not isinstance(meta, Mapping):
+            meta = {}
+        names = [
+            "dataset.yaml",
+            str(meta.get("poses", "RobotPosesVec.txt")),
+            str(meta.get("corners", "corners.csv")),
+        ]
+        out += [str(d / n) for n in names]
+    return out
+
+
+def select_folds(n_views: int, folds: int | None) -> list[int]:
+    """The held-out views: all (``folds`` None), else ``folds`` evenly spaced ones.
+
+    Parameters
+    ----------
+    n_views : int
+    folds : int or None
+        >= 1.
+
+    Returns
+    -------
+    list of int
+        Increasing view indices.
+    """
+    if folds is None or folds >= n_views:
+        return list(range(n_views))
+    if isinstance(folds, bool) or not isinstance(folds, int) or folds < 1:
+        raise ValueError(
+            f"real_eye_in_hand.folds: expected a positive integer or null, got {folds!r}"
+        )
+    return sorted({int(round(v)) for v in np.linspace(0, n_views - 1, folds)})
 
 
 def load_datasets(config: Mapping, root: str | os.PathLike = ".") -> list[EyeInHandData]:
@@ -417,7 +485,7 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
     return lines
 
 
-def _scope(config: Mapping, dirs: Sequence[Path]) -> dict:
+def _scope(config: Mapping, dirs: Sequence[Path], folds: int | None) -> dict:
     """What determines the study's files: the data sets (paths and contents) and the bootstrap."""
     from eyebench.study.tidy import file_sha256
 
@@ -432,6 +500,7 @@ def _scope(config: Mapping, dirs: Sequence[Path]) -> dict:
         "base_seed": config.get("base_seed"),
         "bootstrap": config.get("bootstrap"),
         "real_data": {"eye_in_hand": data},
+        "real_eye_in_hand": {"folds": folds},
     }
 
 
@@ -444,11 +513,12 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
     Parameters
     ----------
     section : mapping
-        Unused (the data sets are in ``config["real_data"]``).
+        The ``real_eye_in_hand`` section: ``folds`` (:func:`select_folds`; the data sets are
+        in ``config["real_data"]``).
     outputs : mapping of str to path
         ``tidy`` (parquet, with its checksum, CSV copy ``tidy_csv`` and provenance sidecar),
-        ``csv`` and ``parquet`` (the summary table, each with its checksum), ``html``,
-        ``figure`` (PNG, :func:`per_view_figure`).
+        ``csv`` and ``parquet`` (the summary table, each with its checksum), ``provenance``
+        (JSON), ``html``, ``figure`` (PNG, :func:`per_view_figure`).
     config : mapping
         The whole experiment config (``real_data``, ``bootstrap``, ``base_seed``).
 
@@ -462,6 +532,7 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
         provenance,
         write_checksum,
         write_csv,
+        write_json,
         write_parquet,
         write_text,
         write_tidy,
@@ -469,8 +540,12 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
 
     dirs = data_dirs(config)
     datasets = load_datasets(config)
-    tidy = pd.concat([leave_one_view_out(d) for d in datasets], ignore_index=True)
-    prov = provenance(_scope(config, dirs), code=[__name__])
+    folds = (section or {}).get("folds")
+    tidy = pd.concat(
+        [leave_one_view_out(d, views=select_folds(d.n_views, folds)) for d in datasets],
+        ignore_index=True,
+    )
+    prov = provenance(_scope(config, dirs, folds), code=[__name__])
     write_tidy(tidy, outputs["tidy"], outputs.get("tidy_csv"), prov=prov)
     boot = config.get("bootstrap", {})
     summary = summary_table(
@@ -483,6 +558,8 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
     write_checksum(outputs["csv"])
     write_parquet(summary, outputs["parquet"], prov)
     write_checksum(outputs["parquet"])
+    if "provenance" in outputs:
+        write_json(prov, outputs["provenance"])
     shown = _readable(summary)
     write_text(
         to_html(shown, "Real eye-in-hand data: leave one view out", _TABLE_NOTE), outputs["html"]

@@ -274,6 +274,31 @@ STUDIES: tuple[Study, ...] = (
         },
     ),
     Study(
+        "real_eye_in_hand",
+        title="Real eye-in-hand data: leave one view out",
+        section="Real data: a camera on a robot's hand (section 2 on a real robot)",
+        kind="table",
+        module="eyebench.study.real_eye_in_hand",
+        summary=None,
+        figures=None,
+        findings="eyebench.study.findings:real_eye_in_hand_findings",
+        findings_tables=("real_eye_in_hand", "handeye_summary"),
+        inputs="eyebench.study.real_eye_in_hand:input_files",
+        outputs={
+            "csv": "results/tables/real_eye_in_hand.csv",
+            "csv_sha256": "results/tables/real_eye_in_hand.csv.sha256",
+            "parquet": "results/tables/real_eye_in_hand.parquet",
+            "parquet_sha256": "results/tables/real_eye_in_hand.parquet.sha256",
+            "provenance": "results/tables/real_eye_in_hand.provenance.json",
+            "html": "results/tables/real_eye_in_hand.html",
+            "tidy": "results/tidy/real_eye_in_hand.parquet",
+            "tidy_sha256": "results/tidy/real_eye_in_hand.parquet.sha256",
+            "tidy_csv": "results/tidy/real_eye_in_hand.csv",
+            "tidy_provenance": "results/tidy/real_eye_in_hand.provenance.json",
+            "figure": "results/figures/real_eye_in_hand.png",
+        },
+    ),
+    Study(
         "real_rig",
         title="Real rig: one image of a non-coplanar rig, held-out points",
         section="Real data: a fixed camera and a non-coplanar rig (section 3)",
@@ -357,7 +382,8 @@ def table_paths() -> dict[str, str]:
     """Name -> path of every table a findings function may read besides the summaries.
 
     The outputs of the table studies (``<study>`` for the first, ``<study>_<output>`` for the
-    others that are tables) and the hand-eye error budget.
+    others that are tables), the hand-eye error budget and the hand-eye summary table
+    (``handeye_summary``, which the real eye-in-hand findings compare with).
     """
     out = {}
     for s in table_studies():
@@ -368,4 +394,5 @@ def table_paths() -> dict[str, str]:
             if key not in ("csv", "parquet") and path != first:
                 out[f"{s.name}_{key}"] = path
     out["handeye_budget"] = "results/tables/handeye_budget.csv"
+    out["handeye_summary"] = study("handeye").table_path
     return out
