@@ -369,16 +369,18 @@ def test_run_table_checks_every_data_set_before_computing_any(tmp_path):
 def test_data_dirs_default_and_relative_paths(tmp_path):
     from eyebench.study.real_eye_in_hand import DEFAULT_DIRS, data_dirs
 
-    assert data_dirs({}, tmp_path) == [tmp_path / DEFAULT_DIRS[0]]
+    # the default is the package's own copy, wherever the project runs
+    assert DEFAULT_DIRS == ("eyebench:ali2019_kuka1",)
+    assert data_dirs({}, tmp_path) == [SHIPPED]
+    assert load_eye_in_hand(data_dirs({}, tmp_path)[0]).name == "ali2019_kuka1"
     assert data_dirs({"real_data": {"eye_in_hand": ["x", "/abs/y"]}}, tmp_path) == [
         tmp_path / "x",
         Path("/abs/y"),
     ]
     with pytest.raises(ValueError, match="list of directories"):
         data_dirs({"real_data": {"eye_in_hand": "x"}})
-    # the default is the project's own copy, relative to the project root
-    root = Path(__file__).resolve().parents[1]
-    assert load_eye_in_hand(data_dirs({}, root)[0]).name == "ali2019_kuka1"
+    with pytest.raises(ValueError, match="eyebench:<name>"):
+        data_dirs({"real_data": {"eye_in_hand": ["eyebench:../x"]}})
 
 
 def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):

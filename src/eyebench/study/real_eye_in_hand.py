@@ -2,8 +2,9 @@
 
 The experiment itself is :func:`eyebench.real.eye_in_hand.leave_one_view_out` (its docstring
 has the protocol and the choice of frame), on every data set directory of the config's
-``real_data: {eye_in_hand: [...]}`` (relative to the project root or absolute; default the
-project's own copy :data:`DEFAULT_DIRS`), each read and checked by
+``real_data: {eye_in_hand: [...]}`` (relative to the project root, absolute, or
+``eyebench:<name>`` for a data set shipped inside the package, ``eyebench/data/<name>``;
+default the project's own copy of the KUKA set, :data:`DEFAULT_DIRS`), each read and checked by
 :func:`eyebench.real.eye_in_hand_data.load_eye_in_hand` before any of them is computed
 (:func:`load_datasets`). :func:`run_table` runs them all and writes the tidy rows, the summary
 and the figure. This module turns the tidy rows into
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +55,9 @@ __all__ = [
 ]
 
 #: The default of ``real_data.eye_in_hand``: the project's own copy of the KUKA set.
-DEFAULT_DIRS = ("src/eyebench/data/ali2019_kuka1",)
+DEFAULT_DIRS = ("eyebench:ali2019_kuka1",)
+#: Prefix of a data set shipped inside the package (``eyebench/data/<name>``).
+PACKAGE_PREFIX = "eyebench:"
 
 KEY = ["dataset", "handeye", "variant", "metric"]
 SUMMARY_COLUMNS = [
@@ -78,7 +82,8 @@ _VARIANT_TITLE = {
 
 
 def data_dirs(config: Mapping, root: str | os.PathLike = ".") -> list[Path]:
-    """The data set directories of ``real_data.eye_in_hand``, relative ones under ``root``.
+    """The data set directories of ``real_data.eye_in_hand``: relative ones under ``root``,
+    ``eyebench:<name>`` the package's ``eyebench/data/<name>`` (wherever it is installed).
 
     Parameters
     ----------
@@ -95,7 +100,19 @@ def data_dirs(config: Mapping, root: str | os.PathLike = ".") -> list[Path]:
     dirs = section.get("eye_in_hand", list(DEFAULT_DIRS))
     if isinstance(dirs, str | os.PathLike) or not isinstance(dirs, Sequence):
         raise ValueError(f"real_data.eye_in_hand: expected a list of directories, got {dirs!r}")
-    out = [Path(d) if Path(d).is_absolute() else Path(root) / d for d in dirs]
+    out = []
+    for d in dirs:
+        d = str(d)
+        if d.startswith(PACKAGE_PREFIX):
+            name = d[len(PACKAGE_PREFIX) :]
+            if not name or "/" in name or name in (".", ".."):
+                raise ValueError(
+                    f"real_data.eye_in_hand: {d!r}: expected {PACKAGE_PREFIX}<name> of a data "
+                    "set in eyebench/data"
+                )
+            out.append(Path(str(files("eyebench").joinpath("data", name))))
+        else:
+            out.append(Path(d) if Path(d).is_absolute() else Path(root) / d)
     return out
 
 
@@ -112,7 +129,7 @@ def input_files(config: Mapping, check: bool = True, root: str | os.PathLike = "
         Read and check every data set (:func:`load_datasets`, about 0.3 s for the KUKA set);
         False: only each ``dataset.yaml`` is read, for the two file names.
     root : path-like
-        The project root; the returned paths are relative to it when the config's are.
+        The project root (the workflow's working directory, ``.``).
 
     Returns
     -------
@@ -123,9 +140,9 @@ def input_files(config: Mapping, check: bool = True, root: str | os.PathLike = "
     if check:
         load_datasets(config, root)
     out = []
-    for d in data_dirs(config):
+    for d in data_dirs(config, root):
         meta = {}
-        path = Path(root) / d / "dataset.yaml" if not d.is_absolute() else d / "dataset.yaml"
+        path = d / "dataset.yaml"
         if path.is_file():
             try:
                 meta = yaml.safe_load(path.read_text()) or {}
@@ -485,16 +502,15 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
     return lines
 
 
-def _scope(config: Mapping, dirs: Sequence[Path], folds: int | None) -> dict:
-    """What determines the study's files: the data sets (paths and contents) and the bootstrap."""
+def _scope(config: Mapping, datasets: Sequence[EyeInHandData], folds: int | None) -> dict:
+    """What determines the study's files: each data set's name and the SHA-256 of the files it
+    was read from (not their paths, which depend on where the project lies), the folds and the
+    bootstrap."""
     from eyebench.study.tidy import file_sha256
 
     data = {
-        str(d): {
-            name: file_sha256(d / name)
-            for name in sorted(p.name for p in d.iterdir() if p.is_file())
-        }
-        for d in dirs
+        d.name: {p.name: file_sha256(p) for p in sorted(d.directory.iterdir()) if p.is_file()}
+        for d in datasets
     }
     return {
         "base_seed": config.get("base_seed"),
@@ -538,14 +554,13 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
         write_tidy,
     )
 
-    dirs = data_dirs(config)
     datasets = load_datasets(config)
     folds = (section or {}).get("folds")
     tidy = pd.concat(
         [leave_one_view_out(d, views=select_folds(d.n_views, folds)) for d in datasets],
         ignore_index=True,
     )
-    prov = provenance(_scope(config, dirs, folds), code=[__name__])
+    prov = provenance(_scope(config, datasets, folds), code=[__name__])
     write_tidy(tidy, outputs["tidy"], outputs.get("tidy_csv"), prov=prov)
     boot = config.get("bootstrap", {})
     summary = summary_table(
