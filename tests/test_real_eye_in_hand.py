@@ -11,6 +11,10 @@
 from __future__ import annotations
 
 import dataclasses
+import re
+import shutil
+import subprocess
+import sys
 from importlib.resources import files
 from pathlib import Path
 
@@ -416,3 +420,45 @@ def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):
     # without the hand-eye summary, no comparison
     assert len(real_eye_in_hand_findings(FindingsInput(None, {}, {
         "real_eye_in_hand": read_table(tmp_path / "real.csv")}))) == 3  # fmt: skip
+
+
+# ---------------------------------------------------------------- the workflow
+
+
+def _workflow_copy(dst: Path) -> Path:
+    root = Path(__file__).resolve().parents[1]
+    dst.mkdir(parents=True)
+    for name in ("Snakefile", "workflow", "configs", "report"):
+        src = root / name
+        if src.is_dir():
+            shutil.copytree(src, dst / name)
+        else:
+            shutil.copy2(src, dst / name)
+    return dst
+
+
+def _snakemake(work: Path, *args: str, configs=("configs/smoke.yaml",)):
+    exe = str(Path(sys.executable).with_name("snakemake"))
+    cmd = [exe, *args, "--configfile", *configs]
+    return subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.pipeline
+def test_the_workflow_builds_this_study_alone_and_refuses_a_bad_data_set(tmp_path):
+    work = _workflow_copy(tmp_path / "work")
+    res = _snakemake(work, "-n", "results/tables/real_eye_in_hand.csv")
+    assert res.returncode == 0, res.stderr
+    jobs = re.findall(r"^rule (\S+):", res.stdout, re.M)
+    assert jobs == ["table_real_eye_in_hand"]
+    # a non-rigid pose in a listed data set: the dry run stops, naming the file and the line
+    bad = tmp_path / "bad"
+    shutil.copytree(SHIPPED, bad)
+    lines = (bad / "RobotPosesVec.txt").read_text().splitlines()
+    lines[4] = "\t".join(["1.1"] + lines[4].split()[1:])
+    (bad / "RobotPosesVec.txt").write_text("\n".join(lines) + "\n")
+    (work / "bad.yaml").write_text(f"real_data:\n  eye_in_hand: [{bad}]\n")
+    res = _snakemake(work, "-n", configs=("configs/smoke.yaml", "bad.yaml"))
+    assert res.returncode != 0
+    assert re.search(r"bad/RobotPosesVec\.txt: line 5 \(view 4\): not a rigid transform",
+                     res.stderr + res.stdout)  # fmt: skip
+    assert not (work / "results").exists()
