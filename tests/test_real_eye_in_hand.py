@@ -438,8 +438,14 @@ def _workflow_copy(dst: Path) -> Path:
 
 
 def _snakemake(work: Path, *args: str, configs=("configs/smoke.yaml",)):
+    # the copy has no src/: the other real-data studies' relative default directories
+    # (src/eyebench/data/...) would not be found there, so they point at the package's copies
+    data = Path(str(files("eyebench").joinpath("data")))
+    (work / "others.yaml").write_text(
+        f"real_data:\n  rig: [{data / 'heikkila1997'}]\n  stereo: [{data / 'opencv_stereo'}]\n"
+    )
     exe = str(Path(sys.executable).with_name("snakemake"))
-    cmd = [exe, *args, "--configfile", *configs]
+    cmd = [exe, *args, "--configfile", configs[0], "others.yaml", *configs[1:]]
     return subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=300)
 
 
