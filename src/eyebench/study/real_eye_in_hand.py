@@ -406,9 +406,9 @@ def _synthetic_line(
         f"conditions at their nominal values, its own camera, board and PUMA 560 poses): it "
         f"predicts a median OpenCV seam error of {_f(pred.min())}-{_f(pred.max())} mm over "
         f"the methods, the real robot gives {_f(real.min())}-{_f(real.max())} mm, "
-        f"{_f(ratio.min(), 1)}-{_f(ratio.max(), 1)} times as much: the gap is what the "
-        f"synthetic study does not model, the robot's own pose error above all (the chain's "
-        f"reprojection error, above)."
+        f"{_f(ratio.min(), 1)}-{_f(ratio.max(), 1)} times as much. The synthetic robot's "
+        f"only pose error is its joint-angle noise; the real one's is measured by the chain's "
+        f"reprojection error above."
     )
 
 
