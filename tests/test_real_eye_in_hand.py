@@ -14,7 +14,6 @@ import dataclasses
 import re
 import shutil
 import subprocess
-import sys
 from importlib.resources import files
 from pathlib import Path
 
@@ -24,6 +23,7 @@ import pytest
 import pytransform3d.transformations as pt
 
 from eyebench import scenes
+from eyebench._workspace import copy_workflow, snakemake_executable
 from eyebench.baselines import calibrate_opencv
 from eyebench.handeye import METHODS, board_pose, calibration_poses
 from eyebench.real.eye_in_hand import (
@@ -425,18 +425,6 @@ def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):
 # ---------------------------------------------------------------- the workflow
 
 
-def _workflow_copy(dst: Path) -> Path:
-    root = Path(__file__).resolve().parents[1]
-    dst.mkdir(parents=True)
-    for name in ("Snakefile", "workflow", "configs", "report"):
-        src = root / name
-        if src.is_dir():
-            shutil.copytree(src, dst / name)
-        else:
-            shutil.copy2(src, dst / name)
-    return dst
-
-
 def _snakemake(work: Path, *args: str, configs=("configs/smoke.yaml",)):
     # the copy has no src/: the other real-data studies' relative default directories
     # (src/eyebench/data/...) would not be found there, so they point at the package's copies
@@ -444,14 +432,13 @@ def _snakemake(work: Path, *args: str, configs=("configs/smoke.yaml",)):
     (work / "others.yaml").write_text(
         f"real_data:\n  rig: [{data / 'heikkila1997'}]\n  stereo: [{data / 'opencv_stereo'}]\n"
     )
-    exe = str(Path(sys.executable).with_name("snakemake"))
-    cmd = [exe, *args, "--configfile", configs[0], "others.yaml", *configs[1:]]
+    cmd = [snakemake_executable(), *args, "--configfile", configs[0], "others.yaml", *configs[1:]]
     return subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=300)
 
 
 @pytest.mark.pipeline
 def test_the_workflow_builds_this_study_alone_and_refuses_a_bad_data_set(tmp_path):
-    work = _workflow_copy(tmp_path / "work")
+    work = copy_workflow(tmp_path / "work")
     res = _snakemake(work, "-n", "results/tables/real_eye_in_hand.csv")
     assert res.returncode == 0, res.stderr
     jobs = re.findall(r"^rule (\S+):", res.stdout, re.M)
