@@ -37,8 +37,8 @@ real_data:
   # eyebench:<name> is a data set shipped inside the package (src/eyebench/data/<name>),
   # found wherever the workflow runs
   eye_in_hand: ["eyebench:ali2019_kuka1"]
-  rig: [src/eyebench/data/heikkila1997]
-  stereo: [src/eyebench/data/opencv_stereo]
+  rig: ["eyebench:heikkila1997"]
+  stereo: ["eyebench:opencv_stereo"]
 
 real_eye_in_hand:
   folds: null  # every view held out in turn

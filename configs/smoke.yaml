@@ -16,8 +16,8 @@ eye_in_hand:
     k1: [0.0, 0.5]
 
 real_data:  # the shipped sets, as in the default (both fixed-camera studies take seconds)
-  rig: [src/eyebench/data/heikkila1997]
-  stereo: [src/eyebench/data/opencv_stereo]
+  rig: ["eyebench:heikkila1997"]
+  stereo: ["eyebench:opencv_stereo"]
 
 real_eye_in_hand:
   folds: 4  # of the KUKA set's 30 views (all 30: about 20 s)

@@ -305,7 +305,7 @@ properties:
         type: array
         description: 'Fixed-camera rig data sets (kind: rig), one image of a non-coplanar rig with
           known points; the study real_rig'
-        default: [src/eyebench/data/heikkila1997]
+        default: ["eyebench:heikkila1997"]
         items: {type: string, description: a directory, minLength: 1, maxLength: 4096, pattern: '^[^\x00]+$'}
         minItems: 1
         maxItems: 20
@@ -314,7 +314,7 @@ properties:
         type: array
         description: 'Stereo data sets (kind: stereo), chessboard pairs of two fixed cameras; the
           study real_stereo'
-        default: [src/eyebench/data/opencv_stereo]
+        default: ["eyebench:opencv_stereo"]
         items: {type: string, description: a directory, minLength: 1, maxLength: 4096, pattern: '^[^\x00]+$'}
         minItems: 1
         maxItems: 20

@@ -23,12 +23,12 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from eyebench import real
 from eyebench.handeye.calibrate import METHODS
 from eyebench.real.eye_in_hand import (
     CALIBRATION,
@@ -55,9 +55,9 @@ __all__ = [
 ]
 
 #: The default of ``real_data.eye_in_hand``: the project's own copy of the KUKA set.
-DEFAULT_DIRS = ("eyebench:ali2019_kuka1",)
+DEFAULT_DIRS = real.DEFAULT_DIRS["eye_in_hand"]
 #: Prefix of a data set shipped inside the package (``eyebench/data/<name>``).
-PACKAGE_PREFIX = "eyebench:"
+PACKAGE_PREFIX = real.PACKAGE_PREFIX
 
 KEY = ["dataset", "handeye", "variant", "metric"]
 SUMMARY_COLUMNS = [
@@ -82,38 +82,9 @@ _VARIANT_TITLE = {
 
 
 def data_dirs(config: Mapping, root: str | os.PathLike = ".") -> list[Path]:
-    """The data set directories of ``real_data.eye_in_hand``: relative ones under ``root``,
-    ``eyebench:<name>`` the package's ``eyebench/data/<name>`` (wherever it is installed).
-
-    Parameters
-    ----------
-    config : mapping
-        The experiment config (``real_data`` optional; default :data:`DEFAULT_DIRS`).
-    root : path-like
-        The project root (the workflow's working directory).
-
-    Returns
-    -------
-    list of pathlib.Path
-    """
-    section = config.get("real_data") or {}
-    dirs = section.get("eye_in_hand", list(DEFAULT_DIRS))
-    if isinstance(dirs, str | os.PathLike) or not isinstance(dirs, Sequence):
-        raise ValueError(f"real_data.eye_in_hand: expected a list of directories, got {dirs!r}")
-    out = []
-    for d in dirs:
-        d = str(d)
-        if d.startswith(PACKAGE_PREFIX):
-            name = d[len(PACKAGE_PREFIX) :]
-            if not name or "/" in name or name in (".", ".."):
-                raise ValueError(
-                    f"real_data.eye_in_hand: {d!r}: expected {PACKAGE_PREFIX}<name> of a data "
-                    "set in eyebench/data"
-                )
-            out.append(Path(str(files("eyebench").joinpath("data", name))))
-        else:
-            out.append(Path(d) if Path(d).is_absolute() else Path(root) / d)
-    return out
+    """The data set directories of ``real_data.eye_in_hand`` (:func:`eyebench.real.data_dirs`):
+    relative ones under ``root``, ``eyebench:<name>`` the package's ``eyebench/data/<name>``."""
+    return real.data_dirs(config, "eye_in_hand", root)
 
 
 def input_files(config: Mapping, check: bool = True, root: str | os.PathLike = ".") -> list[str]:

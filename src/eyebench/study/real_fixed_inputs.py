@@ -12,34 +12,16 @@ when these are called, so importing this module costs nothing.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from importlib.resources import files
 from pathlib import Path
 
-#: The default of ``real_data.<kind>``: the project's own copies, inside the package.
-DEFAULT_DIRS = {
-    "rig": (str(files("eyebench") / "data" / "heikkila1997"),),
-    "stereo": (str(files("eyebench") / "data" / "opencv_stereo"),),
-}
+from eyebench import real
 
 
 def data_dirs(config: Mapping, kind: str) -> list[Path]:
-    """The directories of ``config["real_data"][kind]`` as given: relative ones are read from
-    the working directory (the project root, where Snakemake runs); :data:`DEFAULT_DIRS` if not
-    given.
-
-    Raises
-    ------
-    ValueError
-        ``real_data.<kind>`` is not a list of directory names.
-    """
-    dirs = (config.get("real_data") or {}).get(kind)
-    if dirs is None:
-        dirs = DEFAULT_DIRS[kind]
-    if isinstance(dirs, str) or not all(isinstance(d, str) and d for d in dirs) or not dirs:
-        raise ValueError(
-            f"real_data.{kind}: expected a non-empty list of directories, got {dirs!r}"
-        )
-    return [Path(d) for d in dirs]
+    """The directories of ``config["real_data"][kind]`` (:func:`eyebench.real.data_dirs`:
+    ``eyebench:<name>`` is the package's copy, relative paths are read from the working
+    directory, the project root where Snakemake runs)."""
+    return real.data_dirs(config, kind)
 
 
 def input_files(config: Mapping, kind: str) -> list[str]:
