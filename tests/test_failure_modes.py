@@ -442,6 +442,30 @@ def test_crlb_dlt_too_few_points():
         bounds.crlb_dlt(P1, rig(5), 0.5)
 
 
+def test_leecivera_cheirality():
+    X = rig(3, seed=3)
+    uv1, uv2 = pixels(P1, X), pixels(P2, X)
+    # row 1: the pixels of a point behind both cameras (mirrored through the centres' midpoint)
+    C1, C2 = (np.linalg.solve(P[:, :3], -P[:, 3]) for P in (P1, P2))
+    behind = np.append(C1 + C2 - X[1], 1.0)
+    uv1[1] = (P1 @ behind)[:2] / (P1 @ behind)[2]
+    uv2[1] = (P2 @ behind)[:2] / (P2 @ behind)[2]
+    for method in (baselines.triangulate_mid2, baselines.triangulate_wmid2):
+        with pytest.raises(DegenerateGeometryError, match="Lee & Civera's cheirality test"):
+            method(P1, P2, uv1, uv2)
+        assert_masked(method(P1, P2, uv1, uv2, errors="mask"), [False, True, False])
+
+
+def test_lindstrom_no_real_root():
+    X = rig(3, seed=4)
+    uv1, uv2 = pixels(P1, X), pixels(P2, X)
+    uv1[2] = [1e200, -1e200]
+    with pytest.raises(DegenerateGeometryError, match="no real solution"):
+        baselines.triangulate_lindstrom(P1, P2, uv1, uv2)
+    out = baselines.triangulate_lindstrom(P1, P2, uv1, uv2, errors="mask")
+    assert_masked(out, [False, False, True])
+
+
 # ---- hand-eye ----------------------------------------------------------------------------------
 
 

@@ -256,7 +256,7 @@ def test_bench_kernels_table():
         np.random.default_rng(2), sizes=[200], repeats=1, log=lambda _: None
     )
     assert list(table.columns) == bench.KERNEL_COLUMNS
-    assert set(table["kernel"]) == {"triangulate", "backproject", "dlt_calibrate"}
+    assert set(table["kernel"]) == {"triangulate", "backproject", "dlt_calibrate", "lindstrom"}
     np.testing.assert_allclose(table["ratio"], table["eyebench_s"] / table["peer_s"])
     assert (table["max_abs_diff"] < 1e-6).all()
     dlt = table[table["kernel"] == "dlt_calibrate"]

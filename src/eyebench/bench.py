@@ -13,6 +13,10 @@ sizes from 10 to 10^6 points (a robot measures one seam of 20 to 100 points per 
   :data:`DLT_POINTS` points each (one trial of all the points below :data:`DLT_POINTS` points),
   one call, against a Python loop over the trials that builds each trial's system of eq. (3-1)
   and calls ``np.linalg.lstsq``; ``n`` counts trials, ``points`` the points processed.
+- ``lindstrom``: Lindstrom's niter2 correction
+  (:func:`eyebench.baselines.lindstrom_niter2`) then ``cv2.triangulatePoints``, against
+  ``cv2.correctMatches`` (Hartley-Sturm) then ``cv2.triangulatePoints``: the same F, the same
+  rig, pixels with 0.5 px noise (:func:`lindstrom_kernel`).
 
 Every timing is the median of ``repeats`` runs after one warm-up run; eyebench and its peer are
 run alternately, so that a load change on a shared machine hits both. A run of a call that takes
@@ -45,7 +49,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from eyebench import paper, scenes
+from eyebench import baselines, paper, scenes
 from eyebench._checks import (
     check_axis,
 )
@@ -71,6 +75,8 @@ STUDY_COLUMNS = ["config", "cores", "seconds", "speedup", "jobs"]
 TARGETS = {"triangulate": 0.5, "backproject": 1.0, "dlt_calibrate": 0.2}
 #: The target of issue 12 at every size: no kernel slower than its peer.
 EVERY_SIZE_TARGET = 1.0
+#: Issue 13: Lindstrom's closed form is to be no slower than OpenCV's polynomial correction.
+TARGETS["lindstrom"] = 1.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -221,7 +227,33 @@ def _kernels() -> list[Kernel]:
             _dlt_items,
         ),
     ]
+    kernels.append(lindstrom_kernel())
     return kernels
+
+
+def lindstrom_kernel() -> Kernel:
+    """Lindstrom's niter2 + linear against cv2.correctMatches + linear (issue 13).
+
+    Both sides correct the same noisy correspondences (0.5 px) with the same F and triangulate
+    the corrected pixels with ``cv2.triangulatePoints``; only the correction differs.
+    """
+
+    def setup(n: int, rng: np.random.Generator) -> dict:
+        d = stereo_scene(n, rng)
+        d["uv1"] = d["uv1"] + rng.normal(0.0, 0.5, d["uv1"].shape)
+        d["uv2"] = d["uv2"] + rng.normal(0.0, 0.5, d["uv2"].shape)
+        d["F"] = baselines.fundamental_from_projections(d["P1"], d["P2"])
+        return d
+
+    def ours(d: dict) -> np.ndarray:
+        c1, c2, _ = baselines.lindstrom_niter2(d["F"], d["uv1"], d["uv2"])
+        return triangulate_cv(d["P1"], d["P2"], c1, c2)
+
+    def peer(d: dict) -> np.ndarray:
+        c1, c2 = cv2.correctMatches(d["F"], d["uv1"][None], d["uv2"][None])
+        return triangulate_cv(d["P1"], d["P2"], c1[0], c2[0])
+
+    return Kernel("lindstrom", "cv2.correctMatches + cv2.triangulatePoints", setup, ours, peer)
 
 
 def time_pair(

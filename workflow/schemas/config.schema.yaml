@@ -677,7 +677,7 @@ properties:
         type: array
         description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
         minItems: 1
-        maxItems: 5
+        maxItems: 11
         uniqueItems: true
         items:
           type: string
@@ -686,6 +686,12 @@ properties:
           - "opencv"
           - "midpoint"
           - "optimal"
+          - "mid2"
+          - "wmid2"
+          - "lindstrom"
+          - "mrcal/mid2"
+          - "mrcal/wmid2"
+          - "mrcal/lindstrom"
           - "crlb"
       trials:
         type: integer

@@ -4,7 +4,11 @@ Fixed camera, calibration (:mod:`eyebench.baselines.dlt`, :mod:`eyebench.baselin
     dlt_normalized, dlt_gold_standard, calibrate_opencv (CalibrationResult),
     decompose_projection, projection_from_calibration, reprojection_error
 Two-view triangulation (:mod:`eyebench.baselines.triangulation`):
-    triangulate_opencv, triangulate_midpoint, triangulate_optimal, fundamental_from_projections
+    triangulate_opencv, triangulate_midpoint, triangulate_optimal, fundamental_from_projections,
+    triangulate_mid2, triangulate_wmid2 (Lee & Civera 2019), triangulate_lindstrom,
+    lindstrom_niter2 (Lindstrom 2010)
+mrcal's triangulators behind the same signature (:mod:`eyebench.baselines.mrcal_triangulation`,
+imported on use): triangulate_mrcal_mid2, triangulate_mrcal_wmid2, triangulate_mrcal_lindstrom
 One image, one known coordinate (:mod:`eyebench.baselines.backprojection`):
     backproject_opencv
 
@@ -23,9 +27,13 @@ from eyebench.baselines.dlt import (
 )
 from eyebench.baselines.triangulation import (
     fundamental_from_projections,
+    lindstrom_niter2,
+    triangulate_lindstrom,
+    triangulate_mid2,
     triangulate_midpoint,
     triangulate_opencv,
     triangulate_optimal,
+    triangulate_wmid2,
 )
 
 __all__ = [
@@ -37,9 +45,13 @@ __all__ = [
     "dlt_gold_standard",
     "dlt_normalized",
     "fundamental_from_projections",
+    "lindstrom_niter2",
     "projection_from_calibration",
     "reprojection_error",
+    "triangulate_lindstrom",
+    "triangulate_mid2",
     "triangulate_midpoint",
     "triangulate_opencv",
     "triangulate_optimal",
+    "triangulate_wmid2",
 ]

@@ -63,6 +63,36 @@ METHOD_STYLE: dict[str, dict] = {
         "linestyle": "-",
         "label": "optimal (Hartley-Sturm)",
     },
+    "mid2": {"color": "#bcbd22", "marker": "<", "linestyle": "-", "label": "mid2 (Lee & Civera)"},
+    "wmid2": {"color": "#9edae5", "marker": ">", "linestyle": "-", "label": "wmid2 (Lee & Civera)"},
+    "lindstrom": {
+        "color": "#393b79",
+        "marker": "d",
+        "linestyle": "-",
+        "label": "Lindstrom (niter2)",
+    },
+    # mrcal's implementations of the same methods: dotted over ours, hollow markers
+    "mrcal/mid2": {
+        "color": "#bcbd22",
+        "marker": "<",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal mid2",
+    },
+    "mrcal/wmid2": {
+        "color": "#9edae5",
+        "marker": ">",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal wmid2",
+    },
+    "mrcal/lindstrom": {
+        "color": "#393b79",
+        "marker": "d",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal Lindstrom",
+    },
     "true": {
         "color": "#7f7f7f",
         "marker": "h",

@@ -413,6 +413,41 @@ def triangulation_findings(inp: FindingsInput) -> list[str]:
             f"{_ratio(t.rmse(sweep, a, 'paper'), opt)} times the optimal method's RMSE and "
             f"cv2.triangulatePoints {_ratio(t.rmse(sweep, a, 'opencv'), opt)} times."
         )
+    return out + _field_triangulation_findings(t, sw, x)
+
+
+def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
+    """Lee & Civera's and Lindstrom's methods against the optimal one, and mrcal's against ours."""
+    s = t.s
+
+    def present(method: str, variant: str = "") -> bool:
+        return bool(((s["method"] == method) & (s["variant"] == variant)).any())
+
+    ours = [m for m in ("mid2", "wmid2", "lindstrom") if present(m)]
+    if not ours or not present("optimal"):
+        return []
+    parts = ", ".join(f"{m} {t.ci(sw, x, m)} mm" for m in ours)
+    out = [
+        f"The field's closed forms at the nominal point: {parts}, against the optimal "
+        f"method's {fmt(t.rmse(sw, x, 'optimal'))} mm (Lee & Civera 2019; Lindstrom 2010)."
+    ]
+    pairs = [m for m in ours if present(f"mrcal/{m}")]
+    if pairs:
+        key = ["sweep", "x", "metric"]
+        rel = []
+        for m in pairs:
+            a = s[(s["method"] == m) & (s["variant"] == "")].set_index(key)["rmse"]
+            b = s[(s["method"] == f"mrcal/{m}") & (s["variant"] == "")].set_index(key)["rmse"]
+            a, b = a.align(b, join="inner")
+            noisy = a > 1e-9  # zero-noise points are exact up to rounding for both
+            r = (np.abs(a - b) / a)[noisy].to_numpy()
+            rel.append(float(np.nanmax(r)) if r.size else np.nan)
+        out.append(
+            "mrcal's own implementations ("
+            + ", ".join(f"mrcal/{m}" for m in pairs)
+            + f") give RMSEs within {fmt(100.0 * np.nanmax(rel))} % of ours at every noisy sweep "
+            "point."
+        )
     return out
 
 

@@ -9,7 +9,10 @@ so the methods differ only in how they triangulate.
 
 Methods: ``paper`` (eq. 3-2, 4x3 linear least squares), ``opencv`` (cv2.triangulatePoints,
 homogeneous DLT), ``midpoint`` (midpoint of the common perpendicular), ``optimal``
-(Hartley-Sturm via cv2.correctMatches), and ``crlb``: the Cramer-Rao bound of an unbiased
+(Hartley-Sturm via cv2.correctMatches), ``mid2`` and ``wmid2`` (Lee & Civera 2019),
+``lindstrom`` (Lindstrom 2010, niter2), the same three as mrcal implements them
+(methods ``mrcal/mid2``, ``mrcal/wmid2``, ``mrcal/lindstrom``, with no variant),
+and ``crlb``: the Cramer-Rao bound of an unbiased
 estimator (:func:`eyebench.bounds.crlb_triangulation`), reported as a pseudo-method with the
 same metric so that efficiencies can be computed from the tidy table.
 
@@ -25,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from eyebench import baselines, bounds, paper, scenes
+from eyebench.baselines import mrcal_triangulation
 from eyebench.scenes.setups import converging_rig
 from eyebench.study._common import (
     Rows,
@@ -43,6 +47,12 @@ METHODS = {
     "opencv": baselines.triangulate_opencv,
     "midpoint": baselines.triangulate_midpoint,
     "optimal": baselines.triangulate_optimal,
+    "mid2": baselines.triangulate_mid2,
+    "wmid2": baselines.triangulate_wmid2,
+    "lindstrom": baselines.triangulate_lindstrom,
+    "mrcal/mid2": mrcal_triangulation.triangulate_mrcal_mid2,
+    "mrcal/wmid2": mrcal_triangulation.triangulate_mrcal_wmid2,
+    "mrcal/lindstrom": mrcal_triangulation.triangulate_mrcal_lindstrom,
 }
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
