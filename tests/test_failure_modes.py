@@ -12,6 +12,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from eyebench import DegenerateGeometryError, baselines, bounds, handeye, paper, scenes
 from eyebench.study import dlt as dlt_study
@@ -479,6 +480,13 @@ def _hand_eye_motions(spread_rad: float, n: int = 6):
     return G, np.linalg.inv(cam2base_cv) @ board2base
 
 
+def _hand_eye_views(G: np.ndarray):
+    """Exact board views (OpenCV camera frame) seen from flange poses G."""
+    board2base = handeye.board_pose([450.0, -150.0, -200.0])
+    cam2base_cv = handeye.cv_from_paper_pose(G @ scenes.CAM2FLANGE_DEFAULT)
+    return G, np.linalg.inv(cam2base_cv) @ board2base
+
+
 def test_handeye_tsai_identity():
     G, B = _hand_eye_motions(np.deg2rad(0.05))
     R, t = cv2.calibrateHandEye(
@@ -508,6 +516,32 @@ def test_handeye_degenerate_motions():
     T[:, :3, 3] += np.arange(4)[:, None] * [10.0, 0.0, 5.0]
     with pytest.raises(DegenerateGeometryError, match="motions with a rotation"):
         handeye.check_motion_set(T)
+
+
+def test_handeye_parallel_within_noise():
+    rng = np.random.default_rng(6)
+    q = np.tile(scenes.PUMA560_Q_DOWN, (10, 1))
+    q[:, 5] += rng.uniform(-0.5, 0.5, 10)  # only the last joint turns
+    G_true = scenes.PUMA560.fk(q)
+    _, B = _hand_eye_views(G_true)
+    B[:, :3, 3] += rng.normal(0.0, 0.1, (10, 3))
+    B[:, :3, :3] = (
+        Rotation.from_rotvec(rng.normal(0.0, np.deg2rad(0.1), (10, 3))).as_matrix() @ B[:, :3, :3]
+    )
+    G = scenes.PUMA560.fk(scenes.joint_noise(q, np.deg2rad(0.03), rng))
+    handeye.check_motion_set(G)  # the fixed tolerance alone passes
+    with pytest.raises(DegenerateGeometryError, match="parallel within the measurement noise"):
+        handeye.calibrate_hand_eye(G, B, "PARK")
+
+
+def test_handeye_result_contradicts_data():
+    G = scenes.PUMA560.fk(np.array([[0.0] * 6, [0.0] * 6, [1.0] * 6, [1, 0, 0, 0, 0, 0]]))
+    _, B = _hand_eye_views(G)
+    with pytest.raises(RuntimeError, match="TSAI: the result contradicts the data.*#24871"):
+        handeye.calibrate_hand_eye(G, B, "TSAI")
+    est = handeye.calibrate_hand_eye(G, B, "PARK")
+    rot, trans = handeye.pose_error(est.cam2flange, scenes.CAM2FLANGE_DEFAULT)
+    assert rot < 1e-8 and trans < 1e-6
 
 
 def test_handeye_calibration_flagged():

@@ -4,7 +4,11 @@ Modules
 -------
 poses      calibration and measurement robot poses of the PUMA 560 (numerical IK)
 calibrate  intrinsics (OpenCV, with the RMS flag), the seven OpenCV hand-eye methods, the
-           degenerate-motion check and the detection of TSAI's silent identity result
+           degenerate-motion checks (exact and within the noise), the detection of TSAI's
+           silent identity result and the truth-free check of every result
+consistency the least-squares fit of ``G_i X B_i = Z`` and the noise-aware statistics
+refine     ``REPROJ(<method>)``: mount and board pose refined on the corners' reprojection
+           error, with its covariance
 chain      a seam measured with the estimated parameters, by the paper's formulas and OpenCV
 budget     the error budget (shares of the seam error per source)
 
@@ -25,6 +29,7 @@ from eyebench.handeye.calibrate import (
     calibrate_camera_views,
     calibrate_hand_eye,
     check_motion_set,
+    check_result,
     cv_from_paper_pose,
     paper_from_cv_pose,
     pose_error,
@@ -38,6 +43,7 @@ from eyebench.handeye.poses import (
     measurement_pose,
     rotation_spread,
 )
+from eyebench.handeye.refine import RefinedHandEye, refine_hand_eye, refined_label
 
 __all__ = [
     "BUDGETS",
@@ -47,6 +53,7 @@ __all__ = [
     "VARIANTS",
     "CalibrationPoses",
     "CameraCalibration",
+    "RefinedHandEye",
     "HandEyeEstimate",
     "board_pose",
     "budget_table",
@@ -54,12 +61,15 @@ __all__ = [
     "calibrate_hand_eye",
     "calibration_poses",
     "check_motion_set",
+    "check_result",
     "cv_from_paper_pose",
     "estimated_camera",
     "locate_seam",
     "measurement_pose",
     "paper_from_cv_pose",
     "pose_error",
+    "refine_hand_eye",
+    "refined_label",
     "rms_flagged",
     "rotation_spread",
 ]

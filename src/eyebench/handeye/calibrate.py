@@ -31,7 +31,23 @@ Failure modes, each raised (never returned as a plausible number):
   failed! Not enough informative motions" and returns ``R = I, t = 0`` without raising;
   any method returning exactly that is a ``RuntimeError`` (a real mount is never exactly the
   identity with zero offset);
-- OpenCV raising, or returning non-finite or non-rotation output: ``RuntimeError``.
+- OpenCV raising, or returning non-finite or non-rotation output: ``RuntimeError``;
+- rotation axes parallel *within the measurement noise* (:func:`check_motion_set` with the
+  board poses: their spread off the dominant axis is less than
+  :data:`~eyebench.handeye.consistency.NOISE_SPREAD_FACTOR` times what the noise the data show
+  would give parallel axes): ``DegenerateGeometryError``; a fixed tolerance on the measured
+  axes passes such sets, because noise spreads the measured axes of parallel motions;
+- a result that contradicts the data (:func:`check_result`): its residual of
+  ``G_i X B_i = Z`` puts it more than
+  :data:`~eyebench.handeye.consistency.MAX_MAHALANOBIS` standard deviations of the
+  least-squares fit away, and more than
+  :data:`~eyebench.handeye.consistency.CONSENSUS_FACTOR` times the distance of the closest of
+  the seven methods' results (:mod:`eyebench.handeye.consistency`, no truth needed):
+  ``RuntimeError`` naming the distances and, for TSAI, the motions it is known to mishandle
+  (a repeated pose, a rotation near 180 degrees: OpenCV issue #24871). This catches TSAI's
+  wrong translations from a repeated pose and from motions near 180 degrees, and single
+  methods far off on small rotations (DANIILIDIS, ANDREFF, LI), which OpenCV returns without
+  a sign.
 """
 
 from __future__ import annotations
@@ -47,6 +63,7 @@ from scipy.spatial.transform import Rotation
 from eyebench._checks import check_array, check_choice, check_scalar
 from eyebench._errors import DegenerateGeometryError
 from eyebench.baselines import CalibrationResult, calibrate_opencv
+from eyebench.handeye import consistency as cons
 from eyebench.paper import cv_from_paper_pose, paper_from_cv_pose
 from eyebench.scenes._validate import check_lengths
 
@@ -60,6 +77,7 @@ __all__ = [
     "calibrate_hand_eye",
     "check_motion_set",
     "check_poses",
+    "check_result",
     "cv_from_paper_pose",
     "paper_from_cv_pose",
     "pose_error",
@@ -296,7 +314,12 @@ def calibrate_camera_views(
     return CameraCalibration(res, T)
 
 
-def check_motion_set(flange2base, parallel_tol: float = PARALLEL_TOL) -> None:
+def check_motion_set(
+    flange2base,
+    parallel_tol: float = PARALLEL_TOL,
+    board2cam_cv=None,
+    noise_factor: float = cons.NOISE_SPREAD_FACTOR,
+) -> None:
     """Raise if a set of robot poses cannot determine the hand-eye transform.
 
     Parameters
@@ -304,22 +327,34 @@ def check_motion_set(flange2base, parallel_tol: float = PARALLEL_TOL) -> None:
     flange2base : array-like, shape (V, 4, 4), mm
         Reported robot poses.
     parallel_tol : float
-        Tolerance of the parallel-axis test (see :data:`PARALLEL_TOL`), in [0, 1).
+        Tolerance of the exact parallel-axis test (see :data:`PARALLEL_TOL`), in [0, 1).
+    board2cam_cv : array-like, shape (V, 4, 4), mm, or None
+        The board poses of the same views. Given, the axes must also spread beyond the
+        noise: their spread off the dominant axis at least ``noise_factor`` times what the
+        noise the data show would give parallel axes
+        (:func:`eyebench.handeye.consistency.axis_spread`).
+    noise_factor : float
+        >= 0; 0 switches the noise-aware test off.
 
     Raises
     ------
     DegenerateGeometryError
-        Fewer than 3 poses, fewer than 2 relative motions with a rotation, or the rotation
-        axes of all relative motions (in the flange frame) parallel.
+        Fewer than 3 poses, fewer than 2 relative motions with a rotation, the rotation axes
+        of all relative motions (in the flange frame) parallel, or parallel within the noise.
     ValueError
-        ``flange2base`` not a stack of rigid transforms (:func:`check_poses`), or a bad
-        ``parallel_tol``.
+        ``flange2base`` or ``board2cam_cv`` not a stack of rigid transforms
+        (:func:`check_poses`), mismatched counts, or a bad ``parallel_tol`` or
+        ``noise_factor``.
     """
     T = check_poses(flange2base, "flange2base")
     parallel_tol = check_scalar(parallel_tol, "parallel_tol")
     # s[1] <= s[0] always: a tolerance of 1 or more would refuse every motion set
     if not 0.0 <= parallel_tol < 1.0:
         raise ValueError(f"parallel_tol: expected a tolerance in [0, 1), got {parallel_tol}")
+    noise_factor = check_scalar(noise_factor, "noise_factor")
+    if not noise_factor >= 0.0:
+        raise ValueError(f"noise_factor: expected a factor >= 0, got {noise_factor}")
+    B = None if board2cam_cv is None else check_poses(board2cam_cv, "board2cam_cv", T.shape[0])
     if T.shape[0] < 3:
         raise DegenerateGeometryError(
             f"hand-eye calibration needs at least 3 poses (2 motions), got {T.shape[0]}"
@@ -342,6 +377,156 @@ def check_motion_set(flange2base, parallel_tol: float = PARALLEL_TOL) -> None:
             f"(axis spread {s[1] / s[0]:.2e} <= {parallel_tol:g}); the mount is then not "
             "determined (rotate the wrist about at least two different axes)"
         )
+    if B is not None and noise_factor > 0.0:
+        spread = cons.axis_spread(T, _view_fit(T, B))
+        if not spread.ratio >= noise_factor:
+            raise DegenerateGeometryError(
+                "hand-eye calibration: the rotation axes are parallel within the measurement "
+                f"noise (their spread off the dominant axis, {np.rad2deg(spread.spread):.3g} "
+                f"deg RMS, is {spread.ratio:.2g} times the {np.rad2deg(spread.noise):.3g} deg "
+                f"that noise alone gives parallel axes, below {noise_factor:g}); the mount is "
+                "not determined beyond the noise (rotate the wrist about at least two "
+                "different axes, by more)"
+            )
+
+
+#: The last least-squares fit of :func:`_view_fit` (the seven methods of a trial share it).
+_FIT_CACHE: dict = {}
+
+
+def _view_fit(G: np.ndarray, B: np.ndarray) -> cons.ViewFit:
+    """:func:`eyebench.handeye.consistency.fit_views` of (G, B), cached for the last pair."""
+    key = (G.shape, G.tobytes(), B.tobytes())
+    if key not in _FIT_CACHE:
+        _FIT_CACHE.clear()
+        _FIT_CACHE[key] = cons.fit_views(G, B)
+    return _FIT_CACHE[key]
+
+
+def _tsai_hazards(G: np.ndarray) -> str:
+    """The motions OpenCV's TSAI mishandles (issue #24871), as a clause, or ""."""
+    i, j = np.triu_indices(G.shape[0], k=1)
+    angle = Rotation.from_matrix(np.swapaxes(G[i, :3, :3], -1, -2) @ G[j, :3, :3]).magnitude()
+    parts = []
+    k = int(np.argmin(angle))
+    if angle[k] < TSAI_SMALL_ROTATION:
+        parts.append(
+            f"poses {i[k]} and {j[k]} differ by a rotation of {np.rad2deg(angle[k]):.3g} deg "
+            "(a repeated pose: OpenCV's TSAI drops small rotations)"
+        )
+    k = int(np.argmax(angle))
+    if angle[k] > np.pi - TSAI_NEAR_PI:
+        parts.append(
+            f"poses {i[k]} and {j[k]} differ by {np.rad2deg(angle[k]):.4g} deg (Tsai-Lenz is "
+            "singular at 180 deg)"
+        )
+    if not parts:
+        return ""
+    return "; " + " and ".join(parts) + " (OpenCV issue #24871)"
+
+
+#: Rotations between poses below this (rad) or within :data:`TSAI_NEAR_PI` of pi are named as
+#: the likely cause when a TSAI result fails :func:`check_result`.
+TSAI_SMALL_ROTATION = float(np.deg2rad(1.0))
+TSAI_NEAR_PI = float(np.deg2rad(10.0))
+
+
+def _check_limit(limit) -> float:
+    """``max_mahalanobis``: a real number > 0, inf allowed (no check)."""
+    if isinstance(limit, bool) or not isinstance(limit, numbers.Real | np.number):
+        raise ValueError(f"max_mahalanobis: expected a number > 0, got {limit!r}")
+    limit = float(limit)
+    if not limit > 0.0:
+        raise ValueError(f"max_mahalanobis: expected a number > 0 (inf: no check), got {limit}")
+    return limit
+
+
+def check_result(
+    flange2base,
+    board2cam_cv,
+    cam2flange_cv,
+    method: str,
+    max_mahalanobis: float = cons.MAX_MAHALANOBIS,
+    consensus_factor: float = cons.CONSENSUS_FACTOR,
+) -> cons.Consistency:
+    """Refuse a hand-eye result that contradicts the data it came from (no truth needed).
+
+    The result's residual of ``G_i X B_i = Z`` (with its best board pose) is compared with the
+    least-squares fit's (:func:`eyebench.handeye.consistency.consistency`), giving its distance
+    ``d`` in standard deviations of the fit. The result is refused when ``d`` exceeds both
+    ``max_mahalanobis`` and ``consensus_factor`` times the smallest distance among the results
+    of all of :data:`METHODS` on the same data (those OpenCV returns): far from what the data
+    allow, and far beyond the closest closed form on these data. The second limit keeps precise
+    data (where every closed form is many fit deviations from the optimum, PARK's 2 mm against
+    the fit's 1 mm) from refusing accurate methods.
+
+    Parameters
+    ----------
+    flange2base : array-like, shape (V, 4, 4), mm
+    board2cam_cv : array-like, shape (V, 4, 4), mm
+    cam2flange_cv : array-like, shape (4, 4), mm
+        The result, mount of the **OpenCV** camera frame.
+    method : str
+        Its name, for the message.
+    max_mahalanobis : float
+        > 0; inf accepts every result.
+    consensus_factor : float
+        >= 0; 0 uses ``max_mahalanobis`` alone.
+
+    Returns
+    -------
+    eyebench.handeye.consistency.Consistency
+        When the result passes.
+
+    Raises
+    ------
+    RuntimeError
+        ``"<method>: the result contradicts the data ..."`` with the distances, the residuals
+        and, for TSAI, the motions it mishandles.
+    """
+    G = check_poses(flange2base, "flange2base")
+    B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
+    X = _check_pose(cam2flange_cv, "cam2flange_cv")
+    max_mahalanobis = _check_limit(max_mahalanobis)
+    consensus_factor = check_scalar(consensus_factor, "consensus_factor")
+    if not consensus_factor >= 0.0:
+        raise ValueError(f"consensus_factor: expected a factor >= 0, got {consensus_factor}")
+    c = cons.consistency(G, B, X, _view_fit(G, B))
+    if c.mahalanobis <= max_mahalanobis:
+        return c
+    best = float(min(_method_distances(G, B).values(), default=0.0))
+    limit = max(max_mahalanobis, consensus_factor * best)
+    if c.mahalanobis <= limit:
+        return c
+    hint = _tsai_hazards(G) if method == "TSAI" else ""
+    raise RuntimeError(
+        f"{method}: the result contradicts the data: it is {c.mahalanobis:.3g} standard "
+        f"deviations of the least-squares fit from it, beyond {max_mahalanobis:g} and "
+        f"{consensus_factor:g} times the {best:.3g} of the closest method; residual "
+        f"{np.rad2deg(c.rms_rot):.3g} deg, {c.rms_trans:.3g} mm RMS per view against the "
+        f"fit's {np.rad2deg(c.fit_rms_rot):.3g} deg, {c.fit_rms_trans:.3g} mm" + hint
+    )
+
+
+#: The distances of every method's result on the last data (:func:`_method_distances`).
+_DISTANCE_CACHE: dict = {}
+
+
+def _method_distances(G: np.ndarray, B: np.ndarray) -> dict:
+    """Method -> distance from the fit of OpenCV's result, for the methods that return one."""
+    key = (G.shape, G.tobytes(), B.tobytes())
+    if key not in _DISTANCE_CACHE:
+        fit = _view_fit(G, B)
+        out = {}
+        for m in METHODS:
+            try:
+                X, _ = _opencv_mount(G, B, m)
+            except RuntimeError:
+                continue
+            out[m] = cons.consistency(G, B, X, fit).mahalanobis
+        _DISTANCE_CACHE.clear()
+        _DISTANCE_CACHE[key] = out
+    return _DISTANCE_CACHE[key]
 
 
 @dataclass(frozen=True, eq=False)
@@ -393,41 +578,8 @@ def _rigid(R, t, method: str, what: str) -> np.ndarray:
     return pt.transform_from(R, t)
 
 
-def calibrate_hand_eye(
-    flange2base, board2cam_cv, method: str, parallel_tol: float = PARALLEL_TOL
-) -> HandEyeEstimate:
-    """Estimate the hand-camera mount from robot poses and board poses.
-
-    Parameters
-    ----------
-    flange2base : array-like, shape (V, 4, 4), mm
-        Reported robot poses (forward kinematics of the measured joints), OpenCV's
-        ``gripper2base``.
-    board2cam_cv : array-like, shape (V, 4, 4), mm
-        Board pose in the OpenCV camera frame per view, OpenCV's ``target2cam``.
-    method : str
-        One of :data:`METHODS`.
-    parallel_tol : float
-        See :func:`check_motion_set`.
-
-    Returns
-    -------
-    HandEyeEstimate
-
-    Raises
-    ------
-    DegenerateGeometryError
-        Degenerate motion set (:func:`check_motion_set`).
-    ValueError
-        Poses that are not rigid transforms (:func:`check_poses`), mismatched counts, an
-        unknown ``method`` or a bad ``parallel_tol``.
-    RuntimeError
-        OpenCV raised, returned non-finite output, or returned its silent ``R = I, t = 0``.
-    """
-    check_choice(method, "method", METHODS)
-    G = check_poses(flange2base, "flange2base")
-    B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
-    check_motion_set(G, parallel_tol)
+def _opencv_mount(G: np.ndarray, B: np.ndarray, method: str):
+    """OpenCV's result of ``method``: ``(cam2flange_cv, board2base or None)``, or RuntimeError."""
     try:
         if method in HAND_EYE_METHODS:
             R, t = _silent_call(
@@ -438,8 +590,7 @@ def calibrate_hand_eye(
                 list(B[:, :3, 3:]),
                 method=HAND_EYE_METHODS[method],
             )
-            cam2flange_cv = _rigid(R, t, method, "cam2gripper")
-            return HandEyeEstimate(method, paper_from_cv_pose(cam2flange_cv))
+            return _rigid(R, t, method, "cam2gripper"), None
         base2flange = np.linalg.inv(G)
         R_bw, t_bw, R_gc, t_gc = _silent_call(
             cv2.calibrateRobotWorldHandEye,
@@ -453,7 +604,55 @@ def calibrate_hand_eye(
         raise RuntimeError(f"{method}: OpenCV raised: {str(exc).strip().splitlines()[-1]}") from exc
     base2board = _rigid(R_bw, t_bw, method, "base2world")
     flange2cam_cv = _rigid(R_gc, t_gc, method, "gripper2cam")
-    cam2flange_cv = pt.invert_transform(flange2cam_cv)
-    return HandEyeEstimate(
-        method, paper_from_cv_pose(cam2flange_cv), pt.invert_transform(base2board)
-    )
+    return pt.invert_transform(flange2cam_cv), pt.invert_transform(base2board)
+
+
+def calibrate_hand_eye(
+    flange2base,
+    board2cam_cv,
+    method: str,
+    parallel_tol: float = PARALLEL_TOL,
+    noise_factor: float = cons.NOISE_SPREAD_FACTOR,
+    max_mahalanobis: float = cons.MAX_MAHALANOBIS,
+    consensus_factor: float = cons.CONSENSUS_FACTOR,
+) -> HandEyeEstimate:
+    """Estimate the hand-camera mount from robot poses and board poses.
+
+    Parameters
+    ----------
+    flange2base : array-like, shape (V, 4, 4), mm
+        Reported robot poses (forward kinematics of the measured joints), OpenCV's
+        ``gripper2base``.
+    board2cam_cv : array-like, shape (V, 4, 4), mm
+        Board pose in the OpenCV camera frame per view, OpenCV's ``target2cam``.
+    method : str
+        One of :data:`METHODS`.
+    parallel_tol, noise_factor : float
+        See :func:`check_motion_set`.
+    max_mahalanobis, consensus_factor : float
+        See :func:`check_result` (``max_mahalanobis=inf``: no check).
+
+    Returns
+    -------
+    HandEyeEstimate
+
+    Raises
+    ------
+    DegenerateGeometryError
+        Degenerate motion set, also within the noise (:func:`check_motion_set`).
+    ValueError
+        Poses that are not rigid transforms (:func:`check_poses`), mismatched counts, an
+        unknown ``method`` or a bad tolerance.
+    RuntimeError
+        OpenCV raised, returned non-finite output or its silent ``R = I, t = 0``, or a result
+        that contradicts the data (:func:`check_result`).
+    """
+    check_choice(method, "method", METHODS)
+    G = check_poses(flange2base, "flange2base")
+    B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
+    max_mahalanobis = _check_limit(max_mahalanobis)
+    check_motion_set(G, parallel_tol, B, noise_factor)
+    cam2flange_cv, board2base = _opencv_mount(G, B, method)
+    if np.isfinite(max_mahalanobis):
+        check_result(G, B, cam2flange_cv, method, max_mahalanobis, consensus_factor)
+    return HandEyeEstimate(method, paper_from_cv_pose(cam2flange_cv), board2base)
