@@ -272,7 +272,7 @@ def test_bench_small_sizes_time_one_dlt_of_all_points():
     assert bench._dlt_items(3) == (1, 6)
     assert bench._dlt_items(300) == (3, 300)
     table = bench.bench_kernels(np.random.default_rng(5), sizes=[10], repeats=1, log=lambda _: None)
-    assert (table["points"] == 10).all() and (table["n"] == [10, 10, 1]).all()
+    assert (table["points"] == 10).all() and (table["n"] == [10, 10, 1, 10]).all()
     assert (table["max_abs_diff"] < 1e-6).all()
 
 
