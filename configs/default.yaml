@@ -102,7 +102,7 @@ triangulation:
 handeye:
   trials: 40
   chunks: 1
-  # methods: [TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, SHAH, LI, oracle]  # default: all
+  # methods: [TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, SHAH, LI, REPROJ(PARK), oracle]  # default: all
   board_rows: 8
   board_cols: 11
   square_mm: 8.0
@@ -122,6 +122,7 @@ handeye:
     jitter_mm: 30.0
     known_error_mm: 0.2
     psi_deg: 5.0
+    axis_cone_deg: 180.0
   sweeps:
     calib_sigma_px: [0.0, 0.1, 0.2, 0.5, 1.0]
     joint_sigma_deg: [0.0, 0.003, 0.01, 0.03, 0.1]
@@ -131,6 +132,7 @@ handeye:
     meas_sigma_px: [0.0, 0.5, 1.0]
     known_error_mm: [0.0, 0.2, 1.0]
     psi_deg: [0.0, 5.0, 20.0]
+    axis_cone_deg: [0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 45.0, 90.0, 180.0]
     budget: [0.0]
   headline:
     sweep: calib_sigma_px

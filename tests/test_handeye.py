@@ -154,7 +154,7 @@ def test_zero_noise_end_to_end_seam_error():
     check_frame(df)
     assert not df["failed"].any(), df.loc[df["failed"], "reason"].unique()
     he = df[df["metric"].isin(["he_rot_deg", "he_trans_mm"])]
-    assert set(he["method"]) == set(METHODS)
+    assert set(he["method"]) == {*METHODS, *he_study.REFINED}
     assert (df.loc[df["metric"] == "he_rot_deg", "value"] < np.rad2deg(1e-6)).all()
     assert (df.loc[df["metric"] == "he_trans_mm", "value"] < 1e-6).all()
     seam = df[df["metric"] == "seam_mm"]
@@ -280,7 +280,7 @@ def test_run_chunk_keeps_the_contract():
     assert (df["study"] == "handeye").all() and (df["chunk"] == 1).all()
     assert sorted(df["trial"].unique()) == [2, 3]
     seam = df[df["metric"] == "seam_mm"]
-    assert set(seam["method"]) == {*METHODS, "oracle"}
+    assert set(seam["method"]) == {*METHODS, *he_study.REFINED, "oracle"}
     assert set(seam["variant"]) == set(he_study.SEAM_VARIANTS)
     assert (df.loc[df["failed"], "reason"] != "").all()
     # the oracle (true calibration) is more accurate than any calibrated method on average

@@ -854,7 +854,7 @@ properties:
         type: array
         description: 'The hand-eye methods to run (labels as in the tables; oracle: the true intrinsics and mount). Omitted: all of them. The intrinsic calibration always runs. Dropping one changes no number of the others (their random draws do not depend on it)'
         minItems: 1
-        maxItems: 8
+        maxItems: 9
         uniqueItems: true
         items:
           type: string
@@ -866,6 +866,7 @@ properties:
           - "DANIILIDIS"
           - "SHAH"
           - "LI"
+          - "REPROJ(PARK)"
           - "oracle"
       trials:
         type: integer
@@ -1005,6 +1006,12 @@ properties:
             default: 5.0
             minimum: 0
             maximum: 45
+          axis_cone_deg:
+            type: number
+            description: Half-angle of the cone of calibration rotation axes around 45 degrees from the vertical (0 - parallel axes, degenerate; 180 - uniform on the sphere), degrees
+            default: 180.0
+            minimum: 0
+            maximum: 180
       sweeps:
         type: object
         description: 'Swept parameters: name -> list of values; "budget" (x unused, [0.0]) is the error budget at the nominal condition. A config file that lists the study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
@@ -1076,6 +1083,14 @@ properties:
             minItems: 1
             maxItems: 50
             uniqueItems: true
+          axis_cone_deg:
+            type: array
+            description: Axis diversity sweep (where each method stops being determined), degrees
+            default: [0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 45.0, 90.0, 180.0]
+            items: {type: number, minimum: 0, maximum: 180}
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
           budget:
             type: array
             description: The error budget (one point, x unused)
@@ -1097,7 +1112,7 @@ properties:
             description: Sweep of the headline condition (one of the configured sweeps)
             default: calib_sigma_px
             enum: [calib_sigma_px, meas_sigma_px, joint_sigma_deg, n_poses, rot_spread_deg, jitter_mm,
-              known_error_mm, psi_deg, budget]
+              known_error_mm, psi_deg, axis_cone_deg, budget]
           x:
             type: number
             description: Sweep value of the headline condition (must be one of the sweep's values,

@@ -93,7 +93,8 @@ def budget_table(tidy: pd.DataFrame, methods=None) -> pd.DataFrame:
         raise ValueError("budget_table: no rows of the budget sweep (metric budget_mm)")
     present = list(dict.fromkeys(rows["method"]))
     if methods is None:
-        methods = [m for m in (*METHODS, "oracle") if m in present]
+        refined = sorted(m for m in present if str(m).startswith("REPROJ("))
+        methods = [m for m in (*METHODS, *refined, "oracle") if m in present]
     wide = rows.pivot_table(
         index=["method", "trial"], columns="variant", values="value", aggfunc="first", dropna=False
     )

@@ -492,9 +492,14 @@ def check_result(
     if not consensus_factor >= 0.0:
         raise ValueError(f"consensus_factor: expected a factor >= 0, got {consensus_factor}")
     c = cons.consistency(G, B, X, _view_fit(G, B))
+    return _judge(c, G, B, method, max_mahalanobis, consensus_factor)
+
+
+def _judge(c, G, B, method: str, max_mahalanobis: float, consensus_factor: float):
+    """:func:`check_result`'s decision on a result's :class:`Consistency` ``c``."""
     if c.mahalanobis <= max_mahalanobis:
         return c
-    best = float(min(_method_distances(G, B).values(), default=0.0))
+    best = float(min((m.mahalanobis for m in _method_checks(G, B).values()), default=0.0))
     limit = max(max_mahalanobis, consensus_factor * best)
     if c.mahalanobis <= limit:
         return c
@@ -508,14 +513,14 @@ def check_result(
     )
 
 
-#: The distances of every method's result on the last data (:func:`_method_distances`).
-_DISTANCE_CACHE: dict = {}
+#: Every method's result and its consistency on the last data (:func:`_method_checks`).
+_CHECK_CACHE: dict = {}
 
 
-def _method_distances(G: np.ndarray, B: np.ndarray) -> dict:
-    """Method -> distance from the fit of OpenCV's result, for the methods that return one."""
+def _method_checks(G: np.ndarray, B: np.ndarray) -> dict:
+    """Method -> Consistency of OpenCV's result, for the methods that return one (cached)."""
     key = (G.shape, G.tobytes(), B.tobytes())
-    if key not in _DISTANCE_CACHE:
+    if key not in _CHECK_CACHE:
         fit = _view_fit(G, B)
         out = {}
         for m in METHODS:
@@ -523,10 +528,10 @@ def _method_distances(G: np.ndarray, B: np.ndarray) -> dict:
                 X, _ = _opencv_mount(G, B, m)
             except RuntimeError:
                 continue
-            out[m] = cons.consistency(G, B, X, fit).mahalanobis
-        _DISTANCE_CACHE.clear()
-        _DISTANCE_CACHE[key] = out
-    return _DISTANCE_CACHE[key]
+            out[m] = cons.consistency(G, B, X, fit)
+        _CHECK_CACHE.clear()
+        _CHECK_CACHE[key] = out
+    return _CHECK_CACHE[key]
 
 
 @dataclass(frozen=True, eq=False)
@@ -654,5 +659,8 @@ def calibrate_hand_eye(
     check_motion_set(G, parallel_tol, B, noise_factor)
     cam2flange_cv, board2base = _opencv_mount(G, B, method)
     if np.isfinite(max_mahalanobis):
-        check_result(G, B, cam2flange_cv, method, max_mahalanobis, consensus_factor)
+        consensus_factor = check_scalar(consensus_factor, "consensus_factor")
+        if not consensus_factor >= 0.0:
+            raise ValueError(f"consensus_factor: expected a factor >= 0, got {consensus_factor}")
+        _judge(_method_checks(G, B)[method], G, B, method, max_mahalanobis, consensus_factor)
     return HandEyeEstimate(method, paper_from_cv_pose(cam2flange_cv), board2base)

@@ -144,64 +144,18 @@ def _through(G: np.ndarray, X: np.ndarray, B: np.ndarray):
     return R, p
 
 
-@dataclass(frozen=True)
-class Weights:
-    """Per-view whitening of the residuals: camera axes and the noise along each.
-
-    Attributes
-    ----------
-    axes : ndarray, shape (V, 3, 3)
-        Camera orientation in base per view (columns: the camera's axes).
-    s_rot : ndarray, shape (3,), rad
-        Standard deviation of the rotation residual along the camera's x, y, z axes.
-    s_trans : ndarray, shape (3,), mm
-        The same for the translation residual.
-    """
-
-    axes: np.ndarray
-    s_rot: np.ndarray
-    s_trans: np.ndarray
-
-    @classmethod
-    def unit(cls, V: int) -> Weights:
-        return cls(np.broadcast_to(np.eye(3), (V, 3, 3)), np.ones(3), np.ones(3))
-
-    def information(self, s: np.ndarray) -> np.ndarray:
-        """Per-view information matrices ``C diag(1/s^2) C^T``, (V, 3, 3)."""
-        return (self.axes / s**2) @ np.swapaxes(self.axes, -1, -2)
-
-    def whiten(self, e: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """Residuals (V, 3) in base -> whitened, in each camera's axes."""
-        return (np.swapaxes(self.axes, -1, -2) @ e[..., None])[..., 0] / s
-
-
-def _best_board(R: np.ndarray, p: np.ndarray, w: Weights, steps: int = 3):
-    """The board pose minimising the whitened costs given the views' ``R_i``, ``p_i``."""
+def _rotation_mean(R: np.ndarray, steps: int = 3) -> np.ndarray:
+    """The rotation minimising ``sum |log(R_i M^T)|^2`` (Gauss-Newton from the chordal mean)."""
     U, _, Vt = np.linalg.svd(R.sum(axis=0))
-    RZ = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
-    info_R = w.information(w.s_rot)
-    H = info_R.sum(axis=0)
-    for _ in range(steps):  # Gauss-Newton on the left perturbation of R_Z
-        e = Rotation.from_matrix(R @ RZ.T).as_rotvec()
-        step = np.linalg.solve(H, (info_R @ e[..., None]).sum(axis=0)[:, 0])
-        RZ = Rotation.from_rotvec(step).as_matrix() @ RZ
-    info_t = w.information(w.s_trans)
-    tZ = np.linalg.solve(info_t.sum(axis=0), (info_t @ p[..., None]).sum(axis=0)[:, 0])
-    return RZ, tZ
+    M = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+    for _ in range(steps):
+        step = Rotation.from_matrix(R @ M.T).as_rotvec().mean(axis=0)
+        M = Rotation.from_rotvec(step).as_matrix() @ M
+    return M
 
 
-def _costs(G, B, X, w: Weights):
-    R, p = _through(G, X, B)
-    RZ, tZ = _best_board(R, p, w)
-    e_R = w.whiten(Rotation.from_matrix(R @ RZ.T).as_rotvec(), w.s_rot)
-    e_t = w.whiten(p - tZ, w.s_trans)
-    Z = np.eye(4)
-    Z[:3, :3], Z[:3, 3] = RZ, tZ
-    return e_R, e_t, Z
-
-
-def view_costs(G: np.ndarray, B: np.ndarray, X: np.ndarray, fit: ViewFit | None = None):
-    """The whitened costs of a mount with its best board pose.
+def view_costs(G: np.ndarray, B: np.ndarray, X: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """The costs ``C_R`` (rad^2), ``C_t`` (mm^2) of a mount with its best board pose.
 
     Parameters
     ----------
@@ -211,20 +165,22 @@ def view_costs(G: np.ndarray, B: np.ndarray, X: np.ndarray, fit: ViewFit | None 
         ``board2cam`` in the camera frame of X.
     X : ndarray, shape (4, 4)
         ``cam2flange``.
-    fit : ViewFit or None
-        Whose weights to use; None: unit weights in the base frame (costs in rad^2, mm^2).
 
     Returns
     -------
     cost_rot, cost_trans : float
-        ``C_R``, ``C_t``.
     board2base : ndarray, shape (4, 4)
-        The board pose ``Z`` that minimises them given X.
+        The board pose ``Z`` that minimises them given X (rotation mean, mean translation).
     """
     G, B = np.asarray(G, float), np.asarray(B, float)
-    w = Weights.unit(G.shape[0]) if fit is None else fit.weights
-    e_R, e_t, Z = _costs(G, B, X, w)
-    return float(np.sum(e_R**2)), float(np.sum(e_t**2)), Z
+    R, p = _through(G, X, B)
+    RZ = _rotation_mean(R)
+    tZ = p.mean(axis=0)
+    cost_rot = float(np.sum(Rotation.from_matrix(R @ RZ.T).as_rotvec() ** 2))
+    cost_trans = float(np.sum((p - tZ) ** 2))
+    Z = np.eye(4)
+    Z[:3, :3], Z[:3, 3] = RZ, tZ
+    return cost_rot, cost_trans, Z
 
 
 @dataclass(frozen=True)
@@ -237,10 +193,8 @@ class ViewFit:
         The fitted mount (in the camera frame of the board poses).
     Z : ndarray, shape (4, 4)
         The fitted board pose in base.
-    weights : Weights
-        The whitening of the residuals: ``s_rot`` and ``s_trans`` on every axis.
     cost_rot, cost_trans : float
-        Whitened ``C_R``, ``C_t`` at the fit (about ``3V - 6`` each).
+        ``C_R`` (rad^2) and ``C_t`` (mm^2) at the fit.
     s_rot : float, rad
         Per-component standard deviation of the rotation residual (floored).
     s_trans : float, mm
@@ -250,35 +204,11 @@ class ViewFit:
 
     X: np.ndarray
     Z: np.ndarray
-    weights: Weights
     cost_rot: float
     cost_trans: float
     s_rot: float
     s_trans: float
     n_views: int
-
-
-def _solve(G, B, RX0, RZ0, w: Weights):
-    """Rotations by least squares, then translations by linear least squares (whitened)."""
-    RG, RB = G[:, :3, :3], B[:, :3, :3]
-    V = G.shape[0]
-
-    def residuals(x):
-        RX = Rotation.from_rotvec(x[:3]).as_matrix() @ RX0
-        RZ = Rotation.from_rotvec(x[3:]).as_matrix() @ RZ0
-        e = Rotation.from_matrix(RG @ RX @ RB @ RZ.T).as_rotvec()
-        return w.whiten(e, w.s_rot).ravel()
-
-    sol = least_squares(residuals, np.zeros(6), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
-    RX = Rotation.from_matrix(Rotation.from_rotvec(sol.x[:3]).as_matrix() @ RX0).as_matrix()
-    # translation: R_Gi t_X - t_Z = -(R_Gi R_X t_Bi + t_Gi), linear in (t_X, t_Z), whitened
-    M = np.concatenate([RG, np.broadcast_to(-np.eye(3), (V, 3, 3))], axis=2)
-    rhs = -(RG @ (B[:, :3, 3] @ RX.T)[..., None])[..., 0] - G[:, :3, 3]
-    Wt = np.swapaxes(w.axes, -1, -2) / w.s_trans[:, None]
-    sol_t = np.linalg.lstsq((Wt @ M).reshape(-1, 6), (Wt @ rhs[..., None]).reshape(-1), None)
-    X = np.eye(4)
-    X[:3, :3], X[:3, 3] = RX, sol_t[0][:3]
-    return X
 
 
 def fit_views(G: np.ndarray, B: np.ndarray) -> ViewFit:
@@ -304,19 +234,28 @@ def fit_views(G: np.ndarray, B: np.ndarray) -> ViewFit:
     """
     G, B = np.asarray(G, float), np.asarray(B, float)
     V = G.shape[0]
-    scale = float(max(np.abs(G[:, :3, 3]).max(), np.abs(B[:, :3, 3]).max(), 1.0))
-    RX = _rotation_start(*relative_motions(G, B))
-    unit = Weights.unit(V)
-    U, _, Vt = np.linalg.svd((G[:, :3, :3] @ RX @ B[:, :3, :3]).sum(axis=0))
-    RZ = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
-    X = _solve(G, B, RX, RZ, unit)
-    e_R, e_t, _ = _costs(G, B, X, unit)
+    RG, RB = G[:, :3, :3], B[:, :3, :3]
+    RX0 = _rotation_start(*relative_motions(G, B))
+    RZ0 = _rotation_mean(RG @ RX0 @ RB)
+
+    def residuals(x):
+        RX = Rotation.from_rotvec(x[:3]).as_matrix() @ RX0
+        RZ = Rotation.from_rotvec(x[3:]).as_matrix() @ RZ0
+        return Rotation.from_matrix(RG @ RX @ RB @ RZ.T).as_rotvec().ravel()
+
+    sol = least_squares(residuals, np.zeros(6), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    RX = Rotation.from_matrix(Rotation.from_rotvec(sol.x[:3]).as_matrix() @ RX0).as_matrix()
+    # translation: R_Gi t_X - t_Z = -(R_Gi R_X t_Bi + t_Gi), linear in (t_X, t_Z)
+    M = np.concatenate([RG, np.broadcast_to(-np.eye(3), (V, 3, 3))], axis=2).reshape(-1, 6)
+    rhs = -(RG @ (B[:, :3, 3] @ RX.T)[..., None])[..., 0] - G[:, :3, 3]
+    X = np.eye(4)
+    X[:3, :3], X[:3, 3] = RX, np.linalg.lstsq(M, rhs.reshape(-1), rcond=None)[0][:3]
+    cost_rot, cost_trans, Z = view_costs(G, B, X)
     dof = max(3 * V - 6, 1)
-    s_rot = max(float(np.sqrt(np.sum(e_R**2) / dof)), ROT_FLOOR)
-    s_trans = max(float(np.sqrt(np.sum(e_t**2) / dof)), TRANS_FLOOR * scale)
-    w = Weights(unit.axes, np.full(3, s_rot), np.full(3, s_trans))
-    e_R, e_t, Z = _costs(G, B, X, w)
-    return ViewFit(X, Z, w, float(np.sum(e_R**2)), float(np.sum(e_t**2)), s_rot, s_trans, V)
+    scale = float(max(np.abs(G[:, :3, 3]).max(), np.abs(B[:, :3, 3]).max(), 1.0))
+    s_rot = max(float(np.sqrt(cost_rot / dof)), ROT_FLOOR)
+    s_trans = max(float(np.sqrt(cost_trans / dof)), TRANS_FLOOR * scale)
+    return ViewFit(X, Z, cost_rot, cost_trans, s_rot, s_trans, V)
 
 
 @dataclass(frozen=True)
@@ -388,19 +327,16 @@ def consistency(G: np.ndarray, B: np.ndarray, X: np.ndarray, fit: ViewFit) -> Co
     -------
     Consistency
     """
-    G, B = np.asarray(G, float), np.asarray(B, float)
-    c_rot, c_trans, _ = view_costs(G, B, X, fit)
-    # whitened costs: their excess over the fit is the squared distance in fit deviations. The
-    # fit minimises the rotation cost, then the translation cost given its rotation: a mount
-    # may beat it on translation by what it loses on rotation, hence the clips at 0
-    d2 = max(c_rot - fit.cost_rot, 0.0) + max(c_trans - fit.cost_trans, 0.0)
+    c_rot, c_trans, _ = view_costs(G, B, X)
+    # the fit minimises the rotation cost, then the translation cost given its rotation: a
+    # mount may beat it on translation by what it loses on rotation, hence the clips at 0
+    d2 = max(c_rot - fit.cost_rot, 0.0) / fit.s_rot**2
+    d2 += max(c_trans - fit.cost_trans, 0.0) / fit.s_trans**2
     V = fit.n_views
-    raw_rot, raw_trans, _ = view_costs(G, B, X)
-    fit_rot, fit_trans, _ = view_costs(G, B, fit.X)
     return Consistency(
         float(np.sqrt(d2)),
-        float(np.sqrt(raw_rot / V)),
-        float(np.sqrt(raw_trans / V)),
-        float(np.sqrt(fit_rot / V)),
-        float(np.sqrt(fit_trans / V)),
+        float(np.sqrt(c_rot / V)),
+        float(np.sqrt(c_trans / V)),
+        float(np.sqrt(fit.cost_rot / V)),
+        float(np.sqrt(fit.cost_trans / V)),
     )

@@ -93,9 +93,31 @@ def board_pose(center, yaw: float = 0.0, rows: int = 6, cols: int = 8, square: f
     return pt.transform_from(R, center - R @ mid)
 
 
-def _random_rotation(rng: np.random.Generator, spread: float) -> np.ndarray:
-    axis = rng.standard_normal(3)
-    axis /= np.linalg.norm(axis)
+#: Centre of the axis cone of :func:`calibration_poses` (base frame): 45 degrees from the
+#: vertical towards base +x. Not vertical: turns about the vertical through the board centre
+#: only roll the fronto-parallel view, from which the intrinsics cannot be calibrated.
+CONE_AXIS = np.array([1.0, 0.0, 1.0]) / np.sqrt(2.0)
+CONE_AXIS.setflags(write=False)
+
+
+def _random_rotation(
+    rng: np.random.Generator, spread: float, cone: float | None = None
+) -> np.ndarray:
+    """A rotation by uniform(0, spread) about an axis uniform on the sphere, or, with ``cone``
+    (rad), uniform on the cap of half-angle ``cone`` around :data:`CONE_AXIS` (either sign)."""
+    if cone is None:
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+    else:
+        # uniform on the cap: cos of the polar angle uniform in [cos(cone), 1]
+        cos_t = rng.uniform(np.cos(cone), 1.0)
+        phi = rng.uniform(0.0, 2.0 * np.pi)
+        u = np.cross(CONE_AXIS, [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(CONE_AXIS, u)
+        sin_t = np.sqrt(max(1.0 - cos_t**2, 0.0))
+        axis = cos_t * CONE_AXIS + sin_t * (np.cos(phi) * u + np.sin(phi) * v)
+        axis *= rng.choice([-1.0, 1.0])
     return Rotation.from_rotvec(axis * rng.uniform(0.0, spread)).as_matrix()
 
 
@@ -113,6 +135,7 @@ def calibration_poses(
     intr: scenes.Intrinsics = scenes.HAND_INTRINSICS,
     margin: float = 10.0,
     max_tries: int = 50,
+    axis_cone: float | None = None,
 ) -> CalibrationPoses:
     """Draw ``n_poses`` robot poses from which the hand camera sees the whole board.
 
@@ -137,6 +160,10 @@ def calibration_poses(
     margin : float, px
     max_tries : int
         Draws allowed per pose.
+    axis_cone : float, rad, or None
+        None: the rotation axes are uniform on the sphere. Else they are drawn within this
+        half-angle of :data:`CONE_AXIS` (0: all poses turn about parallel axes, the degenerate
+        motion set of hand-eye calibration), in [0, pi].
 
     Returns
     -------
@@ -157,6 +184,10 @@ def calibration_poses(
     jitter = check_scalar(jitter, "jitter")
     if jitter < 0:
         raise ValueError(f"jitter: expected a shift >= 0 mm, got {jitter}")
+    if axis_cone is not None:
+        axis_cone = check_scalar(axis_cone, "axis_cone")
+        if not 0.0 <= axis_cone <= np.pi:
+            raise ValueError(f"axis_cone: expected a half-angle in [0, pi] rad, got {axis_cone}")
     board2base = check_matrix(board2base, "board2base", (4, 4))
     corners = check_points(corners, "corners", min_rows=1)
     corners_base = pt.transform(board2base, np.column_stack([corners, np.ones(len(corners))]))[
@@ -169,7 +200,7 @@ def calibration_poses(
     qs, flanges, cams, uvs = [], [], [], []
     for i in range(n_poses):
         for _ in range(max_tries):
-            turn = pt.transform_from(_random_rotation(rng, spread), np.zeros(3))
+            turn = pt.transform_from(_random_rotation(rng, spread, axis_cone), np.zeros(3))
             shift = pt.transform_from(np.eye(3), rng.uniform(-jitter, jitter, 3))
             cam2base = shift @ to_center @ turn @ from_center @ ref
             # visibility first: it rejects most draws and costs no IK

@@ -128,6 +128,7 @@ SWEEP_LABEL = {
     "unit_scale": ("world units per mm (1: mm, 0.001: m)", "1/mm"),
     "convergence_deg": ("convergence angle of the optical axes", "deg"),
     "distance_mm": ("working distance", "mm"),
+    "axis_cone_deg": ("half-angle of the cone of rotation axes", "deg"),
 }
 
 METRIC_LABEL = {
@@ -450,6 +451,7 @@ HANDEYE_SWEEP_LABEL = {
     "jitter_mm": "shift of the calibration poses (mm)",
     "known_error_mm": "error of the known seam height (mm)",
     "psi_deg": "range of the measurement camera's psi (deg)",
+    "axis_cone_deg": "half-angle of the cone of rotation axes (deg)",
 }
 #: Panels of a hand-eye figure: (metric, variant, axis label).
 HANDEYE_PANELS = (

@@ -526,7 +526,8 @@ def handeye_method_summary(summary: pd.DataFrame) -> pd.DataFrame:
         ``seam_mm`` the median seam error of the corrected formula with every noise on (in the
         budget sweep its all-noise configuration).
     """
-    d = summary[summary["method"].isin(METHODS)]
+    # the closed forms and their refinements (REPROJ(<method>), eyebench.handeye.refine)
+    d = summary[summary["method"].isin(METHODS) | summary["method"].str.startswith("REPROJ(")]
     keys = ["sweep", "x", "method"]
 
     def pick(metric: str, variant: str = "") -> pd.DataFrame:
@@ -719,7 +720,49 @@ def handeye_lines(
     lines += _budget_lines(budget)
     if not nom.empty:
         lines += _which_method_lines(nom, s)
+    lines += _axis_cone_lines(s)
     return lines
+
+
+def _axis_cone_lines(s: pd.DataFrame) -> list[str]:
+    """Axis-diversity sweep: from which cone half-angle each method is never refused, and the
+    methods refused as parallel within the noise at the narrowest cone (issue 13)."""
+    cone = s[s["sweep"] == "axis_cone_deg"]
+    if cone.empty:
+        return []
+    since = {}
+    for m, g in cone.groupby("method"):
+        g = g.sort_values("x")
+        bad = g["x"][g["failure_rate"] > 0]
+        later = g["x"] > bad.max() if len(bad) else g["x"] >= g["x"].min()
+        since[m] = g["x"][later].min() if later.any() else np.nan
+    narrow = cone[cone["x"] == cone["x"].min()].set_index("method")
+    parallel = narrow["top_reason"].str.contains("parallel within the measurement noise")
+    text = (
+        f"Axis diversity: with every calibration rotation about axes within "
+        f"{cone['x'].min():g} deg of one direction, "
+        + (
+            _join(sorted(narrow.index[parallel]))
+            + " are refused as not determined beyond the noise (axes parallel within the "
+            "measurement noise)"
+            if parallel.any()
+            else "no method is refused as parallel within the noise"
+        )
+        + "; no trial fails from a cone of "
+        + _join(f"{x:g} deg on for {m}" for m, x in sorted(since.items()) if np.isfinite(x))
+    )
+    never = sorted(m for m, x in since.items() if not np.isfinite(x))
+    text += f"; {', '.join(never)} fail at every cone." if never else "."
+    return [text]
+
+
+def _cause(reason: str, method: str) -> str:
+    """The gist of a failure reason: without the exception class, the method, the numbers."""
+    text = str(reason).split(": ", 1)[-1]  # drop "RuntimeError: "
+    text = text.removeprefix(f"{method}: ")
+    for stop in (":", ";", " ("):
+        text = text.split(stop, 1)[0]
+    return text.strip()
 
 
 def _jitter_lines(s: pd.DataFrame) -> list[str]:
@@ -739,10 +782,23 @@ def _jitter_lines(s: pd.DataFrame) -> list[str]:
         + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
     )
     typical = float(np.nanmin(jitter["he_trans_mm"]))
-    broken = sorted(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical])
+    # refused in most trials (the consistency check of issue 13): broken down, and said so
+    rate = jitter["failure_rate"] if "failure_rate" in jitter else pd.Series(0.0, jitter.index)
+    refused = sorted(jitter.index[rate > 0.5])
+    if refused:
+        text += (
+            " (refused in more than half of the trials: "
+            + _join(
+                f"{m} {100 * rate[m]:.0f} %: " + _cause(jitter.loc[m, "top_reason"], m)
+                for m in refused
+            )
+            + ")"
+        )
+    broken = sorted(set(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical]) | set(refused))
     if not broken:
         return [text + ": no method breaks down."]
-    text += f": {', '.join(broken)} break down (more than ten times the best method's error)"
+    why = "refused, or more than ten times" if refused else "more than ten times"
+    text += f": {', '.join(broken)} break down ({why} the best method's error)"
     far = sweep[sweep["x"] == sweep["x"].max()].set_index("method")
     if sweep["x"].max() > 0.0:
         typical_far = float(np.nanmin(far["he_trans_mm"]))

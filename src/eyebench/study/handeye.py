@@ -14,7 +14,13 @@ One trial (:func:`run_trial`):
    lengths are more than ``max_f_deviation`` from the datasheet values, is flagged and the
    trial fails for every method.
 3. The mount from each of OpenCV's hand-eye methods (:data:`eyebench.handeye.METHODS`), fed
-   with the forward kinematics of the reported joints and the board poses of step 2.
+   with the forward kinematics of the reported joints and the board poses of step 2, each
+   checked against the data (:func:`eyebench.handeye.check_result`, and the motion set within
+   the noise, :func:`eyebench.handeye.check_motion_set`); and ``REPROJ(PARK)``
+   (:data:`REFINED`): PARK's mount and board pose refined on the corners' reprojection error
+   (:func:`eyebench.handeye.refine_hand_eye`, intrinsics held). Sweep ``axis_cone_deg``
+   draws the calibration rotations about axes within that half-angle of
+   :data:`eyebench.handeye.poses.CONE_AXIS` (180: uniform on the sphere, the other sweeps).
 4. ``n_meas_poses`` measurement poses (:func:`eyebench.handeye.poses.measurement_pose`, the
    camera 350-500 mm above a planar seam of ``n_points`` points, tilted 10-30 degrees, paper
    angle psi uniform in +-``psi_deg``). The seam pixels carry noise ``meas_sigma_px``, the joints
@@ -34,7 +40,8 @@ Tidy rows (the study contract of :mod:`eyebench.study`), per trial:
   ``calibration//rot_spread_deg``: RMS rotation between the calibration poses, degrees;
 - ``<method>//he_rot_deg``, ``he_trans_mm``: error of the estimated mount (rotation angle,
   degrees; translation, mm);
-- ``SHAH|LI//board_rot_deg``, ``board_trans_mm``: error of the board pose they also estimate;
+- ``SHAH|LI|REPROJ(PARK)//board_rot_deg``, ``board_trans_mm``: error of the board pose they
+  also estimate;
 - ``<method>/<variant>/seam_mm``: RMS over all seam points of all measurement poses of the 3D
   error, mm;
 - sweep ``budget`` only (x = 0, the nominal condition): ``<method>/<source>/budget_mm``, the
@@ -68,6 +75,7 @@ from eyebench.handeye.calibrate import (
 )
 from eyebench.handeye.chain import estimated_camera, locate_seam_with
 from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
+from eyebench.handeye.refine import refine_hand_eye, refined_label
 from eyebench.study import _common
 from eyebench.study._common import (
     Rows,
@@ -109,9 +117,11 @@ BUDGET = {
     ),
 }
 ORACLE = "oracle"
-#: What ``methods`` in the config may select: OpenCV's hand-eye methods and the oracle (the
-#: true intrinsics and mount, which bounds what a calibration can give).
-METHOD_LABELS = (*METHODS, ORACLE)
+#: Refined methods: label -> the closed-form method they start from.
+REFINED = {refined_label("PARK"): "PARK"}
+#: What ``methods`` in the config may select: OpenCV's hand-eye methods, the refined ones and
+#: the oracle (the true intrinsics and mount, which bounds what a calibration can give).
+METHOD_LABELS = (*METHODS, *REFINED, ORACLE)
 METRICS = (
     "calib_rms_px",
     "rot_spread_deg",
@@ -139,6 +149,7 @@ class Condition:
     jitter_mm: float
     known_error_mm: float
     psi: float  # rad
+    axis_cone: float | None = None  # rad; None: rotation axes uniform on the sphere
 
 
 def condition(section: Mapping, sweep: str, x: float) -> Condition:
@@ -169,6 +180,12 @@ def condition(section: Mapping, sweep: str, x: float) -> Condition:
         jitter_mm=float(nominal["jitter_mm"]),
         known_error_mm=float(nominal["known_error_mm"]),
         psi=deg(nominal["psi_deg"]),
+        # 180 degrees (the default) is the sphere: the draws of the other sweeps, unchanged
+        axis_cone=(
+            None
+            if float(nominal.get("axis_cone_deg", 180.0)) >= 180.0
+            else deg(nominal["axis_cone_deg"])
+        ),
     )
 
 
@@ -294,6 +311,7 @@ def run_trial(
         corners=corners,
         distance=float(section["view_distance_mm"]),
         jitter=cond.jitter_mm,
+        axis_cone=cond.axis_cone,
     )
     uv = scenes.add_pixel_noise(poses.uv, cond.calib_sigma_px, rng)
     G = scenes.PUMA560.fk(scenes.joint_noise(poses.q, cond.joint_sigma, rng))
@@ -312,11 +330,31 @@ def run_trial(
     except (RuntimeError, DegenerateGeometryError) as exc:
         return Trial(None, failure_reason(exc), rotation_spread(G), {}, meas)
     estimates = {}
-    for method in methods:
+    starts = {REFINED[m] for m in methods if m in REFINED}
+    for method in (m for m in METHODS if m in methods or m in starts):
         try:
             estimates[method] = calibrate_hand_eye(G, calib.board2cam_cv, method)
         except (RuntimeError, DegenerateGeometryError) as exc:
             estimates[method] = failure_reason(exc)
+    for label in (m for m in methods if m in REFINED):
+        start = estimates[REFINED[label]]
+        if isinstance(start, str):
+            estimates[label] = f"{label}: its start failed: {start}"
+            continue
+        try:
+            estimates[label] = refine_hand_eye(
+                G,
+                corners,
+                uv,
+                calib.K,
+                calib.dist,
+                start,
+                calib.board2cam_cv,
+                distortion=str(section["distortion"]),
+            )
+        except (RuntimeError, DegenerateGeometryError) as exc:
+            estimates[label] = failure_reason(exc)
+    estimates = {m: estimates[m] for m in methods}
     return Trial(calib, "", rotation_spread(G), estimates, meas)
 
 
@@ -349,7 +387,7 @@ def run_rows(
     board_true = _board2base(config)
     run = selected_methods(config, METHOD_LABELS)
     methods = tuple(m for m in METHOD_LABELS if m in run)
-    solvers = tuple(m for m in METHODS if m in run)
+    solvers = tuple(m for m in METHOD_LABELS if m in run and m != ORACLE)
     names = BUDGET if budget else {v: None for v in SEAM_VARIANTS}
     n_seam = int(config["n_meas_poses"]) * int(config["n_points"])
     nan = np.full(n_trials, np.nan)
@@ -357,7 +395,7 @@ def run_rows(
     he = {(m, k): nan.copy() for m in solvers for k in ("he_rot_deg", "he_trans_mm")}
     board = {
         (m, k): nan.copy()
-        for m in ("SHAH", "LI")
+        for m in ("SHAH", "LI", *REFINED)
         if m in run
         for k in ("board_rot_deg", "board_trans_mm")
     }
