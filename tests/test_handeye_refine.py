@@ -135,6 +135,32 @@ def test_robust_loss_resists_outlier_corners():
     assert d_robust[0] < 0.5 * d_plain[0] and d_robust[1] < 0.5 * d_plain[1]
 
 
+def test_views_with_subsets_of_the_corners_give_the_same_refinement():
+    # real detections see a subset of the corners per view: drop a different quarter in each
+    G, uv, cal = views(np.random.default_rng(6))
+    est = handeye.calibrate_hand_eye(G, cal.board2cam_cv, "PARK")
+    rng = np.random.default_rng(7)
+    keep = [np.sort(rng.choice(len(CORNERS), 66, replace=False)) for _ in range(len(G))]
+    full = refine_hand_eye(G, CORNERS, uv, cal.K, cal.dist, est, cal.board2cam_cv)
+    part = refine_hand_eye(
+        G,
+        [CORNERS[k] for k in keep],
+        [uv[i, k] for i, k in enumerate(keep)],
+        cal.K,
+        cal.dist,
+        est,
+        cal.board2cam_cv,
+    )
+    # three quarters of the same corners: the same mount to within 3 of its standard deviations
+    rot, trans = handeye.pose_error(part.cam2flange, full.cam2flange)
+    s_rot, s_trans = full.std_mount
+    assert rot < 3 * s_rot and trans < 3 * s_trans
+    with pytest.raises(ValueError, match=r"uv_views\[0\]"):
+        refine_hand_eye(
+            G, [CORNERS] * len(G), [uv[0, :5]] * len(G), cal.K, cal.dist, est, cal.board2cam_cv
+        )
+
+
 def test_bad_input_is_named():
     G, uv, cal = views(np.random.default_rng(5), n_poses=4, px=0.0)
     est = handeye.calibrate_hand_eye(G, cal.board2cam_cv, "PARK")

@@ -67,6 +67,25 @@ def refined_label(start: str) -> str:
     return f"REPROJ({start})"
 
 
+def _project(K, dist, board2cam, points, view):
+    """OpenCV's projection of board points (N, 3), each seen in view ``view[n]``: (N, 2) px."""
+    R, t = board2cam[view, :3, :3], board2cam[view, :3, 3]
+    x = (R @ points[..., None])[..., 0] + t
+    return _distort(K, dist, x)
+
+
+def _distort(K, dist, x):
+    a, b = x[..., 0] / x[..., 2], x[..., 1] / x[..., 2]
+    k1, k2, p1, p2, k3 = dist
+    r2 = a * a + b * b
+    radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+    xd = a * radial + 2.0 * p1 * a * b + p2 * (r2 + 2.0 * a * a)
+    yd = b * radial + p1 * (r2 + 2.0 * b * b) + 2.0 * p2 * a * b
+    u = K[0, 0] * xd + K[0, 2]  # OpenCV's model has no skew: K[0, 1] is ignored, as there
+    v = K[1, 1] * yd + K[1, 2]
+    return np.stack([u, v], axis=-1)
+
+
 def project_views(K: np.ndarray, dist: np.ndarray, board2cam: np.ndarray, corners: np.ndarray):
     """OpenCV's projection of the corners in every view, vectorised.
 
@@ -86,15 +105,7 @@ def project_views(K: np.ndarray, dist: np.ndarray, board2cam: np.ndarray, corner
     ndarray, shape (V, M, 2), px
     """
     x = corners @ np.swapaxes(board2cam[:, :3, :3], -1, -2) + board2cam[:, None, :3, 3]
-    a, b = x[..., 0] / x[..., 2], x[..., 1] / x[..., 2]
-    k1, k2, p1, p2, k3 = dist
-    r2 = a * a + b * b
-    radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
-    xd = a * radial + 2.0 * p1 * a * b + p2 * (r2 + 2.0 * a * a)
-    yd = b * radial + p1 * (r2 + 2.0 * b * b) + 2.0 * p2 * a * b
-    u = K[0, 0] * xd + K[0, 2]  # OpenCV's model has no skew: K[0, 1] is ignored, as there
-    v = K[1, 1] * yd + K[1, 2]
-    return np.stack([u, v], axis=-1)
+    return _distort(K, dist, x)
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,9 +175,9 @@ def _perturbed(T0: np.ndarray, w: np.ndarray, dt: np.ndarray) -> np.ndarray:
 class _Problem:
     """The residual function of the refinement around a centre (X0, Z0, K0, dist0)."""
 
-    def __init__(self, G, corners, uv, X0, Z0, K0, dist0, free_dist, intrinsics):
+    def __init__(self, G, views, X0, Z0, K0, dist0, free_dist, intrinsics):
         self.G_inv = np.linalg.inv(G)
-        self.corners, self.uv = corners, uv
+        self.points, self.uv, self.view = views
         self.X0, self.Z0, self.K0, self.dist0 = X0, Z0, K0, dist0
         self.free_dist, self.intrinsics = list(free_dist), intrinsics
         self.n_params = 12 + (4 + len(self.free_dist) if intrinsics else 0)
@@ -186,19 +197,39 @@ class _Problem:
     def residuals(self, p):
         X, Z, K, dist = self.unpack(p)
         board2cam = np.linalg.inv(X) @ self.G_inv @ Z
-        return (project_views(K, dist, board2cam, self.corners) - self.uv).ravel()
+        return (_project(K, dist, board2cam, self.points, self.view) - self.uv).ravel()
 
     def jacobian(self, p):
         """Central differences; steps of 1e-6 rad, 1e-4 mm, 1e-4 px, 1e-7 (distortion)."""
         steps = np.r_[np.full(3, 1e-6), np.full(3, 1e-4), np.full(3, 1e-6), np.full(3, 1e-4)]
         if self.intrinsics:
             steps = np.r_[steps, np.full(4, 1e-4), np.full(len(self.free_dist), 1e-7)]
-        J = np.empty((self.uv.size, self.n_params))
+        J = np.empty((self.uv.size, self.n_params))  # (2N, p)
         for k, h in enumerate(steps):
             e = np.zeros(self.n_params)
             e[k] = h
             J[:, k] = (self.residuals(p + e) - self.residuals(p - e)) / (2.0 * h)
         return J
+
+
+def _views(corners, uv_views, V: int):
+    """Board points (N, 3), pixels (N, 2) and view indices (N,) of all views, checked."""
+    per_view = isinstance(corners, list | tuple) and len(corners) > 0 and np.ndim(corners[0]) == 2
+    if not per_view:
+        c = check_array(corners, "corners", (-1, 3))
+        uv = check_array(uv_views, "uv_views", (V, c.shape[0], 2))
+        return np.tile(c, (V, 1)), uv.reshape(-1, 2), np.repeat(np.arange(V), c.shape[0])
+    if len(corners) != V or len(uv_views) != V:
+        raise ValueError(
+            f"corners and uv_views: expected {V} views each, got {len(corners)} and {len(uv_views)}"
+        )
+    pts, uvs, idx = [], [], []
+    for v, (c, u) in enumerate(zip(corners, uv_views, strict=True)):
+        c = check_array(c, f"corners[{v}]", (-1, 3))
+        uvs.append(check_array(u, f"uv_views[{v}]", (c.shape[0], 2)))
+        pts.append(c)
+        idx.append(np.full(c.shape[0], v))
+    return np.concatenate(pts), np.concatenate(uvs), np.concatenate(idx)
 
 
 def refine_hand_eye(
@@ -221,9 +252,10 @@ def refine_hand_eye(
     ----------
     flange2base : array-like, shape (V, 4, 4), mm
         Reported robot poses.
-    corners : array-like, shape (M, 3), mm
-        Board corners in the board frame.
-    uv_views : array-like, shape (V, M, 2), px
+    corners : array-like, shape (M, 3), mm, or a sequence of V arrays (M_v, 3)
+        Board corners in the board frame: the same in every view, or per view (views that see
+        a subset, as detected on real images).
+    uv_views : array-like, shape (V, M, 2), px, or a sequence of V arrays (M_v, 2)
         Their observed pixels per view.
     K : array-like, shape (3, 3), px
         Camera matrix of the intrinsic calibration.
@@ -257,8 +289,7 @@ def refine_hand_eye(
     """
     G = check_poses(flange2base, "flange2base")
     V = G.shape[0]
-    corners = check_array(corners, "corners", (-1, 3))
-    uv = check_array(uv_views, "uv_views", (V, corners.shape[0], 2))
+    views = _views(corners, uv_views, V)
     K = check_array(K, "K", (3, 3))
     dist = check_array(np.ravel(dist), "dist", (5,))
     check_choice(distortion, "distortion", tuple(FREE_DIST))
@@ -278,7 +309,7 @@ def refine_hand_eye(
         raise ValueError(
             f"start: {start.method} has no board pose; pass board2cam_cv to estimate it"
         )
-    prob = _Problem(G, corners, uv, X0, Z0, K, dist, FREE_DIST[distortion], intrinsics)
+    prob = _Problem(G, views, X0, Z0, K, dist, FREE_DIST[distortion], intrinsics)
     r0 = prob.residuals(np.zeros(prob.n_params))
     method = "lm" if loss == "linear" else "trf"
     try:
@@ -302,7 +333,7 @@ def refine_hand_eye(
         )
     X, Z, K1, dist1 = prob.unpack(sol.x)
     # re-centre on the solution so that the covariance is that of perturbations of it
-    centred = _Problem(G, corners, uv, X, Z, K1, dist1, FREE_DIST[distortion], intrinsics)
+    centred = _Problem(G, views, X, Z, K1, dist1, FREE_DIST[distortion], intrinsics)
     p0 = np.zeros(prob.n_params)
     r = centred.residuals(p0)
     J = centred.jacobian(p0)
@@ -322,7 +353,7 @@ def refine_hand_eye(
     if intrinsics:
         terms = ("k1", "k2", "p1", "p2", "k3")
         names += ("fx", "fy", "cx", "cy", *(terms[i] for i in FREE_DIST[distortion]))
-    n_pts = V * corners.shape[0]
+    n_pts = views[0].shape[0]
     return RefinedHandEye(
         method=refined_label(start.method),
         start=start.method,
