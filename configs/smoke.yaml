@@ -60,4 +60,5 @@ handeye:
     meas_sigma_px: [0.0, 0.5, 1.0]
     known_error_mm: [0.0, 0.2, 1.0]
     psi_deg: [0.0, 5.0, 20.0]
+    axis_cone_deg: [0.0, 180.0]
     budget: [0.0]

@@ -13,7 +13,7 @@ import eyebench
 import eyebench.baselines as bl
 from eyebench import paper, scenes
 from eyebench.baselines import mrcal_triangulation as mt
-from eyebench.study.triangulation import rig
+from eyebench.scenes.setups import converging_rig as rig
 
 OURS = [bl.triangulate_mid2, bl.triangulate_wmid2, bl.triangulate_lindstrom]
 MRCAL = [mt.triangulate_mrcal_mid2, mt.triangulate_mrcal_wmid2, mt.triangulate_mrcal_lindstrom]

@@ -84,7 +84,7 @@ def findings_lines(tidy, summary, nominal):
 
 def test_method_summary_counts_failures_and_takes_medians(tidy, summary):
     s = handeye_method_summary(summary)
-    assert set(s["method"]) == set(METHODS)
+    assert set(s["method"]) == {*METHODS, *he_study.REFINED}
     assert (s["n"] == SECTION["trials"]).all()
     tsai = s[(s["sweep"] == "rot_spread_deg") & (s["method"] == "TSAI")].set_index("x")
     # 5 degrees of rotation spread: TSAI's identity in every trial, detected

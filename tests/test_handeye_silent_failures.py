@@ -169,7 +169,7 @@ def test_the_checks_accept_the_nominal_study_trials_of_the_accurate_methods():
 
     import yaml
 
-    from eyebench.handeye.study import condition, run_trial
+    from eyebench.study.handeye import condition, run_trial
 
     root = Path(__file__).resolve().parents[1]
     section = yaml.safe_load((root / "configs" / "default.yaml").read_text())["handeye"]

@@ -49,7 +49,10 @@ def test_runner_writes_the_chunk_with_provenance(tmp_path):
     study = "triangulation"
     run_job_to_file(study, "sigma_px", 0.5, 0, 4, 123, CONFIG[study], CONFIG, str(out))
     df = read_tidy(out)
-    assert set(df["method"]) == {"paper", "opencv", "midpoint", "optimal", "crlb"}
+    assert set(df["method"]) == set(triangulation.METHOD_LABELS)
+    assert {"paper", "opencv", "midpoint", "optimal", "mid2", "lindstrom", "crlb"} <= set(
+        df["method"]
+    )
     # the hash of what determines the chunk: base_seed and the study's section
     assert read_provenance(out)["config_sha256"] == config_hash(config_scope(CONFIG, study))
 

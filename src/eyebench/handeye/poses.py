@@ -9,7 +9,7 @@ bounds the rotation of each pose from the reference, so the rotations *between* 
 most ``2 spread``. Without the shift (``jitter = 0``) every view has the board centre on its
 optical axis at the same distance: a point fixed in both the camera and the board frame,
 for which OpenCV's ANDREFF and LI return a wrong translation even from exact data (a
-finding of this study, see :mod:`eyebench.handeye.study`). A rotation about the vertical
+finding of this study, see :mod:`eyebench.study.handeye`). A rotation about the vertical
 through the centre is a roll of the camera about its optical axis; about a horizontal axis it
 tilts the view. The robot joints come from :func:`eyebench.scenes.place_hand_camera` (IK,
 seeded at :data:`eyebench.scenes.PUMA560_Q_DOWN`);

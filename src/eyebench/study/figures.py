@@ -108,6 +108,12 @@ METHOD_STYLE: dict[str, dict] = {
     "DANIILIDIS": {"color": "#9467bd", "marker": "D", "linestyle": "-", "label": "DANIILIDIS"},
     "SHAH": {"color": "#8c564b", "marker": "P", "linestyle": "--", "label": "SHAH (robot-world)"},
     "LI": {"color": "#e377c2", "marker": "X", "linestyle": "--", "label": "LI (robot-world)"},
+    "REPROJ(PARK)": {
+        "color": "#000000",
+        "marker": "h",
+        "linestyle": "-",
+        "label": "REPROJ(PARK) (reprojection refinement)",
+    },
     "oracle": {
         "color": "#7f7f7f",
         "marker": "*",
