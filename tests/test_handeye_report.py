@@ -204,7 +204,7 @@ def test_report_files(tidy, summary, tmp_path, saved_figures):
         "n_poses.png",
         "rot_spread_deg.png",
     ]
-    labels = {f"{style(m, '')['label']}": m for m in [*METHODS, "oracle"]}
+    labels = {f"{style(m, '')['label']}": m for m in [*METHODS, *he_study.REFINED, "oracle"]}
     for file in sorted((tmp_path / "figs").iterdir()):
         # lines and markers; a sweep of one point draws one marker per method, and where all
         # methods agree (e.g. no failure) the markers overlap: one marker is ~80 pixels

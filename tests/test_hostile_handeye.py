@@ -224,8 +224,8 @@ def test_check_motion_set_hostile(G, tol):
 
 
 # Failures found by this test (issue 12 closing notes): OpenCV's TSAI returns a wrong mount on
-# noise-free data without raising. Issue 13 fixes them; until then each is an expected failure
-# (strict: Hypothesis reports an error once the example passes, and the xfail goes).
+# noise-free data without raising. Since issue 13 calibrate_hand_eye refuses both (the result
+# contradicts the data, eyebench.handeye.check_result); PARK recovers the mount from them.
 TSAI_REPEATED_POSE = scenes.PUMA560.fk(
     np.array([[0.0] * 6, [0.0] * 6, [1.0] * 6, [1.0] + [0.0] * 5])
 )
@@ -235,15 +235,8 @@ TSAI_NEAR_PI = scenes.PUMA560.fk(
 
 
 @settings(SETTINGS, max_examples=60)
-@example(G=TSAI_REPEATED_POSE, B=None, method="TSAI", tol=1e-3).xfail(
-    raises=AssertionError,
-    reason="issue 13: TSAI with a repeated pose: rotation right, translation 80 mm off, no error",
-)
-@example(G=TSAI_NEAR_PI, B=None, method="TSAI", tol=1e-3).xfail(
-    raises=AssertionError,
-    reason="issue 13: TSAI with motions near 180 deg (Tsai-Lenz's singularity): 1.6 deg and "
-    "24 mm off, no error",
-)
+@example(G=TSAI_REPEATED_POSE, B=None, method="TSAI", tol=1e-3)  # refused (issue 13)
+@example(G=TSAI_NEAR_PI, B=None, method="TSAI", tol=1e-3)  # refused (issue 13)
 @example(G=TSAI_REPEATED_POSE, B=None, method="PARK", tol=1e-3)  # the same motions suffice
 @example(G=TSAI_NEAR_PI, B=None, method="PARK", tol=1e-3)
 @given(
