@@ -275,7 +275,8 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
 
     # the numbers right after a method's name (up to the next , ; : or parenthesis) are
     # medians of that method's rows in that unit (or its budget's); the others any row's
-    methods = "|".join(sorted(set(summary["method"]), key=len, reverse=True))
+    # escaped: labels such as REPROJ(PARK) hold regular-expression characters
+    methods = "|".join(re.escape(m) for m in sorted(set(summary["method"]), key=len, reverse=True))
     for method, chunk in re.findall(rf"\b({methods}) ([^,;:()]*)", body):
         wrong = stray(_numbers_with_units(chunk), handeye_numbers(method, ["median"]))
         assert not wrong, f"hand-eye findings: {method} {chunk!r}: not {method}'s: {wrong}"

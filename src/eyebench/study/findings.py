@@ -445,8 +445,8 @@ def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
         out.append(
             "mrcal's own implementations ("
             + ", ".join(f"mrcal/{m}" for m in pairs)
-            + f") give RMSEs within {fmt(100.0 * np.nanmax(rel))} % of ours at every noisy sweep "
-            "point."
+            + ") give the same RMSEs as ours to a relative difference of at most "
+            f"{fmt(np.nanmax(rel))} at every noisy sweep point."
         )
     return out
 
