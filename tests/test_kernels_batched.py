@@ -256,7 +256,7 @@ def test_bench_kernels_table():
         np.random.default_rng(2), sizes=[200], repeats=1, log=lambda _: None
     )
     assert list(table.columns) == bench.KERNEL_COLUMNS
-    assert set(table["kernel"]) == {"triangulate", "backproject", "dlt_calibrate"}
+    assert set(table["kernel"]) == {"triangulate", "backproject", "dlt_calibrate", "lindstrom"}
     np.testing.assert_allclose(table["ratio"], table["eyebench_s"] / table["peer_s"])
     assert (table["max_abs_diff"] < 1e-6).all()
     dlt = table[table["kernel"] == "dlt_calibrate"]
@@ -272,7 +272,7 @@ def test_bench_small_sizes_time_one_dlt_of_all_points():
     assert bench._dlt_items(3) == (1, 6)
     assert bench._dlt_items(300) == (3, 300)
     table = bench.bench_kernels(np.random.default_rng(5), sizes=[10], repeats=1, log=lambda _: None)
-    assert (table["points"] == 10).all() and (table["n"] == [10, 10, 1]).all()
+    assert (table["points"] == 10).all() and (table["n"] == [10, 10, 1, 10]).all()
     assert (table["max_abs_diff"] < 1e-6).all()
 
 

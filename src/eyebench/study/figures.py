@@ -63,6 +63,36 @@ METHOD_STYLE: dict[str, dict] = {
         "linestyle": "-",
         "label": "optimal (Hartley-Sturm)",
     },
+    "mid2": {"color": "#bcbd22", "marker": "<", "linestyle": "-", "label": "mid2 (Lee & Civera)"},
+    "wmid2": {"color": "#9edae5", "marker": ">", "linestyle": "-", "label": "wmid2 (Lee & Civera)"},
+    "lindstrom": {
+        "color": "#393b79",
+        "marker": "d",
+        "linestyle": "-",
+        "label": "Lindstrom (niter2)",
+    },
+    # mrcal's implementations of the same methods: dotted over ours, hollow markers
+    "mrcal/mid2": {
+        "color": "#bcbd22",
+        "marker": "<",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal mid2",
+    },
+    "mrcal/wmid2": {
+        "color": "#9edae5",
+        "marker": ">",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal wmid2",
+    },
+    "mrcal/lindstrom": {
+        "color": "#393b79",
+        "marker": "d",
+        "linestyle": ":",
+        "markerfacecolor": "none",
+        "label": "mrcal Lindstrom",
+    },
     "true": {
         "color": "#7f7f7f",
         "marker": "h",
@@ -78,6 +108,12 @@ METHOD_STYLE: dict[str, dict] = {
     "DANIILIDIS": {"color": "#9467bd", "marker": "D", "linestyle": "-", "label": "DANIILIDIS"},
     "SHAH": {"color": "#8c564b", "marker": "P", "linestyle": "--", "label": "SHAH (robot-world)"},
     "LI": {"color": "#e377c2", "marker": "X", "linestyle": "--", "label": "LI (robot-world)"},
+    "REPROJ(PARK)": {
+        "color": "#000000",
+        "marker": "h",
+        "linestyle": "-",
+        "label": "REPROJ(PARK) (reprojection refinement)",
+    },
     "oracle": {
         "color": "#7f7f7f",
         "marker": "*",
@@ -98,6 +134,7 @@ SWEEP_LABEL = {
     "unit_scale": ("world units per mm (1: mm, 0.001: m)", "1/mm"),
     "convergence_deg": ("convergence angle of the optical axes", "deg"),
     "distance_mm": ("working distance", "mm"),
+    "axis_cone_deg": ("half-angle of the cone of rotation axes", "deg"),
 }
 
 METRIC_LABEL = {
@@ -420,6 +457,7 @@ HANDEYE_SWEEP_LABEL = {
     "jitter_mm": "shift of the calibration poses (mm)",
     "known_error_mm": "error of the known seam height (mm)",
     "psi_deg": "range of the measurement camera's psi (deg)",
+    "axis_cone_deg": "half-angle of the cone of rotation axes (deg)",
 }
 #: Panels of a hand-eye figure: (metric, variant, axis label).
 HANDEYE_PANELS = (

@@ -413,6 +413,41 @@ def triangulation_findings(inp: FindingsInput) -> list[str]:
             f"{_ratio(t.rmse(sweep, a, 'paper'), opt)} times the optimal method's RMSE and "
             f"cv2.triangulatePoints {_ratio(t.rmse(sweep, a, 'opencv'), opt)} times."
         )
+    return out + _field_triangulation_findings(t, sw, x)
+
+
+def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
+    """Lee & Civera's and Lindstrom's methods against the optimal one, and mrcal's against ours."""
+    s = t.s
+
+    def present(method: str, variant: str = "") -> bool:
+        return bool(((s["method"] == method) & (s["variant"] == variant)).any())
+
+    ours = [m for m in ("mid2", "wmid2", "lindstrom") if present(m)]
+    if not ours or not present("optimal"):
+        return []
+    parts = ", ".join(f"{m} {t.ci(sw, x, m)} mm" for m in ours)
+    out = [
+        f"The field's closed forms at the nominal point: {parts}, against the optimal "
+        f"method's {fmt(t.rmse(sw, x, 'optimal'))} mm (Lee & Civera 2019; Lindstrom 2010)."
+    ]
+    pairs = [m for m in ours if present(f"mrcal/{m}")]
+    if pairs:
+        key = ["sweep", "x", "metric"]
+        rel = []
+        for m in pairs:
+            a = s[(s["method"] == m) & (s["variant"] == "")].set_index(key)["rmse"]
+            b = s[(s["method"] == f"mrcal/{m}") & (s["variant"] == "")].set_index(key)["rmse"]
+            a, b = a.align(b, join="inner")
+            noisy = a > 1e-9  # zero-noise points are exact up to rounding for both
+            r = (np.abs(a - b) / a)[noisy].to_numpy()
+            rel.append(float(np.nanmax(r)) if r.size else np.nan)
+        out.append(
+            "mrcal's own implementations ("
+            + ", ".join(f"mrcal/{m}" for m in pairs)
+            + ") give the same RMSEs as ours to a relative difference of at most "
+            f"{fmt(np.nanmax(rel))} at every noisy sweep point."
+        )
     return out
 
 
@@ -491,7 +526,8 @@ def handeye_method_summary(summary: pd.DataFrame) -> pd.DataFrame:
         ``seam_mm`` the median seam error of the corrected formula with every noise on (in the
         budget sweep its all-noise configuration).
     """
-    d = summary[summary["method"].isin(METHODS)]
+    # the closed forms and their refinements (REPROJ(<method>), eyebench.handeye.refine)
+    d = summary[summary["method"].isin(METHODS) | summary["method"].str.startswith("REPROJ(")]
     keys = ["sweep", "x", "method"]
 
     def pick(metric: str, variant: str = "") -> pd.DataFrame:
@@ -684,7 +720,49 @@ def handeye_lines(
     lines += _budget_lines(budget)
     if not nom.empty:
         lines += _which_method_lines(nom, s)
+    lines += _axis_cone_lines(s)
     return lines
+
+
+def _axis_cone_lines(s: pd.DataFrame) -> list[str]:
+    """Axis-diversity sweep: from which cone half-angle each method is never refused, and the
+    methods refused as parallel within the noise at the narrowest cone (issue 13)."""
+    cone = s[s["sweep"] == "axis_cone_deg"]
+    if cone.empty:
+        return []
+    since = {}
+    for m, g in cone.groupby("method"):
+        g = g.sort_values("x")
+        bad = g["x"][g["failure_rate"] > 0]
+        later = g["x"] > bad.max() if len(bad) else g["x"] >= g["x"].min()
+        since[m] = g["x"][later].min() if later.any() else np.nan
+    narrow = cone[cone["x"] == cone["x"].min()].set_index("method")
+    parallel = narrow["top_reason"].str.contains("parallel within the measurement noise")
+    text = (
+        f"Axis diversity: with every calibration rotation about axes within "
+        f"{cone['x'].min():g} deg of one direction, "
+        + (
+            _join(sorted(narrow.index[parallel]))
+            + " are refused as not determined beyond the noise (axes parallel within the "
+            "measurement noise)"
+            if parallel.any()
+            else "no method is refused as parallel within the noise"
+        )
+        + "; no trial fails from a cone of "
+        + _join(f"{x:g} deg on for {m}" for m, x in sorted(since.items()) if np.isfinite(x))
+    )
+    never = sorted(m for m, x in since.items() if not np.isfinite(x))
+    text += f"; {', '.join(never)} fail at every cone." if never else "."
+    return [text]
+
+
+def _cause(reason: str, method: str) -> str:
+    """The gist of a failure reason: without the exception class, the method, the numbers."""
+    text = str(reason).split(": ", 1)[-1]  # drop "RuntimeError: "
+    text = text.removeprefix(f"{method}: ")
+    for stop in (":", ";", " ("):
+        text = text.split(stop, 1)[0]
+    return text.strip()
 
 
 def _jitter_lines(s: pd.DataFrame) -> list[str]:
@@ -704,10 +782,23 @@ def _jitter_lines(s: pd.DataFrame) -> list[str]:
         + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
     )
     typical = float(np.nanmin(jitter["he_trans_mm"]))
-    broken = sorted(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical])
+    # refused in most trials (the consistency check of issue 13): broken down, and said so
+    rate = jitter["failure_rate"] if "failure_rate" in jitter else pd.Series(0.0, jitter.index)
+    refused = sorted(jitter.index[rate > 0.5])
+    if refused:
+        text += (
+            " (refused in more than half of the trials: "
+            + _join(
+                f"{m} {100 * rate[m]:.0f} %: " + _cause(jitter.loc[m, "top_reason"], m)
+                for m in refused
+            )
+            + ")"
+        )
+    broken = sorted(set(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical]) | set(refused))
     if not broken:
         return [text + ": no method breaks down."]
-    text += f": {', '.join(broken)} break down (more than ten times the best method's error)"
+    why = "refused, or more than ten times" if refused else "more than ten times"
+    text += f": {', '.join(broken)} break down ({why} the best method's error)"
     far = sweep[sweep["x"] == sweep["x"].max()].set_index("method")
     if sweep["x"].max() > 0.0:
         typical_far = float(np.nanmin(far["he_trans_mm"]))
