@@ -25,7 +25,7 @@ import pytransform3d.transformations as pt
 from eyebench import scenes
 from eyebench._workspace import copy_workflow, snakemake_executable
 from eyebench.baselines import calibrate_opencv
-from eyebench.handeye import METHODS, board_pose, calibration_poses
+from eyebench.handeye import board_pose, calibration_poses
 from eyebench.real.eye_in_hand import (
     CALIBRATION,
     MAIN_METRIC,
@@ -35,6 +35,7 @@ from eyebench.real.eye_in_hand import (
     leave_one_view_out,
     measurement_frame,
 )
+from eyebench.real.eye_in_hand import HANDEYE_LABELS as METHODS
 from eyebench.real.eye_in_hand_data import load_eye_in_hand, write_eye_in_hand
 from eyebench.study.real_eye_in_hand import (
     SUMMARY_COLUMNS,

@@ -96,6 +96,7 @@ from eyebench._errors import DegenerateGeometryError
 from eyebench.baselines.backprojection import undistort_to_normalised
 from eyebench.handeye.calibrate import METHODS, calibrate_hand_eye, cv_from_paper_pose
 from eyebench.handeye.chain import estimated_camera
+from eyebench.handeye.refine import refine_hand_eye, refined_label
 from eyebench.real.eye_in_hand_data import EyeInHandData
 
 __all__ = [
@@ -114,6 +115,12 @@ __all__ = [
 STUDY = "real_eye_in_hand"
 #: Distortion model of the intrinsic calibration.
 DISTORTION = "k1k2p1p2k3"
+#: The reprojection-error refinement of the hand-eye mount and board pose (issue 13), started
+#: from PARK: ``REPROJ(PARK)``.
+REFINE_START = "PARK"
+REFINED = refined_label(REFINE_START)
+#: Every hand-eye label of the tables: the seven closed-form methods, then the refinement.
+HANDEYE_LABELS = (*METHODS, REFINED)
 #: ``method`` of the rows that belong to the intrinsic calibration.
 CALIBRATION = "calibration"
 MAIN_METRIC = "loo_err_mm"
@@ -291,15 +298,14 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
     uv_und = xy @ K[:2, :2].T + K[:2, 2]
     G = data.flange2base
     f = data.image_distance_mm
-    for m in methods:
-        try:
-            he = calibrate_hand_eye(G[train], board2cam, m)
-        except (RuntimeError, DegenerateGeometryError) as exc:
-            out.fail_method(m, _reason(exc))
-            continue
-        cam2flange_cv = cv_from_paper_pose(he.cam2flange)
-        board2base = mean_pose(G[train] @ cam2flange_cv @ board2cam)
-        mm, deg = _scatter(G[train] @ cam2flange_cv @ board2cam, board2base)
+
+    def measure(m: str, cam2flange, board2base=None) -> None:
+        """Every metric of view i through the chain of one hand-eye result (paper mount)."""
+        cam2flange_cv = cv_from_paper_pose(cam2flange)
+        chains = G[train] @ cam2flange_cv @ board2cam
+        if board2base is None:
+            board2base = mean_pose(chains)
+        mm, deg = _scatter(chains, board2base)
         out.add(m, "", "board_scatter_mm", mm)
         out.add(m, "", "board_scatter_deg", deg)
         # view i through the chain: robot pose, mount and mean board pose, no image fit
@@ -311,10 +317,10 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
         )
         meas2base = board2base @ meas2board
         flange2meas = pt.invert_transform(meas2base) @ G[i]
-        psi = np.rad2deg(estimated_camera(K, he.cam2flange, flange2meas, f).psi)
+        psi = np.rad2deg(estimated_camera(K, cam2flange, flange2meas, f).psi)
         out.add(m, "", "psi_deg", psi)
         out.add(m, "", "abs_psi_deg", abs(psi))
-        out.add(m, "", "psi_base_deg", np.rad2deg(estimated_camera(K, he.cam2flange, G[i], f).psi))
+        out.add(m, "", "psi_base_deg", np.rad2deg(estimated_camera(K, cam2flange, G[i], f).psi))
         truth_board = obj_i
         truth_base = pt.transform(board2base, pt.vectors_to_points(obj_i))[:, :3]
         k_base = int(np.argmax(np.abs(board2base[:3, 2])))
@@ -330,7 +336,7 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
             try:
                 if frame == "board":
                     p = _locate(
-                        variant, K, dist, he.cam2flange, flange2meas, uv_i, uv_und, "y", 0.0, f
+                        variant, K, dist, cam2flange, flange2meas, uv_i, uv_und, "y", 0.0, f
                     )
                     err = pt.transform(meas2board, pt.vectors_to_points(p))[:, :3] - truth_board
                 else:
@@ -338,7 +344,7 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
                         variant,
                         K,
                         dist,
-                        he.cam2flange,
+                        cam2flange,
                         G[i],
                         uv_i,
                         uv_und,
@@ -351,12 +357,38 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
                 out.add(m, variant, MAIN_METRIC, reason=_reason(exc))
                 continue
             out.add(m, variant, MAIN_METRIC, np.sqrt(np.mean(np.sum(err**2, axis=1))))
+
+    closed_form = {}
+    for m in methods:
+        if m == REFINED:
+            continue
+        try:
+            closed_form[m] = he = calibrate_hand_eye(G[train], board2cam, m)
+        except (RuntimeError, DegenerateGeometryError) as exc:
+            out.fail_method(m, _reason(exc))
+            continue
+        measure(m, he.cam2flange)
+    if REFINED in methods:
+        # the mount and board pose refined on the training views' corner reprojection error
+        # (eyebench.handeye.refine), started from PARK, with the calibration's intrinsics
+        start = closed_form.get(REFINE_START)
+        if start is None:
+            out.fail_method(REFINED, f"no {REFINE_START} result to start from")
+        else:
+            try:
+                ref = refine_hand_eye(
+                    G[train], objs, imgs, K, dist, start, board2cam, distortion=DISTORTION
+                )
+            except (RuntimeError, DegenerateGeometryError, ValueError) as exc:
+                out.fail_method(REFINED, _reason(exc))
+            else:
+                measure(REFINED, ref.cam2flange, ref.board2base)
     return out.rows
 
 
 def leave_one_view_out(
     data: EyeInHandData,
-    methods: Sequence[str] = METHODS,
+    methods: Sequence[str] = HANDEYE_LABELS,
     views: Sequence[int] | None = None,
 ) -> pd.DataFrame:
     """Run the leave-one-view-out protocol (module docstring) on one data set.
@@ -366,7 +398,8 @@ def leave_one_view_out(
     data : EyeInHandData
         From :func:`eyebench.real.eye_in_hand_data.load_eye_in_hand`.
     methods : sequence of str
-        Hand-eye methods, a subset of :data:`eyebench.handeye.METHODS`.
+        Hand-eye methods, a subset of :data:`HANDEYE_LABELS` (the seven closed-form methods and
+        ``REPROJ(PARK)``, which needs PARK in the list too).
     views : sequence of int or None
         Held-out views to run (folds); None: all.
 
@@ -378,9 +411,11 @@ def leave_one_view_out(
     if not isinstance(data, EyeInHandData):
         raise ValueError(f"data: expected an EyeInHandData, got {type(data).__name__}")
     methods = list(methods)
-    unknown = [m for m in methods if m not in METHODS]
+    unknown = [m for m in methods if m not in HANDEYE_LABELS]
     if unknown or not methods:
-        raise ValueError(f"methods: expected a non-empty subset of {list(METHODS)}, got {methods}")
+        raise ValueError(
+            f"methods: expected a non-empty subset of {list(HANDEYE_LABELS)}, got {methods}"
+        )
     views = list(range(data.n_views)) if views is None else [int(v) for v in views]
     bad = [v for v in views if not 0 <= v < data.n_views]
     if bad:

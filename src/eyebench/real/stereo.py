@@ -33,7 +33,8 @@ the ``variant`` of the table):
 Triangulators (:data:`STEREO_TRIANGULATORS`, the ``method`` of the table; any callable
 ``(P1, P2, uv1, uv2, errors="mask") -> (points, ok)`` can be added with one line): the paper's
 eq. (3-2) :func:`eyebench.paper.triangulate`, ``cv2.triangulatePoints``, the midpoint and
-Hartley-Sturm's optimal method (:mod:`eyebench.baselines`).
+Hartley-Sturm's optimal method, Lee & Civera's mid2 and wmid2, Lindstrom's niter2
+(:mod:`eyebench.baselines`) and mrcal's own three routines.
 
 Metrics per held-out pair, in the board's unit (there is no other ground truth): ``grid_fit``,
 each corner's distance from the known grid after the best rigid motion (its RMS over the corners
@@ -54,6 +55,7 @@ import numpy as np
 import pandas as pd
 
 from eyebench import baselines, paper, scenes
+from eyebench.baselines import mrcal_triangulation
 from eyebench.real._fixed import (
     LEVEL,
     N_BOOT,
@@ -454,6 +456,13 @@ STEREO_TRIANGULATORS: dict[str, Callable] = {
     "opencv": baselines.triangulate_opencv,
     "midpoint": baselines.triangulate_midpoint,
     "optimal": baselines.triangulate_optimal,
+    # the field's best (issue 13): Lee & Civera 2019, Lindstrom 2010, and mrcal's own routines
+    "mid2": baselines.triangulate_mid2,
+    "wmid2": baselines.triangulate_wmid2,
+    "lindstrom": baselines.triangulate_lindstrom,
+    "mrcal/mid2": mrcal_triangulation.triangulate_mrcal_mid2,
+    "mrcal/wmid2": mrcal_triangulation.triangulate_mrcal_wmid2,
+    "mrcal/lindstrom": mrcal_triangulation.triangulate_mrcal_lindstrom,
 }
 
 

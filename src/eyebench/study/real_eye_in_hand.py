@@ -29,7 +29,6 @@ import numpy as np
 import pandas as pd
 
 from eyebench import real
-from eyebench.handeye.calibrate import METHODS
 from eyebench.real.eye_in_hand import (
     CALIBRATION,
     MAIN_METRIC,
@@ -37,6 +36,7 @@ from eyebench.real.eye_in_hand import (
     VARIANTS,
     leave_one_view_out,
 )
+from eyebench.real.eye_in_hand import HANDEYE_LABELS as METHODS
 from eyebench.real.eye_in_hand_data import EyeInHandData, load_eye_in_hand
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, summarize
