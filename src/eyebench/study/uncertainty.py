@@ -1,0 +1,977 @@
+"""Uncertainty study: does each method's error bar tell the truth? (issue 14)
+
+For the scenes of the target studies (eye-in-hand, fixed-camera calibration, location,
+triangulation, hand-eye), every trial records each measured point's error and each method's
+predicted covariance of it (:mod:`eyebench.uncertainty`), so that the summary can compare the
+prediction with the Monte-Carlo spread point by point and count how often the truth lies inside
+the predicted 95 % region.
+
+Sweeps are named ``<target>__<parameter>`` (e.g. ``triangulation__convergence_deg``): the
+target study's scene at its nominal condition (``nominal.<target>`` of this section, copied from
+the target study's defaults) with that parameter set to ``x``. The default config runs a subset
+of the target studies' sweep points (those where the error bars are expected to change:
+narrow convergence, few calibration points, an origin near the principal plane, robot pose
+error, unmodelled distortion, the psi = 0 simplification), at 200 trials each, to stay near a
+minute of CPU.
+
+Scenes. Unlike the target studies, the points do not change from trial to trial: each sweep
+point draws its scene (points, calibration points, robot pose) once from a generator seeded by
+``scene_seed`` and the target, and the trials repeat only the noise, so that each point has a
+Monte-Carlo spread to compare with its predicted covariance. The chunk's generator draws the
+noise.
+
+Methods (``estimator/prediction``; the estimator's error, the prediction's covariance):
+
+- ``triangulation``: ``paper/propagated`` (eq. 3-2, analytic), ``opencv/propagated`` and
+  ``midpoint/propagated`` (central differences), ``optimal/propagated`` (Gauss-Newton at the
+  estimate); ``paper/crlb`` and ``optimal/crlb`` (the bound as the error bar).
+- ``dlt`` (quantities ``reproj``, held-out reprojections from their exact pixels, px; ``located``,
+  held-out points located from exact pixels with z known, mm; ``fx`` .. ``cy``, OpenCV's
+  intrinsics, px): ``paper/propagated`` (eq. 3-1's own Jacobian, known sigma),
+  ``paper/sigma_hat`` (the same with sigma estimated from the calibration's residuals, what a user
+  without a noise model computes), ``gold/propagated``, ``paper/crlb``, ``gold/crlb``, and
+  ``opencv/opencv_std`` (``calibrateCameraExtended``'s standard deviations of fx, fy, cx, cy).
+- ``locate`` (``located``, mm; calibration, test-pixel and known-coordinate error):
+  ``paper/propagated``, ``gold/propagated``, ``true/propagated`` (exact camera), ``gold/crlb``.
+- ``eye_in_hand`` (``seam``, mm): ``corrected/propagated`` (eqs. 2-3..2-8 corrected, analytic,
+  pixel and known-coordinate noise, the camera the robot reports), ``corrected/crlb``,
+  ``corrected_psi0/propagated`` (eq. 2-1's psi = 0 matrix), ``printed/propagated`` (central
+  differences of the printed formula), ``opencv/propagated`` (central differences of the OpenCV
+  route, which knows the distortion).
+- ``handeye`` (``seam``, mm): after the hand-eye calibration of :mod:`eyebench.study.handeye`'s
+  trial (intrinsics by OpenCV, mount by PARK), ``park/measurement`` (the corrected
+  back-projection's covariance from the measurement noise only, with the estimated camera) and
+  ``park/calibration`` (the same plus OpenCV's intrinsic standard deviations propagated by
+  central differences). No hand-eye method reports a covariance of its mount, so neither error
+  bar holds the mount's error: the coverage shows how much that leaves out.
+
+Tidy rows: method = estimator, variant = prediction, metric ``<quantity>:<point>:e<j>`` (the
+error's component j) and ``<quantity>:<point>:c<jk>`` (the predicted covariance's entry, j <= k),
+one row per trial.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
+from eyebench import uncertainty as unc
+from eyebench.study._common import Rows, deg, first_trial, selected_methods
+
+STUDY = "uncertainty"
+#: Separates the target study from its parameter in a sweep name.
+SEP = "__"
+TARGETS = ("eye_in_hand", "dlt", "locate", "triangulation", "handeye")
+#: The labels ``estimator/prediction`` each target runs.
+LABELS = {
+    "triangulation": (
+        "paper/propagated",
+        "paper/crlb",
+        "opencv/propagated",
+        "midpoint/propagated",
+        "optimal/propagated",
+        "optimal/crlb",
+    ),
+    "dlt": (
+        "paper/propagated",
+        "paper/sigma_hat",
+        "paper/crlb",
+        "gold/propagated",
+        "gold/crlb",
+        "opencv/opencv_std",
+    ),
+    "locate": ("paper/propagated", "gold/propagated", "true/propagated", "gold/crlb"),
+    "eye_in_hand": (
+        "corrected/propagated",
+        "corrected/crlb",
+        "corrected_psi0/propagated",
+        "printed/propagated",
+        "opencv/propagated",
+    ),
+    "handeye": ("park/measurement", "park/calibration"),
+}
+#: What ``methods`` in the config may select.
+METHOD_LABELS = tuple(dict.fromkeys(label for labels in LABELS.values() for label in labels))
+#: Quantities and their units.
+UNITS = {
+    "point": "mm",
+    "reproj": "px",
+    "located": "mm",
+    "seam": "mm",
+    "fx": "px",
+    "fy": "px",
+    "cx": "px",
+    "cy": "px",
+}
+METRICS = tuple(UNITS)
+#: Lens centre of the fixed camera (that of the dlt and locate studies), mm.
+FIXED_EYE = (0.0, -800.0, 600.0)
+#: Side of the cube of calibration and test points around the base origin (dlt, locate), mm.
+CUBE_SIDE = 300.0
+
+
+def split_sweep(sweep: str) -> tuple[str, str]:
+    """``"dlt__n_points"`` -> ``("dlt", "n_points")``."""
+    target, sep, param = sweep.partition(SEP)
+    if not sep or target not in TARGETS or not param:
+        raise ValueError(
+            f"sweep: expected '<target>{SEP}<parameter>' with a target of {list(TARGETS)}, "
+            f"got {sweep!r}"
+        )
+    return target, param
+
+
+def condition(section: Mapping, sweep: str, x: float) -> tuple[str, dict]:
+    """The target and its nominal condition with the swept parameter set to ``x``."""
+    target, param = split_sweep(sweep)
+    cond = dict(section["nominal"][target])
+    if param not in cond:
+        raise ValueError(
+            f"sweep {sweep!r}: {param!r} is not a parameter of nominal.{target} ({sorted(cond)})"
+        )
+    cond[param] = float(x)
+    return target, cond
+
+
+def scene_rng(section: Mapping, target: str) -> np.random.Generator:
+    """The generator of a target's scene: the same points at every sweep point and chunk."""
+    return np.random.default_rng([int(section["scene_seed"]), TARGETS.index(target)])
+
+
+# ------------------------------------------------------------------------------ rows
+
+
+class _Recorder:
+    """Collects, per (estimator, prediction, quantity), the errors and covariances of a chunk."""
+
+    def __init__(self, run: frozenset[str]):
+        self.run = run
+        self.items: list[tuple[str, str, str, np.ndarray, np.ndarray, str]] = []
+
+    def wants(self, label: str) -> bool:
+        return label in self.run
+
+    def add(self, label: str, quantity: str, err, cov, reason) -> None:
+        """``err`` (T, N, k), ``cov`` (T, N, k, k) or (N, k, k) (the same every trial).
+
+        ``reason``: the failure reason, one string or one per trial (``""``: the default below).
+        """
+        if not self.wants(label):
+            return
+        err = np.asarray(err, dtype=np.float64)
+        cov = np.asarray(cov, dtype=np.float64)
+        if cov.ndim == 3:
+            cov = np.broadcast_to(cov, (err.shape[0], *cov.shape))
+        est, pred = label.split("/")
+        if not isinstance(reason, str):
+            default = f"{label}: the estimate or its prediction is not finite"
+            reason = np.array([r or default for r in reason], dtype=object)
+        self.items.append((est, pred, quantity, err, cov, reason))
+
+    def frame(self, rows: Rows) -> pd.DataFrame:
+        for est, pred, quantity, err, cov, reason in self.items:
+            T, N, k = err.shape
+            for i in range(N):
+                bad = ~(np.all(np.isfinite(err[:, i]), axis=-1))
+                bad |= ~np.all(np.isfinite(cov[:, i]), axis=(-2, -1))
+                for j in range(k):
+                    rows.add(est, pred, f"{quantity}:{i}:e{j}", err[:, i, j], bad, reason)
+                for j in range(k):
+                    for m in range(j, k):
+                        rows.add(est, pred, f"{quantity}:{i}:c{j}{m}", cov[:, i, j, m], bad, reason)
+        return rows.frame()
+
+
+# ---------------------------------------------------------------------------- targets
+
+
+def _noisy(uv: np.ndarray, sigma: float, T: int, rng: np.random.Generator) -> np.ndarray:
+    """``T`` noisy copies of pixels (N, 2): (T, N, 2)."""
+    return uv + sigma * rng.standard_normal((T, *uv.shape))
+
+
+def _triangulation(section, cond, T, rng, rec: _Recorder) -> None:
+    conv, distance = deg(cond["convergence_deg"]), float(cond["distance_mm"])
+    baseline = 2.0 * distance * np.tan(conv / 2.0)
+    cam1, cam2 = scenes.stereo_rig(baseline, None, distance, scenes.FIXED_INTRINSICS)
+    P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
+    half = float(cond["extent_mm"]) / 2.0
+    X = scene_rng(section, "triangulation").uniform(-half, half, size=(int(section["n_points"]), 3))
+    sigma = float(cond["sigma_px"])
+    n = X.shape[0]
+    uv1 = _noisy(scenes.true_pixels(cam1, X), sigma, T, rng).reshape(-1, 2)
+    uv2 = _noisy(scenes.true_pixels(cam2, X), sigma, T, rng).reshape(-1, 2)
+    crlb = unc.crlb_triangulation(P1, P2, X, sigma)
+    fns = {
+        "paper": paper.triangulate,
+        "opencv": baselines.triangulate_opencv,
+        "midpoint": baselines.triangulate_midpoint,
+        "optimal": baselines.triangulate_optimal,
+    }
+    for name, fn in fns.items():
+        if not any(rec.wants(f"{name}/{p}") for p in ("propagated", "crlb")):
+            continue
+        Xh, _ = fn(P1, P2, uv1, uv2, errors="mask")
+        err = (Xh - np.tile(X, (T, 1))).reshape(T, n, 3)
+        if name == "paper":
+            C = unc.cov_triangulation_paper(P1, P2, uv1, uv2, sigma, Xh)
+        elif name == "optimal":
+            C = unc.cov_triangulation_gauss_newton(P1, P2, np.nan_to_num(Xh), sigma)
+        else:
+
+            def at(a, b, fn=fn):
+                return fn(P1, P2, a, b, errors="mask")[0]
+
+            C = unc.cov_per_point_numerical(at, [uv1, uv2], [sigma, sigma])
+        reason = f"{name}: degenerate triangulation (parallel rays or behind a camera)"
+        rec.add(f"{name}/propagated", "point", err, C.reshape(T, n, 3, 3), reason)
+        rec.add(f"{name}/crlb", "point", err, crlb, reason)
+
+
+def _fixed_camera() -> paper.PaperCamera:
+    return scenes.fixed_camera(FIXED_EYE, (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+
+
+def _world(cam: paper.PaperCamera, depth: float, scale: float) -> np.ndarray:
+    """The 4x4 map base -> world of the dlt study (origin on the optical axis at ``depth``)."""
+    origin = cam.lens_array + depth * scenes.optical_axis(cam)
+    W = np.eye(4)
+    W[:3, :3] *= scale
+    W[:3, 3] = -scale * origin
+    return W
+
+
+def _per_trial(fn, T: int, reasons: list[str]):
+    """``fn(t)`` for every trial; a failure is NaN with its reason."""
+    out = []
+    for t in range(T):
+        try:
+            out.append(fn(t))
+        except (DegenerateGeometryError, RuntimeError, np.linalg.LinAlgError) as exc:
+            reasons[t] = f"{type(exc).__name__}: {exc}"[:200]
+            out.append(None)
+    return out
+
+
+def _stack(items: list, shape: tuple) -> np.ndarray:
+    return np.stack([np.full(shape, np.nan) if a is None else np.asarray(a) for a in items])
+
+
+def _dlt(section, cond, T, rng, rec: _Recorder) -> None:
+    cam = _fixed_camera()
+    srng = scene_rng(section, "dlt")
+    n_cal, n_test = int(round(cond["n_points"])), int(section["n_points"])
+    half = CUBE_SIDE / 2.0
+    Xcal = srng.uniform(-half, half, size=(n_cal, 3))
+    Xtest = srng.uniform(-half, half, size=(n_test, 3))
+    sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
+    W = _world(cam, float(cond["origin_depth_mm"]), scale)
+    Wcal, Wtest = Xcal @ W[:3, :3].T + W[:3, 3], Xtest @ W[:3, :3].T + W[:3, 3]
+    uv_cal = _noisy(scenes.true_pixels(cam, Xcal), sigma, T, rng)
+    uv_test = scenes.true_pixels(cam, Xtest)
+    P_world = paper.projection_matrix(cam) @ np.linalg.inv(W)
+
+    def summaries(P_hat, C_a):
+        """Reprojection and location errors and covariances of one calibration."""
+        rep = baselines._common.project(P_hat, Wtest) - uv_test
+        Cr = unc.cov_reprojection(P_hat, C_a, Wtest)
+        loc = paper.locate_with_known(P_hat, uv_test, "z", Wtest[:, 2], errors="mask")[0]
+        Cl = unc.cov_located(P_hat, None, "z", None, 0.0, 0.0, C_a, X=loc)
+        return rep, Cr, (loc - Wtest) / scale, Cl / scale**2
+
+    outs: dict[str, list] = {}
+    fail: dict[str, list[str]] = {}
+    need = {e for e in ("paper", "gold") if any(rec.wants(f"{e}/{p}") for p in LABELS_DLT[e])}
+    # the bound at the true camera, the same every trial
+    try:
+        crlb_a = bounds.crlb_dlt(P_world, Wcal, sigma)
+        crlb = (
+            np.zeros((n_test, 2)),
+            unc.cov_reprojection(P_world, crlb_a, Wtest),
+            np.zeros((n_test, 3)),
+            unc.cov_located(P_world, None, "z", None, 0.0, 0.0, crlb_a, X=Wtest) / scale**2,
+        )
+    except DegenerateGeometryError:
+        crlb = None
+    for est in sorted(need):
+        fail[est] = [""] * T
+        if est == "paper":
+            P_all, ok = paper.dlt_calibrate(np.broadcast_to(Wcal, (T, n_cal, 3)), uv_cal, "mask")
+            for t in np.flatnonzero(~ok):
+                fail[est][t] = "dlt_calibrate: degenerate (coplanar points or a34 = 0)"
+
+            def one(t, P_all=P_all, ok=ok):
+                if not ok[t]:
+                    raise DegenerateGeometryError(fail["paper"][t])
+                C = unc.cov_dlt_paper(Wcal, uv_cal[t], sigma, P_all[t])
+                s_hat = unc.residual_sigma(P_all[t], Wcal, uv_cal[t])
+                return P_all[t], C, s_hat
+        else:
+
+            def one(t):
+                P = baselines.dlt_gold_standard(Wcal, uv_cal[t])
+                return P, unc.cov_dlt_gauss_newton(P, Wcal, sigma), np.nan
+
+        outs[est] = _per_trial(one, T, fail[est])
+    for est, items in outs.items():
+        res = {"propagated": [], "sigma_hat": [], "crlb": []}
+        for item in items:
+            if item is None:
+                for v in res.values():
+                    v.append(None)
+                continue
+            P_hat, C_a, s_hat = item
+            here = summaries(P_hat, C_a)
+            res["propagated"].append(here)
+            res["crlb"].append(None if crlb is None else (here[0], crlb[1], here[2], crlb[3]))
+            if est == "paper":
+                ratio = (s_hat / sigma) ** 2 if np.isfinite(s_hat) else np.nan
+                res["sigma_hat"].append(summaries(P_hat, C_a * ratio))
+        reason = fail[est]
+        for pred, lst in res.items():
+            label = f"{est}/{pred}"
+            if not lst or not rec.wants(label):
+                continue
+            shapes = [(n_test, 2), (n_test, 2, 2), (n_test, 3), (n_test, 3, 3)]
+            parts = [_stack([None if s is None else s[j] for s in lst], sh) for j, sh in
+                     enumerate(shapes)]  # fmt: skip
+            rec.add(label, "reproj", parts[0], parts[1], reason)
+            rec.add(label, "located", parts[2], parts[3], reason)
+    if rec.wants("opencv/opencv_std"):
+        K_true, _ = paper.opencv_from_paper(cam)
+        truth = K_true[[0, 1, 0, 1], [0, 1, 2, 2]]
+        intr = scenes.FIXED_INTRINSICS
+        reasons = [""] * T
+
+        def cv(t):
+            r = baselines.calibrate_opencv(
+                [Wcal], [uv_cal[t]], (intr.width, intr.height), distortion="none"
+            )
+            return r.K[[0, 1, 0, 1], [0, 1, 2, 2]] - truth, r.std_intrinsics[:4]
+
+        items = _per_trial(cv, T, reasons)
+        err = _stack([None if i is None else i[0] for i in items], (4,))
+        sd = _stack([None if i is None else i[1] for i in items], (4,))
+        reason = reasons
+        for j, q in enumerate(("fx", "fy", "cx", "cy")):
+            rec.add(
+                "opencv/opencv_std", q, err[:, None, j : j + 1], sd[:, None, j, None, None] ** 2,
+                reason,
+            )  # fmt: skip
+
+
+#: The predictions of each calibrating estimator of the dlt target.
+LABELS_DLT = {"paper": ("propagated", "sigma_hat", "crlb"), "gold": ("propagated", "crlb")}
+
+
+def _locate(section, cond, T, rng, rec: _Recorder) -> None:
+    cam = _fixed_camera()
+    P_true = paper.projection_matrix(cam)
+    srng = scene_rng(section, "locate")
+    half = CUBE_SIDE / 2.0
+    Xcal = srng.uniform(-half, half, size=(int(cond["n_cal"]), 3))
+    Xtest = srng.uniform(-half, half, size=(int(section["n_points"]), 3))
+    sigma, ks = float(cond["sigma_px"]), float(cond["known_error_mm"])
+    uv_cal = _noisy(scenes.true_pixels(cam, Xcal), sigma, T, rng)
+    uv_test = _noisy(scenes.true_pixels(cam, Xtest), sigma, T, rng)
+    z = Xtest[:, 2] + ks * rng.standard_normal((T, Xtest.shape[0]))
+    n = Xtest.shape[0]
+    crlb = unc.crlb_located(P_true, Xtest, "z", sigma, ks, points_cal=Xcal)
+    for est in ("paper", "gold", "true"):
+        labels = [f"{est}/{p}" for p in ("propagated", "crlb")]
+        if not any(rec.wants(label) for label in labels):
+            continue
+        reasons = [""] * T
+
+        def one(t, est=est):
+            if est == "true":
+                P, C_a = P_true, None
+            elif est == "paper":
+                P = paper.dlt_calibrate(Xcal, uv_cal[t])
+                C_a = unc.cov_dlt_paper(Xcal, uv_cal[t], sigma, P)
+            else:
+                P = baselines.dlt_gold_standard(Xcal, uv_cal[t])
+                C_a = unc.cov_dlt_gauss_newton(P, Xcal, sigma)
+            loc = paper.locate_with_known(P, uv_test[t], "z", z[t], errors="mask")[0]
+            return loc - Xtest, unc.cov_located(P, None, "z", None, sigma, ks, C_a, X=loc)
+
+        items = _per_trial(one, T, reasons)
+        err = _stack([None if i is None else i[0] for i in items], (n, 3))
+        C = _stack([None if i is None else i[1] for i in items], (n, 3, 3))
+        reason = reasons
+        rec.add(f"{est}/propagated", "located", err, C, reason)
+        rec.add(f"{est}/crlb", "located", err, crlb, reason)
+
+
+def _robot_pose(seed: int, psi: float) -> np.ndarray:
+    from eyebench.study.eye_in_hand import robot_pose
+
+    return robot_pose(np.random.default_rng([seed, 0]), psi)
+
+
+def _eye_in_hand(section, cond, T, rng, rec: _Recorder) -> None:
+    psi = deg(cond["psi_deg"])
+    q = _robot_pose(int(section["scene_seed"]), psi)
+    # the largest seam of the eye-in-hand study's range: its points reach out in the image,
+    # where unmodelled distortion moves them most
+    scene = scenes.eye_in_hand_scene(
+        scene_rng(section, "eye_in_hand"), n=int(section["n_points"]), q=q, seam_size=(0.6, 0.6)
+    )
+    cam, X = scene.camera, np.asarray(scene.points)
+    n = X.shape[0]
+    sigma, ks, k1 = float(cond["sigma_px"]), float(cond["known_error_mm"]), float(cond["k1"])
+    js = deg(cond["joint_sigma_deg"])
+    uv = np.tile(scenes.true_pixels(cam, X), (T, 1))
+    if k1 != 0.0:
+        uv = scenes.distort_radial(cam, uv, k1)
+    uv = (uv + sigma * rng.standard_normal(uv.shape)).reshape(T, n, 2)
+    z = (X[:, 2] + ks * rng.standard_normal((T, n))).reshape(T, n)
+    cams = (
+        [scenes.hand_camera(scenes.PUMA560, scenes.joint_noise(q, js, rng)) for _ in range(T)]
+        if js > 0.0
+        else [cam]
+    )
+    groups = [(cams[0], np.arange(T))] if len(cams) == 1 else [(c, [t]) for t, c in enumerate(cams)]
+    dist = np.array([k1, 0.0, 0.0, 0.0, 0.0])
+
+    def estimator(name, c):
+        if name == "opencv":
+            K, cam2base_cv = paper.opencv_from_paper(c)
+
+            def fn(a, b):
+                return baselines.backproject_opencv(K, dist, cam2base_cv, a, "z", b[:, 0], "mask")[
+                    0
+                ]
+        else:
+            variant = "printed" if name == "printed" else "corrected"
+
+            def fn(a, b):
+                return paper.backproject(
+                    c, a, "z", b[:, 0], variant, psi_zero=name == "corrected_psi0", errors="mask"
+                )[0]
+
+        return fn
+
+    crlb = unc.crlb_located(paper.projection_matrix(cam), X, "z", sigma, ks)
+    for name in ("corrected", "corrected_psi0", "printed", "opencv"):
+        labels = [f"{name}/{p}" for p in ("propagated", "crlb")]
+        if not any(rec.wants(label) for label in labels):
+            continue
+        err, C = np.full((T, n, 3), np.nan), np.full((T, n, 3, 3), np.nan)
+        for c, ts in groups:
+            a, b = uv[ts].reshape(-1, 2), z[ts].reshape(-1, 1)
+            fn = estimator(name, c)
+            Xh = fn(a, b)
+            err[ts] = (Xh - np.tile(X, (len(ts), 1))).reshape(len(ts), n, 3)
+            if name in ("corrected", "corrected_psi0"):
+                Ct = unc.cov_backprojection(
+                    c, a, "z", b[:, 0], sigma, ks, psi_zero=name == "corrected_psi0"
+                )
+            else:
+                Ct = unc.cov_per_point_numerical(fn, [a, b], [sigma, ks])
+            C[ts] = Ct.reshape(len(ts), n, 3, 3)
+        reason = f"{name}: degenerate point (ray parallel to or behind the plane)"
+        rec.add(f"{name}/propagated", "seam", err, C, reason)
+        rec.add(f"{name}/crlb", "seam", err, crlb, reason)
+
+
+#: The hand-eye method whose mount the hand-eye target uses (OpenCV's CALIB_HAND_EYE_PARK).
+HANDEYE_METHOD = "PARK"
+
+
+def _handeye_module():
+    from eyebench.handeye import study
+
+    return study
+
+
+def _handeye_pose(K, dist, mount, G, uv, h, X, sigma, ks, sd):
+    """One measurement pose: seam error (N, 3) and the two predicted covariances (N, 3, 3)."""
+    from eyebench.handeye import estimated_camera, locate_seam
+
+    f = scenes.HAND_INTRINSICS.f
+    Xh, _ = locate_seam(K, dist, mount, G, uv, h, "corrected", f)
+    cam = estimated_camera(K, mount, G, f)
+    c_meas = unc.cov_backprojection(cam, uv, "z", np.full(uv.shape[0], h), sigma, ks)
+
+    def seam(k4):
+        Kp = K.copy()
+        Kp[0, 0], Kp[1, 1], Kp[0, 2], Kp[1, 2] = k4
+        return locate_seam(Kp, dist, mount, G, uv, h, "corrected", f)[0]
+
+    # the intrinsics are shared by every point: the Jacobian of the seam in (fx, fy, cx, cy) by
+    # central differences, propagating OpenCV's standard deviations (no correlations reported)
+    k4 = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
+    step = unc.NUMERICAL_STEP_PX
+    J = np.stack([(seam(k4 + d) - seam(k4 - d)) / (2 * step) for d in step * np.eye(4)], axis=-1)
+    c_cal = c_meas + np.einsum("nik,k,njk->nij", J, sd**2, J)
+    return Xh - X, c_meas, c_cal
+
+
+def _handeye(section, cond, T, rng, rec: _Recorder) -> None:
+    he = _handeye_module()
+    he_section = {**section["handeye_setup"], "nominal": {}}
+    he_cond = he.Condition(
+        calib_sigma_px=float(cond["calib_sigma_px"]),
+        meas_sigma_px=float(cond["meas_sigma_px"]),
+        joint_sigma=deg(cond["joint_sigma_deg"]),
+        n_poses=int(round(cond["n_poses"])),
+        rot_spread=deg(cond["rot_spread_deg"]),
+        jitter_mm=float(cond["jitter_mm"]),
+        known_error_mm=float(cond["known_error_mm"]),
+        psi=deg(cond["psi_deg"]),
+    )
+    n = int(he_section["n_meas_poses"]) * int(he_section["n_points"])
+    sigma, ks = he_cond.meas_sigma_px, he_cond.known_error_mm
+    err = np.full((T, n, 3), np.nan)
+    C_meas, C_cal = np.full((T, n, 3, 3), np.nan), np.full((T, n, 3, 3), np.nan)
+    reasons = [""] * T
+    for t in range(T):
+        trial = he.run_trial(he_section, he_cond, rng, (HANDEYE_METHOD,))
+        est = trial.estimates.get(HANDEYE_METHOD)
+        if trial.calibration is None or isinstance(est, str):
+            reasons[t] = trial.calib_failure or str(est)
+            continue
+        K, dist, mount = trial.calibration.K, trial.calibration.dist, est.cam2flange
+        sd = np.asarray(trial.calibration.result.std_intrinsics[:4])
+        meas = trial.measurement
+        parts = [
+            _handeye_pose(
+                K, dist, mount, meas.flange2base_meas[p], meas.uv_meas[p],
+                meas.height_meas[p], meas.points[p], sigma, ks, sd,
+            )
+            for p in range(meas.points.shape[0])
+        ]  # fmt: skip
+        e, cm, cc = (np.concatenate([part[j] for part in parts]) for j in range(3))
+        err[t], C_meas[t], C_cal[t] = e, cm, cc
+    reason = reasons
+    label = HANDEYE_METHOD.lower()
+    rec.add(f"{label}/measurement", "seam", err, C_meas, reason)
+    rec.add(f"{label}/calibration", "seam", err, C_cal, reason)
+
+
+RUNNERS = {
+    "triangulation": _triangulation,
+    "dlt": _dlt,
+    "locate": _locate,
+    "eye_in_hand": _eye_in_hand,
+    "handeye": _handeye,
+}
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """Run ``n_trials`` trials of one target at one sweep point (the study contract)."""
+    target, cond = condition(config, sweep, x)
+    run = selected_methods(config, METHOD_LABELS) & frozenset(LABELS[target])
+    rec = _Recorder(run)
+    if target == "handeye":
+        # a hand-eye trial is a full calibration (~50 ms): the target runs fewer trials
+        chunks = int(config.get("chunks", 1))
+        n_trials = min(int(n_trials), -(-int(config["handeye_trials"]) // chunks))
+    if run:
+        RUNNERS[target](config, cond, int(n_trials), rng, rec)
+    rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
+    if not rec.items:
+        raise ValueError(f"{sweep}: none of the selected methods runs on target {target!r}")
+    return rec.frame(rows)
+
+
+# ------------------------------------------------------------------------------- summary
+
+#: The predicted region whose coverage is counted.
+REGION_LEVEL = 0.95
+#: An error bar is trusted where its 95 % region covers between COVERAGE_MIN and COVERAGE_MAX of
+#: the trials (errors outside it at most twice as often as it claims, and the region not so
+#: large that it covers 99 %: for 2 or 3 dof that is about 20 % too large in every axis) ...
+COVERAGE_MIN = 0.90
+COVERAGE_MAX = 0.99
+#: ... and every point's predicted sqrt-eigenvalues match the Monte-Carlo ones within this
+#: fraction (the tolerance of mrcal's own uncertainty tests, about 20 %).
+RATIO_TOL = 0.2
+#: The major axis's direction is compared only where the predicted ellipse is this elongated.
+MIN_ANISOTROPY = 1.5
+SUMMARY_COLUMNS = [
+    "study",
+    "sweep",
+    "x",
+    "method",
+    "prediction",
+    "quantity",
+    "unit",
+    "predicted",
+    "empirical",
+    "ratio",
+    "ratio_min",
+    "ratio_max",
+    "axis_deg",
+    "coverage_95",
+    "coverage_lo",
+    "coverage_hi",
+    "mean_nees_over_dof",
+    "dof",
+    "n_trials",
+    "n_points",
+    "failure_rate",
+    "top_reason",
+    "verdict",
+]
+
+
+def _arrays(g: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """Errors (T, N, k), covariances (T, N, k, k), failed (T,) and reasons of one group."""
+    parts = g["metric"].str.split(":", expand=True)
+    point = parts[1].astype(int).to_numpy()
+    kind = parts[2].to_numpy()
+    trials = np.sort(g["trial"].unique())
+    t_index = np.searchsorted(trials, g["trial"].to_numpy())
+    N = int(point.max()) + 1
+    k = int(max(int(c[1]) for c in kind if c[0] == "e")) + 1
+    E = np.full((trials.size, N, k), np.nan)
+    C = np.full((trials.size, N, k, k), np.nan)
+    value = g["value"].to_numpy()
+    e = np.char.startswith(kind.astype(str), "e")
+    j = np.array([int(c[1]) for c in kind])
+    m = np.array([int(c[2]) if c[0] == "c" else 0 for c in kind])
+    E[t_index[e], point[e], j[e]] = value[e]
+    c = ~e
+    C[t_index[c], point[c], j[c], m[c]] = value[c]
+    C[t_index[c], point[c], m[c], j[c]] = value[c]
+    failed = np.zeros(trials.size, bool)
+    np.logical_or.at(failed, t_index, g["failed"].to_numpy())
+    reasons = g.loc[g["failed"], "reason"].tolist()
+    return E, C, failed, reasons
+
+
+def verdict(row: Mapping) -> str:
+    """``trusted``, ``overconfident``, ``conservative``, ``wrong shape`` or ``undefined``."""
+    cov = row["coverage_95"]
+    if not np.isfinite(cov):
+        return "undefined"
+    if cov < COVERAGE_MIN:
+        return "overconfident"
+    if cov > COVERAGE_MAX:
+        return "conservative"
+    lo, hi = row["ratio_min"], row["ratio_max"]
+    if not (abs(lo - 1.0) <= RATIO_TOL and abs(hi - 1.0) <= RATIO_TOL):
+        return "wrong shape"
+    return "trusted"
+
+
+def summarize_group(E, C, failed, rng, n_boot: int, level: float) -> dict:
+    """Coverage and spread comparison of one (sweep point, method, prediction, quantity)."""
+    ok = ~failed
+    E, C = E[ok], C[ok]
+    out = {"n_trials": int(ok.sum()), "n_points": int(E.shape[1])}
+    out["failure_rate"] = float(failed.mean()) if failed.size else np.nan
+    v, d = unc.nees(E, C)
+    c = unc.coverage(v, d, rng, REGION_LEVEL, n_boot, level)
+    out.update(
+        coverage_95=c.coverage,
+        coverage_lo=c.lo,
+        coverage_hi=c.hi,
+        mean_nees_over_dof=c.mean_nees_over_dof,
+        dof=float(np.median(d)) if d.size else np.nan,
+    )
+    pred, emp, ratios, majors, axes = [], [], [], [], []
+    for i in range(E.shape[1]):
+        if E.shape[0] < 2:
+            break
+        # the typical prediction: the elementwise median over the trials (a user's own
+        # covariance varies from trial to trial, and a near-singular trial would dominate a mean)
+        cmp = unc.compare_spread(E[:, i], np.median(C[:, i], axis=0))
+        kept = cmp.predicted > 1e-6 * cmp.predicted[0]
+        pred.append(cmp.predicted[0])
+        emp.append(cmp.empirical[0])
+        majors.append(cmp.ratio[0])
+        ratios.extend(cmp.ratio[kept].tolist())
+        if cmp.anisotropy > MIN_ANISOTROPY:
+            axes.append(cmp.major_axis_deg)
+    nan = np.nan
+    out.update(
+        predicted=float(np.median(pred)) if pred else nan,
+        empirical=float(np.median(emp)) if emp else nan,
+        ratio=float(np.median(majors)) if majors else nan,
+        ratio_min=float(np.min(ratios)) if ratios else nan,
+        ratio_max=float(np.max(ratios)) if ratios else nan,
+        axis_deg=float(np.max(axes)) if axes else nan,
+    )
+    return out
+
+
+def summarize(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd.DataFrame:
+    """The table ``results/tables/uncertainty.csv`` from the study's tidy rows.
+
+    One row per (target study, swept parameter, x, estimator, prediction, quantity):
+    ``predicted`` / ``empirical`` the median over the points of the major sqrt-eigenvalue of the
+    typical predicted covariance (elementwise median over the trials) and of the Monte-Carlo
+    second moment about the truth (units of the quantity), ``ratio`` the median over the points
+    of empirical over predicted major sqrt-eigenvalue, ``ratio_min`` / ``ratio_max`` the
+    extremes over every point and axis,
+    ``axis_deg`` the largest angle between predicted and empirical major axes over the points
+    whose predicted ellipse is elongated (``MIN_ANISOTROPY``), ``coverage_95`` the fraction of
+    (trial, point) cases inside the predicted 95 % region with its percentile-bootstrap interval
+    (trials resampled, ``level``), the mean NEES / dof, and the :func:`verdict`.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Tidy rows of the study.
+    n_boot : int
+    level : float
+        Level of the bootstrap intervals.
+    base_seed : int
+        Seeds each group's bootstrap with the group's identity.
+    """
+    from eyebench.study.seeds import group_seed
+
+    df = df.copy()
+    df["quantity"] = df["metric"].str.split(":", n=1).str[0]
+    out = []
+    keys = ["sweep", "x", "method", "variant", "quantity"]
+    for key, g in df.groupby(keys, sort=True):
+        sweep, x, method, pred, quantity = key
+        target, param = split_sweep(sweep)
+        rng = np.random.default_rng(group_seed(int(base_seed), "uncertainty", *key))
+        E, C, failed, reasons = _arrays(g)
+        row = {
+            "study": target,
+            "sweep": param,
+            "x": float(x),
+            "method": method,
+            "prediction": pred,
+            "quantity": quantity,
+            "unit": UNITS.get(quantity, ""),
+            **summarize_group(E, C, failed, rng, int(n_boot), float(level)),
+        }
+        row["top_reason"] = pd.Series(reasons).value_counts().index[0] if reasons else ""
+        row["verdict"] = verdict(row)
+        out.append(row)
+    return pd.DataFrame(out, columns=SUMMARY_COLUMNS)
+
+
+# ------------------------------------------------------------------------------- figures
+
+#: Colour per estimator, line style per prediction, in the uncertainty figures.
+ESTIMATOR_COLOR = {
+    "paper": "#d62728",
+    "corrected": "#ff7f0e",
+    "corrected_psi0": "#9467bd",
+    "printed": "#8b0000",
+    "opencv": "#1f77b4",
+    "midpoint": "#e377c2",
+    "optimal": "#17becf",
+    "gold": "#8c564b",
+    "true": "#7f7f7f",
+    "park": "#2ca02c",
+}
+PREDICTION_STYLE = {
+    "propagated": ("-", "o"),
+    "crlb": ("--", "s"),
+    "sigma_hat": (":", "v"),
+    "opencv_std": ("-", "^"),
+    "measurement": ("-", "o"),
+    "calibration": ("--", "D"),
+}
+PREDICTION_LABEL = {
+    "propagated": "own Jacobian at the estimate",
+    "crlb": "Cramer-Rao bound",
+    "sigma_hat": "own Jacobian, sigma from residuals",
+    "opencv_std": "calibrateCameraExtended std",
+    "measurement": "measurement noise only",
+    "calibration": "+ intrinsics' std",
+}
+#: Markers of the quantities that share a panel.
+QUANTITY_MARKER = {"fx": "^", "fy": "v", "cx": "<", "cy": ">"}
+#: Quantities drawn in one panel (OpenCV's four intrinsics).
+PANEL = {"fx": "intrinsics", "fy": "intrinsics", "cx": "intrinsics", "cy": "intrinsics"}
+QUANTITY_LABEL = {
+    "point": "triangulated point",
+    "reproj": "held-out reprojection",
+    "located": "located point",
+    "seam": "seam point",
+    "intrinsics": "OpenCV intrinsics",
+}
+SWEEP_TITLE = {
+    "convergence_deg": ("convergence angle", "deg"),
+    "sigma_px": ("pixel noise sigma", "px"),
+    "distance_mm": ("working distance", "mm"),
+    "n_points": ("calibration points", "count"),
+    "origin_depth_mm": ("depth of the world origin", "mm"),
+    "known_error_mm": ("known-coordinate error", "mm"),
+    "joint_sigma_deg": ("joint-angle noise", "deg"),
+    "k1": ("unmodelled radial distortion k1", "1"),
+    "psi_deg": ("camera roll psi", "deg"),
+    "rot_spread_deg": ("rotation spread of the calibration poses", "deg"),
+    "n_poses": ("calibration poses", "count"),
+}
+TARGET_TITLE = {
+    "eye_in_hand": "Eye-in-hand",
+    "dlt": "Fixed-camera calibration",
+    "locate": "One image, z known",
+    "triangulation": "Two-camera triangulation",
+    "handeye": "Eye-in-hand after hand-eye calibration",
+}
+
+
+def coverage_figure(summary: pd.DataFrame, sweep: str, out) -> None:
+    """Coverage of the 95 % region and the sqrt-eigenvalue ratio against one swept parameter.
+
+    Top row: coverage with its bootstrap interval per (estimator, prediction), the trusted band
+    [COVERAGE_MIN, COVERAGE_MAX] shaded and 0.95 dashed; bottom row: empirical over predicted
+    major sqrt-eigenvalue (median over the points), log scale, the band ``1 +- RATIO_TOL``.
+    One column per quantity.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from eyebench.study.tidy import atomic_write
+
+    target, param = split_sweep(sweep)
+    s = summary[(summary["study"] == target) & (summary["sweep"] == param)].copy()
+    if s.empty:
+        raise ValueError(f"coverage_figure: no rows for sweep {sweep!r}")
+    s["panel"] = [PANEL.get(q, q) for q in s["quantity"]]
+    panels = list(dict.fromkeys(s["panel"]))
+    fig, axes = plt.subplots(
+        2,
+        len(panels),
+        figsize=(max(5.4 * len(panels) + 0.4, 10.0), 8.4),
+        squeeze=False,
+        sharex="col",
+    )
+    name, unit = SWEEP_TITLE.get(param, (param, ""))
+    handles: dict[str, object] = {}
+    for col, panel in enumerate(panels):
+        top, bottom = axes[0, col], axes[1, col]
+        top.axhspan(COVERAGE_MIN, COVERAGE_MAX, color="#2ca02c", alpha=0.12, linewidth=0)
+        top.axhline(REGION_LEVEL, color="black", linestyle="--", linewidth=1)
+        bottom.axhspan(1 - RATIO_TOL, 1 + RATIO_TOL, color="#2ca02c", alpha=0.12, linewidth=0)
+        bottom.axhline(1.0, color="black", linestyle="--", linewidth=1)
+        sub = s[s["panel"] == panel]
+        groups = sub.groupby(["method", "prediction", "quantity"], sort=False)
+        for (method, pred, quantity), g in groups:
+            g = g.sort_values("x")
+            ls, marker = PREDICTION_STYLE.get(pred, ("-", "o"))
+            marker = QUANTITY_MARKER.get(quantity, marker)
+            label = f"{method}: {PREDICTION_LABEL.get(pred, pred)}"
+            if panel != quantity:
+                label += f" ({quantity})"
+            kw = dict(
+                color=ESTIMATOR_COLOR.get(method, "#333333"),
+                linestyle=ls,
+                marker=marker,
+                markersize=6,
+                linewidth=1.6,
+                label=label,
+            )
+            x = g["x"].to_numpy(dtype=float)
+            y = g["coverage_95"].to_numpy(dtype=float)
+            err = np.vstack([y - g["coverage_lo"], g["coverage_hi"] - y])
+            h = top.errorbar(x, y, yerr=np.clip(err, 0, None), capsize=3, **kw)
+            bottom.plot(x, g["ratio"].to_numpy(dtype=float), **kw)
+            handles.setdefault(label, h)
+        top.set_ylim(-0.03, 1.03)
+        top.set_title(QUANTITY_LABEL.get(panel, panel))
+        top.set_ylabel("coverage of the predicted 95 % region")
+        ratio = sub["ratio"].to_numpy(dtype=float)
+        ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
+        if ratio.size and (ratio.max() > 3 or ratio.min() < 0.33):
+            bottom.set_yscale("log")
+        bottom.set_ylabel("empirical / predicted sqrt-eigenvalue")
+        bottom.set_xlabel(f"{name} ({unit})")
+        xs = sub["x"].to_numpy(dtype=float)
+        positive = np.abs(xs[xs != 0])
+        if positive.size and positive.max() / positive.min() > 30:
+            if np.all(xs > 0):
+                bottom.set_xscale("log")
+            else:
+                bottom.set_xscale("symlog", linthresh=float(positive.min()))
+    ncol = 2 if len(handles) > 4 else len(handles)
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=ncol, frameon=False)
+    fig.suptitle(
+        f"{TARGET_TITLE.get(target, target)}: do the error bars tell the truth? (against {name})"
+    )
+    rows = int(np.ceil(len(handles) / ncol))
+    fig.tight_layout(rect=(0, 0.035 * rows, 1, 1))
+
+    def save(tmp):
+        fig.savefig(tmp, format="png", dpi=100)
+
+    atomic_write(__import__("pathlib").Path(out), save)
+    plt.close(fig)
+
+
+def figures(summary_csv, sweeps, out_dir) -> None:
+    """``<out_dir>/<sweep>.png`` for every sweep of the study (:func:`coverage_figure`)."""
+    import os
+
+    summary = pd.read_csv(summary_csv)
+    os.makedirs(out_dir, exist_ok=True)
+    for sweep in sweeps:
+        coverage_figure(summary, sweep, os.path.join(out_dir, f"{sweep}.png"))
+
+
+# ------------------------------------------------------------------------------ findings
+
+
+def _f(v: float) -> str:
+    return "-" if not np.isfinite(v) else f"{v:.2f}" if abs(v) < 100 else f"{v:.3g}"
+
+
+def _worst(bad: pd.DataFrame) -> str:
+    """Where an error bar fails: the failing x and its worst case (lowest coverage)."""
+    r = bad.loc[(bad["coverage_95"] - REGION_LEVEL).abs().idxmax()]
+    xs = ", ".join(f"{x:g}" for x in np.sort(bad["x"].unique()))
+    return (
+        f"{'/'.join(sorted(set(bad['verdict'])))} at {xs} (worst at {r['x']:g}: coverage "
+        f"{_f(r['coverage_95'])} [{_f(r['coverage_lo'])}, {_f(r['coverage_hi'])}], spread "
+        f"{_f(r['ratio'])}x the prediction)"
+    )
+
+
+def findings_from_summary(summary: pd.DataFrame) -> list[str]:
+    """Sentences saying which error bars can be trusted and where they fail.
+
+    Every number is read from the summary; every judgement is :func:`verdict` against
+    COVERAGE_MIN, COVERAGE_MAX and RATIO_TOL. One sentence per (target, swept parameter), then
+    the overall count.
+    """
+    out = []
+    s = summary.copy()
+    s["label"] = s["method"] + "/" + s["prediction"] + " (" + s["quantity"] + ")"
+    for (target, param), g in s.groupby(["study", "sweep"], sort=False):
+        name, unit = SWEEP_TITLE.get(param, (param, ""))
+        xs = np.sort(g["x"].unique())
+        trusted, failing = [], []
+        for label, h in g.groupby("label", sort=True):
+            bad = h[h["verdict"] != "trusted"]
+            if bad.empty:
+                trusted.append(label)
+            else:
+                failing.append(f"{label} {_worst(bad)}")
+        good = g[g["label"].isin(trusted)]
+        text = f"{TARGET_TITLE.get(target, target)}, {name} {xs.min():g} to {xs.max():g} {unit}: "
+        if trusted:
+            text += (
+                f"trusted at every point: {', '.join(trusted)} (coverage of the 95 % region "
+                f"{_f(good['coverage_95'].min())}-{_f(good['coverage_95'].max())})"
+            )
+        else:
+            text += "no error bar is trusted at every point"
+        if failing:
+            text += ". Not trusted: " + "; ".join(failing)
+        out.append(text + ".")
+    n, ok = len(s), int((s["verdict"] == "trusted").sum())
+    out.append(
+        f"Overall {ok} of {n} (error bar, sweep point) pairs are trusted: coverage of the 95 % "
+        f"region within [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}] and every point's sqrt-eigenvalues "
+        f"within {RATIO_TOL:.0%} of the Monte-Carlo spread."
+    )
+    return out
