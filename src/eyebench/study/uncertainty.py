@@ -892,12 +892,16 @@ def coverage_figure(summary: pd.DataFrame, sweep: str, out) -> None:
             if np.all(xs > 0):
                 bottom.set_xscale("log")
             else:
-                bottom.set_xscale("symlog", linthresh=float(positive.min()))
+                lin = float(positive.min())
+                bottom.set_xscale("symlog", linthresh=lin)
+                if np.all(xs >= 0):
+                    bottom.set_xlim(-0.3 * lin, 1.3 * xs.max())
     ncol = 2 if len(handles) > 4 else len(handles)
     fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=ncol, frameon=False)
-    fig.suptitle(
-        f"{TARGET_TITLE.get(target, target)}: do the error bars tell the truth? (against {name})"
-    )
+    import textwrap
+
+    title = f"{TARGET_TITLE.get(target, target)}: do the error bars tell the truth? ({name})"
+    fig.suptitle("\n".join(textwrap.wrap(title, width=int(14 * fig.get_figwidth()))))
     rows = int(np.ceil(len(handles) / ncol))
     fig.tight_layout(rect=(0, 0.035 * rows, 1, 1))
 
