@@ -431,3 +431,22 @@ def test_residual_sigma_estimates_the_pixel_noise():
     P = baselines.dlt_gold_standard(Xc, uv)
     # the estimate of sigma from 789 residual degrees of freedom: relative SE 2.5 %
     assert U.residual_sigma(P, Xc, uv) == pytest.approx(SIGMA, rel=0.1)
+
+
+def test_heldout_residual_covariance_with_estimated_sigma_covers_the_measured_pixels():
+    """The leave-one-out check of real data, on synthetic data where the noise model holds."""
+    rng = np.random.default_rng(23)
+    cam = fixed()
+    Xc = rng.uniform(-150.0, 150.0, size=(40, 3))
+    Xt = rng.uniform(-150.0, 150.0, size=(3, 3))
+    T = 1000
+    UV = noisy(rng, scenes.true_pixels(cam, Xc), T=T)
+    uvt = noisy(rng, scenes.true_pixels(cam, Xt), T=T)
+    Ph = paper.dlt_calibrate(np.broadcast_to(Xc, (T, *Xc.shape)), UV)
+    res, C = [], []
+    for t in range(T):
+        s = U.residual_sigma(Ph[t], Xc, UV[t])
+        Ca = U.cov_dlt_paper(Xc, UV[t], s, Ph[t])
+        res.append(project(Ph[t], Xt) - uvt[t])
+        C.append(U.cov_heldout_residual(Ph[t], Ca, Xt, s))
+    check_coverage(np.array(res), np.array(C), rng)

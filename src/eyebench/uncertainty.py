@@ -31,8 +31,10 @@ calibration's residuals instead.
   - :func:`cov_located`: location with one known coordinate through a projection matrix
     (section 3.2), with the calibration's covariance propagated in if given;
   - :func:`cov_dlt_paper`: the paper's DLT, eq. (3-1) (OLS with a34 = 1, analytic implicit
-    differentiation), :func:`cov_dlt_gauss_newton` for the gold standard, and
-    :func:`cov_reprojection` to reprojected held-out pixels;
+    differentiation), :func:`cov_dlt_gauss_newton` for the gold standard,
+    :func:`cov_reprojection` to reprojected held-out pixels and
+    :func:`cov_heldout_residual` to their residuals against measured pixels (the leave-one-out
+    check of real data);
   - OpenCV's ``calibrateCameraExtended`` standard deviations of the intrinsics are returned by
     :func:`eyebench.baselines.calibrate_opencv` (``std_intrinsics``) and compared as they are.
 
@@ -541,6 +543,17 @@ def cov_reprojection(P, cov_dlt, points_test) -> np.ndarray:
     C = check_matrix(cov_dlt, "cov_dlt", (11, 11))
     G = bounds.jacobian_dlt(P, points_test)
     return _sym(np.einsum("nki,ij,nlj->nkl", G, C, G))
+
+
+def cov_heldout_residual(P, cov_dlt, points_test, sigma: float) -> np.ndarray:
+    """Covariance of a held-out point's residual ``pi(P_hat, X_j) - uv_j``, (M, 2, 2), px^2.
+
+    The reprojection's covariance (:func:`cov_reprojection`) plus the held-out pixel's own
+    noise ``sigma^2 I`` (independent of the calibration that did not use it): what a
+    leave-one-out check on real data compares its residuals with.
+    """
+    sigma = _nonneg(sigma, "sigma")
+    return cov_reprojection(P, cov_dlt, points_test) + sigma**2 * np.eye(2)
 
 
 def residual_sigma(P, points, uv, n_params: int = 11) -> float:
