@@ -182,3 +182,25 @@ def test_coverage_figure_is_written(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="no rows"):
         S.coverage_figure(s, "dlt__n_points", tmp_path / "x.png")
+
+
+def test_heldout_rig_covers_95_percent_where_the_noise_model_holds():
+    from eyebench import paper, scenes
+
+    rng = np.random.default_rng(5)
+    cam = scenes.fixed_camera((0.0, -800.0, 600.0), (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
+    X = rng.uniform(-150.0, 150.0, size=(400, 3))
+    uv = paper.project(cam, X) + 0.5 * rng.standard_normal((400, 2))
+    folds = [np.sort(f) for f in np.array_split(rng.permutation(400), 5)]
+    t = S.heldout_rig(X, uv, folds, rng, n_boot=200)
+    assert set(t["method"]) == set(S.REAL_RIG_METHODS)
+    for r in t.itertuples():
+        assert r.n == 400
+        assert abs(r.coverage_95 - 0.95) < 4 * np.sqrt(0.95 * 0.05 / 400)
+        assert r.sigma_hat == pytest.approx(0.5, rel=0.1)  # 2 * 320 - 11 residual dof
+        assert r.excess == pytest.approx(1.0, abs=0.1)
+    # an error the model leaves out (2 px more noise on one fold's points) lowers the coverage
+    noisy = uv.copy()
+    noisy[folds[0]] += 2.0 * rng.standard_normal((folds[0].size, 2))
+    t2 = S.heldout_rig(X, noisy, folds, rng, n_boot=0)
+    assert np.all(t2["coverage_95"] < t["coverage_95"])

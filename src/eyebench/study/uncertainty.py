@@ -979,3 +979,75 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
         f"within {RATIO_TOL:.0%} of the Monte-Carlo spread."
     )
     return out
+
+
+# ---------------------------------------------------------------------------- real data
+
+#: Folds of the cross-validation over the points of a real rig (as the real rig study's).
+REAL_FOLDS = 5
+#: Calibrations of the real rig check: name -> (fit, covariance of its parameters).
+REAL_RIG_METHODS = {
+    "paper": (
+        lambda X, uv: paper.dlt_calibrate(X, uv),
+        lambda P, X, uv, s: unc.cov_dlt_paper(X, uv, s, P),
+    ),
+    "gold": (
+        lambda X, uv: baselines.dlt_gold_standard(X, uv),
+        lambda P, X, uv, s: unc.cov_dlt_gauss_newton(P, X, s),
+    ),
+}
+
+
+def heldout_rig(points, uv, folds, rng: np.random.Generator, n_boot: int = 1000) -> pd.DataFrame:
+    """Held-out residuals of a real rig against their predicted covariance.
+
+    Per fold, each method calibrates on the other points, estimates sigma from its residuals
+    (:func:`eyebench.uncertainty.residual_sigma`), and predicts each held-out point's residual
+    ``pi(P_hat, X) - uv`` to have the covariance :func:`eyebench.uncertainty.cov_heldout_residual`
+    (calibration propagated plus the point's own noise). Real data has no Monte Carlo; what it
+    has is this: the normalised errors (NEES, 2 dof) of the held-out points and their coverage
+    of the predicted 95 % region. Where the coverage is low, ``excess`` (the square root of the
+    mean NEES over its dof) says by how much the real residuals exceed the prediction.
+
+    Parameters
+    ----------
+    points : array-like, shape (N, 3), mm
+    uv : array-like, shape (N, 2), px
+    folds : list of ndarray of int
+        The held-out indices of each fold (a partition of ``range(N)``).
+    rng : numpy.random.Generator
+        For the bootstrap interval of the coverage (points resampled).
+    n_boot : int
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per method: ``method``, ``n``, ``sigma_hat`` (mean over folds, px),
+        ``coverage_95``, ``coverage_lo``, ``coverage_hi``, ``mean_nees_over_dof``, ``excess``.
+    """
+    points, uv = np.asarray(points, dtype=float), np.asarray(uv, dtype=float)
+    out = []
+    for name, (fit, cov) in REAL_RIG_METHODS.items():
+        nees, sig = np.full(points.shape[0], np.nan), []
+        for test in folds:
+            train = np.setdiff1d(np.arange(points.shape[0]), test)
+            P = fit(points[train], uv[train])
+            s = unc.residual_sigma(P, points[train], uv[train])
+            C = unc.cov_heldout_residual(P, cov(P, points[train], uv[train], s), points[test], s)
+            e = baselines._common.project(P, points[test]) - uv[test]
+            nees[test] = unc.nees(e, C)[0]
+            sig.append(s)
+        c = unc.coverage(nees, 2, rng, REGION_LEVEL, n_boot)
+        out.append(
+            dict(
+                method=name,
+                n=c.n,
+                sigma_hat=float(np.mean(sig)),
+                coverage_95=c.coverage,
+                coverage_lo=c.lo,
+                coverage_hi=c.hi,
+                mean_nees_over_dof=c.mean_nees_over_dof,
+                excess=float(np.sqrt(c.mean_nees_over_dof)),
+            )
+        )
+    return pd.DataFrame(out)
