@@ -143,3 +143,54 @@ handeye:
   headline:
     sweep: calib_sigma_px
     x: 0.2
+
+# Do the error bars tell the truth? (issue 14): each method's predicted covariance of every
+# measured point against its Monte-Carlo spread, on the scenes of the other studies (fixed points,
+# repeated noise). Sweeps are <target>__<parameter> at a subset of the target study's points;
+# nominal.<target> copies the target study's nominal (and set-up) values. ~1 minute of CPU.
+uncertainty:
+  trials: 200
+  chunks: 1
+  # methods: [paper/propagated, paper/crlb, ...]  # default: all (see the schema's enum)
+  n_points: 4
+  scene_seed: 14
+  handeye_trials: 30
+  nominal:
+    eye_in_hand: {sigma_px: 0.5, psi_deg: 5.0, known_error_mm: 0.0, joint_sigma_deg: 0.0, k1: 0.0}
+    dlt: {n_points: 20.0, sigma_px: 0.5, origin_depth_mm: 1000.0, unit_scale: 1.0}
+    locate: {sigma_px: 0.5, known_error_mm: 0.0, n_cal: 20.0}
+    triangulation: {sigma_px: 0.5, convergence_deg: 30.0, distance_mm: 1000.0, extent_mm: 200.0}
+    handeye:
+      calib_sigma_px: 0.2
+      meas_sigma_px: 0.5
+      joint_sigma_deg: 0.01
+      n_poses: 10.0
+      rot_spread_deg: 30.0
+      jitter_mm: 30.0
+      known_error_mm: 0.2
+      psi_deg: 5.0
+  handeye_setup:
+    board_rows: 8
+    board_cols: 11
+    square_mm: 8.0
+    board_center_mm: [450.0, -150.0, -200.0]
+    view_distance_mm: 450.0
+    n_meas_poses: 2
+    n_points: 20
+    distortion: k1k2
+    rms_factor: 2.0
+    max_f_deviation: 0.2
+  sweeps:
+    eye_in_hand__joint_sigma_deg: [0.0, 0.003, 0.01, 0.1]
+    eye_in_hand__k1: [0.0, 0.2, 1.0]
+    eye_in_hand__psi_deg: [0.0, 5.0, 20.0]
+    dlt__n_points: [6.0, 8.0, 12.0, 20.0, 50.0]
+    dlt__origin_depth_mm: [1.0, 10.0, 100.0, 1000.0]
+    locate__known_error_mm: [0.0, 1.0, 10.0]
+    triangulation__convergence_deg: [2.0, 5.0, 10.0, 30.0, 90.0]
+    triangulation__sigma_px: [0.5, 2.0]
+    handeye__rot_spread_deg: [5.0, 30.0]
+    handeye__n_poses: [3.0, 10.0]
+  headline:
+    sweep: triangulation__sigma_px
+    x: 0.5

@@ -65,3 +65,22 @@ handeye:
     psi_deg: [0.0, 5.0, 20.0]
     axis_cone_deg: [0.0, 180.0]
     budget: [0.0]
+
+uncertainty:
+  trials: 20
+  chunks: 1
+  handeye_trials: 2
+  sweeps:
+    eye_in_hand__joint_sigma_deg: [0.0, 0.01]
+    eye_in_hand__k1: [1.0]
+    eye_in_hand__psi_deg: [20.0]
+    dlt__n_points: [8.0, 20.0]
+    dlt__origin_depth_mm: [10.0]
+    locate__known_error_mm: [0.0, 1.0]
+    triangulation__convergence_deg: [5.0, 30.0]
+    triangulation__sigma_px: [0.5]
+    handeye__rot_spread_deg: [30.0]
+    handeye__n_poses: [10.0]
+  headline:
+    sweep: triangulation__sigma_px
+    x: 0.5

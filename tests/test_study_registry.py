@@ -29,6 +29,7 @@ def test_every_study_is_registered_once_in_report_order():
         "locate",
         "triangulation",
         "handeye",
+        "uncertainty",
         "psi_map",
         "zhang",
         "real_eye_in_hand",
@@ -74,6 +75,8 @@ def test_figures_have_a_style_for_every_method_label():
     from eyebench.study.figures import METHOD_STYLE
 
     for study in registry.monte_carlo_studies():
+        if study.figures == "eyebench.study.uncertainty:figures":
+            continue  # styles per estimator and prediction: tests/test_uncertainty_study.py
         for label in study.method_labels:
             assert label in METHOD_STYLE, (study.name, label)
 

@@ -136,7 +136,12 @@ def test_summary_of_an_exact_prediction_is_95_percent_and_trusted():
     s = S.summarize(synthetic_rows(1.0), 500, 0.95, 7)
     assert len(s) == 1
     r = s.iloc[0]
-    assert (r["study"], r["sweep"], r["quantity"]) == ("triangulation", "sigma_px", "point")
+    assert (r["study"], r["target"], r["parameter"]) == ("uncertainty", "triangulation", "sigma_px")
+    assert (r["sweep"], r["variant"], r["quantity"]) == (
+        "triangulation__sigma_px",
+        "propagated",
+        "point",
+    )
     assert abs(r["coverage_95"] - 0.95) < 4 * np.sqrt(0.95 * 0.05 / (3 * 3000))
     assert r["coverage_lo"] < r["coverage_95"] < r["coverage_hi"]
     # sqrt-eigenvalue ratios: standard error 1 / sqrt(2 T) = 1.3 %
@@ -204,3 +209,10 @@ def test_heldout_rig_covers_95_percent_where_the_noise_model_holds():
     noisy[folds[0]] += 2.0 * rng.standard_normal((folds[0].size, 2))
     t2 = S.heldout_rig(X, noisy, folds, rng, n_boot=0)
     assert np.all(t2["coverage_95"] < t["coverage_95"])
+
+
+def test_figures_have_a_style_for_every_estimator_and_prediction():
+    for label in S.METHOD_LABELS:
+        est, pred = label.split("/")
+        assert est in S.ESTIMATOR_COLOR and pred in S.PREDICTION_STYLE, label
+        assert pred in S.PREDICTION_LABEL, label

@@ -54,8 +54,8 @@ rule study_table:
 
 rule headline:
     input:
-        tables=study_tables(),
-        checksums=[f"{path}.sha256" for path in study_tables()],
+        tables=headline_tables(),
+        checksums=[f"{path}.sha256" for path in headline_tables()],
     output:
         csv="results/tables/headline.csv",
         provenance="results/tables/headline.provenance.json",

@@ -111,6 +111,11 @@ def study_tables():
     return [registry.study(name).table_path for name in MC_STUDIES]
 
 
+def headline_tables():
+    """The summary tables of the studies in the headline table."""
+    return [s.table_path for s in registry.monte_carlo_studies() if s.in_headline]
+
+
 def job_of(wildcards):
     """The job (trial range and seed) a chunk rule runs."""
     return plan.find_job(

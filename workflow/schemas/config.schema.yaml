@@ -14,6 +14,7 @@ required:
 - locate
 - triangulation
 - handeye
+- uncertainty
 properties:
   base_seed:
     type: integer
@@ -1145,3 +1146,572 @@ properties:
             minimum: -100000
             maximum: 100000
             default: 0.2
+  uncertainty:
+    type: object
+    description: Do the error bars tell the truth? Each method's predicted covariance of every measured
+      point against its Monte-Carlo spread, on the target studies' scenes (issue 14)
+    default: {}
+    additionalProperties: false
+    required:
+    - chunks
+    - handeye_setup
+    - handeye_trials
+    - headline
+    - n_points
+    - nominal
+    - scene_seed
+    - sweeps
+    - trials
+    properties:
+      methods:
+        type: array
+        description: 'The error bars to compute (labels estimator/prediction as in the tables). Omitted:
+          all of them'
+        minItems: 1
+        maxItems: 17
+        uniqueItems: true
+        items:
+          type: string
+          enum:
+          - paper/propagated
+          - paper/crlb
+          - opencv/propagated
+          - midpoint/propagated
+          - optimal/propagated
+          - optimal/crlb
+          - paper/sigma_hat
+          - gold/propagated
+          - gold/crlb
+          - opencv/opencv_std
+          - true/propagated
+          - corrected/propagated
+          - corrected/crlb
+          - corrected_psi0/propagated
+          - printed/propagated
+          - park/measurement
+          - park/calibration
+      trials:
+        type: integer
+        description: Monte-Carlo trials per sweep point (the scene fixed, the noise repeated)
+        default: 200
+        minimum: 2
+        maximum: 1000000
+      chunks:
+        type: integer
+        description: Jobs per sweep point; trials are split evenly between them
+        default: 1
+        minimum: 1
+        maximum: 1000
+      n_points:
+        type: integer
+        description: Measured points per scene (held-out points of the calibrations)
+        default: 4
+        minimum: 1
+        maximum: 1000
+      scene_seed:
+        type: integer
+        description: Seed of the scenes (the same points at every sweep point and chunk)
+        default: 14
+        minimum: 0
+        maximum: 2147483647
+      handeye_trials:
+        type: integer
+        description: Trials per sweep point of the hand-eye target (a trial is a full calibration)
+        default: 30
+        minimum: 2
+        maximum: 1000000
+      nominal:
+        type: object
+        description: 'Nominal condition of each target study (copied from its own section: the uncertainty
+          study draws its own scenes)'
+        default: {}
+        additionalProperties: false
+        required:
+        - eye_in_hand
+        - dlt
+        - locate
+        - triangulation
+        - handeye
+        properties:
+          eye_in_hand:
+            type: object
+            description: Nominal condition of the eye_in_hand target
+            default: {}
+            additionalProperties: false
+            required:
+            - joint_sigma_deg
+            - k1
+            - known_error_mm
+            - psi_deg
+            - sigma_px
+            properties:
+              sigma_px:
+                type: number
+                description: Pixel noise standard deviation, px
+                default: 0.5
+                minimum: 0
+                maximum: 10
+              psi_deg:
+                type: number
+                description: Camera roll psi of the robot pose, degrees
+                default: 5.0
+                minimum: -45
+                maximum: 45
+              known_error_mm:
+                type: number
+                description: Error (sigma) of the known coordinate, mm
+                default: 0.0
+                minimum: 0
+                maximum: 100
+              joint_sigma_deg:
+                type: number
+                description: Joint-angle noise (sigma) of the reported robot pose, degrees
+                default: 0.0
+                minimum: 0
+                maximum: 10
+              k1:
+                type: number
+                description: Unmodelled radial distortion k1
+                default: 0.0
+                minimum: -5
+                maximum: 5
+          dlt:
+            type: object
+            description: Nominal condition of the dlt target
+            default: {}
+            additionalProperties: false
+            required:
+            - n_points
+            - origin_depth_mm
+            - sigma_px
+            - unit_scale
+            properties:
+              n_points:
+                type: number
+                description: Calibration points (a whole number >= 6)
+                default: 20.0
+                minimum: 6
+                maximum: 10000
+              sigma_px:
+                type: number
+                description: 'Pixel noise standard deviation, px (> 0: the predictions scale with it)'
+                default: 0.5
+                minimum: 0
+                maximum: 10
+              origin_depth_mm:
+                type: number
+                description: Signed depth of the world origin along the optical axis, mm
+                default: 1000.0
+                minimum: -100000
+                maximum: 100000
+              unit_scale:
+                type: number
+                description: World units per mm
+                default: 1.0
+                minimum: 1.0e-06
+                maximum: 1000000.0
+          locate:
+            type: object
+            description: Nominal condition of the locate target
+            default: {}
+            additionalProperties: false
+            required:
+            - known_error_mm
+            - n_cal
+            - sigma_px
+            properties:
+              sigma_px:
+                type: number
+                description: Pixel noise of calibration and test images, px
+                default: 0.5
+                minimum: 0
+                maximum: 10
+              known_error_mm:
+                type: number
+                description: Error (sigma) of the known z, mm
+                default: 0.0
+                minimum: 0
+                maximum: 100
+              n_cal:
+                type: number
+                description: Calibration points (a whole number >= 6)
+                default: 20.0
+                minimum: 6
+                maximum: 10000
+          triangulation:
+            type: object
+            description: Nominal condition of the triangulation target
+            default: {}
+            additionalProperties: false
+            required:
+            - convergence_deg
+            - distance_mm
+            - extent_mm
+            - sigma_px
+            properties:
+              sigma_px:
+                type: number
+                description: Pixel noise standard deviation, px
+                default: 0.5
+                minimum: 0
+                maximum: 10
+              convergence_deg:
+                type: number
+                description: Convergence angle between the optical axes, degrees
+                default: 30.0
+                minimum: 0.001
+                maximum: 170
+              distance_mm:
+                type: number
+                description: Working distance, mm
+                default: 1000.0
+                minimum: 1
+                maximum: 100000
+              extent_mm:
+                type: number
+                description: Side of the cube the points are drawn from, mm
+                default: 200.0
+                minimum: 1
+                maximum: 10000
+          handeye:
+            type: object
+            description: Nominal condition of the handeye target
+            default: {}
+            additionalProperties: false
+            required:
+            - calib_sigma_px
+            - jitter_mm
+            - joint_sigma_deg
+            - known_error_mm
+            - meas_sigma_px
+            - n_poses
+            - psi_deg
+            - rot_spread_deg
+            properties:
+              calib_sigma_px:
+                type: number
+                description: Chessboard corner noise, px
+                default: 0.2
+                minimum: 0
+                maximum: 10
+              meas_sigma_px:
+                type: number
+                description: Seam pixel noise, px
+                default: 0.5
+                minimum: 0
+                maximum: 10
+              joint_sigma_deg:
+                type: number
+                description: Joint-angle noise, degrees
+                default: 0.01
+                minimum: 0
+                maximum: 10
+              n_poses:
+                type: number
+                description: Calibration poses (a whole number >= 3)
+                default: 10.0
+                minimum: 3
+                maximum: 100
+              rot_spread_deg:
+                type: number
+                description: Rotation spread of the calibration poses, degrees
+                default: 30.0
+                minimum: 0
+                maximum: 60
+              jitter_mm:
+                type: number
+                description: Shift of the calibration poses, mm
+                default: 30.0
+                minimum: 0
+                maximum: 100
+              known_error_mm:
+                type: number
+                description: Known seam height error (per trial), mm
+                default: 0.2
+                minimum: 0
+                maximum: 100
+              psi_deg:
+                type: number
+                description: Range of the measurement camera's psi, degrees
+                default: 5.0
+                minimum: 0
+                maximum: 45
+      handeye_setup:
+        type: object
+        description: Set-up of the hand-eye target (as the handeye study's section)
+        default: {}
+        additionalProperties: false
+        required:
+        - board_center_mm
+        - board_cols
+        - board_rows
+        - distortion
+        - max_f_deviation
+        - n_meas_poses
+        - n_points
+        - rms_factor
+        - square_mm
+        - view_distance_mm
+        properties:
+          board_rows:
+            type: integer
+            description: Chessboard inner corners per column
+            default: 8
+            minimum: 2
+            maximum: 100
+          board_cols:
+            type: integer
+            description: Chessboard inner corners per row
+            default: 11
+            minimum: 2
+            maximum: 100
+          square_mm:
+            type: number
+            description: Chessboard square side, mm
+            default: 8.0
+            exclusiveMinimum: 0
+            maximum: 1000
+          board_center_mm:
+            type: array
+            description: Board centre in base, mm
+            default:
+            - 450.0
+            - -150.0
+            - -200.0
+            items:
+              type: number
+              minimum: -10000
+              maximum: 10000
+            minItems: 3
+            maxItems: 3
+          view_distance_mm:
+            type: number
+            description: Camera distance from the board in the calibration views, mm
+            default: 450.0
+            exclusiveMinimum: 0
+            maximum: 10000
+          n_meas_poses:
+            type: integer
+            description: Measurement poses per trial
+            default: 2
+            minimum: 1
+            maximum: 100
+          n_points:
+            type: integer
+            description: Seam points per measurement pose
+            default: 20
+            minimum: 1
+            maximum: 1000
+          distortion:
+            type: string
+            description: Distortion terms estimated by OpenCV
+            default: k1k2
+            enum:
+            - none
+            - k1k2
+            - k1k2p1p2k3
+          rms_factor:
+            type: number
+            description: A calibration whose RMS exceeds this times the injected noise is flagged
+            default: 2.0
+            exclusiveMinimum: 0
+            maximum: 100
+          max_f_deviation:
+            type: number
+            description: Largest accepted relative focal-length deviation from the datasheet
+            default: 0.2
+            exclusiveMinimum: 0
+            maximum: 10
+      sweeps:
+        type: object
+        description: 'Swept parameters: <target>__<parameter> -> list of values (a subset of the target
+          study''s sweep points). A config file that lists the study''s sweeps runs exactly those'
+        default: {}
+        additionalProperties: false
+        minProperties: 1
+        properties:
+          eye_in_hand__psi_deg:
+            type: array
+            description: 'eye_in_hand: camera roll psi of the robot pose, degrees sweep'
+            default:
+            - 0.0
+            - 5.0
+            - 20.0
+            items:
+              type: number
+              minimum: -45
+              maximum: 45
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          eye_in_hand__joint_sigma_deg:
+            type: array
+            description: 'eye_in_hand: joint-angle noise (sigma) of the reported robot pose, degrees sweep'
+            default:
+            - 0.0
+            - 0.003
+            - 0.01
+            - 0.1
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          eye_in_hand__k1:
+            type: array
+            description: 'eye_in_hand: unmodelled radial distortion k1 sweep'
+            default:
+            - 0.0
+            - 0.2
+            - 1.0
+            items:
+              type: number
+              minimum: -5
+              maximum: 5
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          dlt__n_points:
+            type: array
+            description: 'dlt: calibration points (a whole number >= 6) sweep'
+            default:
+            - 6.0
+            - 8.0
+            - 12.0
+            - 20.0
+            - 50.0
+            items:
+              type: number
+              minimum: 6
+              maximum: 10000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          dlt__origin_depth_mm:
+            type: array
+            description: 'dlt: signed depth of the world origin along the optical axis, mm sweep'
+            default:
+            - 1.0
+            - 10.0
+            - 100.0
+            - 1000.0
+            items:
+              type: number
+              minimum: -100000
+              maximum: 100000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          locate__known_error_mm:
+            type: array
+            description: 'locate: error (sigma) of the known z, mm sweep'
+            default:
+            - 0.0
+            - 1.0
+            - 10.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 100
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          triangulation__sigma_px:
+            type: array
+            description: 'triangulation: pixel noise standard deviation, px sweep'
+            default:
+            - 0.5
+            - 2.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 10
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          triangulation__convergence_deg:
+            type: array
+            description: 'triangulation: convergence angle between the optical axes, degrees sweep'
+            default:
+            - 2.0
+            - 5.0
+            - 10.0
+            - 30.0
+            - 90.0
+            items:
+              type: number
+              minimum: 0.001
+              maximum: 170
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          handeye__n_poses:
+            type: array
+            description: 'handeye: calibration poses (a whole number >= 3) sweep'
+            default:
+            - 3.0
+            - 10.0
+            items:
+              type: number
+              minimum: 3
+              maximum: 100
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          handeye__rot_spread_deg:
+            type: array
+            description: 'handeye: rotation spread of the calibration poses, degrees sweep'
+            default:
+            - 5.0
+            - 30.0
+            items:
+              type: number
+              minimum: 0
+              maximum: 60
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+        patternProperties:
+          ^(eye_in_hand|dlt|locate|triangulation|handeye)__[a-z0-9_]+$:
+            type: array
+            description: Another sweep of a target's nominal parameter (run_chunk checks the name)
+            items:
+              type: number
+              minimum: -100000
+              maximum: 100000
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+      headline:
+        type: object
+        description: A representative condition (the study stays out of the headline table; the plan checks
+          it)
+        default: {}
+        additionalProperties: false
+        required:
+        - sweep
+        - x
+        properties:
+          sweep:
+            type: string
+            description: Sweep of the representative condition
+            default: triangulation__sigma_px
+            enum:
+            - eye_in_hand__psi_deg
+            - eye_in_hand__joint_sigma_deg
+            - eye_in_hand__k1
+            - dlt__n_points
+            - dlt__origin_depth_mm
+            - locate__known_error_mm
+            - triangulation__sigma_px
+            - triangulation__convergence_deg
+            - handeye__n_poses
+            - handeye__rot_spread_deg
+          x:
+            type: number
+            description: Its value (one of the sweep's values, checked by eyebench.study.plan.check_config)
+            minimum: -100000
+            maximum: 100000
+            default: 0.5

@@ -274,8 +274,9 @@ def study_tables(
     prov = provenance(config_scope(config, study, bootstrap=True), code=__name__)
     write_parquet(summary, parquet, prov)
     write_checksum(parquet)
-    title = f"{registered(study).title} (study {study}): summary"
-    write_text(to_html(readable(summary), title, TABLE_NOTE), html_path)
+    entry = registered(study)
+    title = f"{entry.title} (study {study}): summary"
+    write_text(to_html(entry.display(summary), title, entry.table_note or TABLE_NOTE), html_path)
     return summary
 
 
@@ -314,6 +315,8 @@ def headline(
     for path in tables:
         s = read_summary(path)
         study = str(s["study"].iloc[0])
+        if not registered(study).in_headline:
+            continue
         h = config[study]["headline"]
         sel = s[(s["sweep"] == h["sweep"]) & np.isclose(s["x"], float(h["x"]), rtol=1e-12, atol=0)]
         if sel.empty:

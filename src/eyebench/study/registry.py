@@ -73,6 +73,7 @@ __all__ = [
 
 SUMMARY = "eyebench.study.aggregate:summarize_tidy"
 SWEEP_FIGURES = "eyebench.study.figures:sweep_figures"
+READABLE = "eyebench.study.aggregate:readable"
 
 
 def resolve(ref: str) -> Callable[..., Any]:
@@ -110,6 +111,14 @@ class Study:
         table kind: name -> path of every file its job writes.
     inputs : str or None
         table kind: ``inputs(config) -> list[str]``, the files its job reads (None: none).
+    readable : str
+        ``readable(summary) -> DataFrame``, the display version of its summary for the HTML
+        page (monte_carlo; by default that of the bootstrap summary).
+    table_note : str or None
+        The note above its HTML table (None: the bootstrap summary's).
+    in_headline : bool
+        Whether its summary joins the headline table (which shows the bootstrap summary's
+        columns, so a study with another summary stays out).
     """
 
     name: str
@@ -123,6 +132,9 @@ class Study:
     findings_tables: tuple[str, ...] = ()
     outputs: Mapping[str, str] = field(default_factory=dict)
     inputs: str | None = None
+    readable: str = READABLE
+    table_note: str | None = None
+    in_headline: bool = True
 
     def __post_init__(self) -> None:
         if self.kind not in ("monte_carlo", "table"):
@@ -180,6 +192,10 @@ class Study:
 
     def find(self, inputs) -> list[str]:
         return resolve(self.findings)(inputs)
+
+    def display(self, summary):
+        """The display version of a summary (:attr:`readable`)."""
+        return resolve(self.readable)(summary)
 
     # paths of its files (monte_carlo)
     @property
@@ -239,6 +255,25 @@ STUDIES: tuple[Study, ...] = (
         figures="eyebench.study.figures:handeye_figures",
         findings="eyebench.study.findings:handeye_findings",
         findings_tables=("handeye_budget",),
+    ),
+    Study(
+        "uncertainty",
+        title="Do the error bars tell the truth?",
+        section="Error bars against their Monte-Carlo spread (issue 14)",
+        kind="monte_carlo",
+        module="eyebench.study.uncertainty",
+        summary="eyebench.study.uncertainty:summarize",
+        figures="eyebench.study.uncertainty:figures",
+        findings="eyebench.study.uncertainty:findings",
+        readable="eyebench.study.uncertainty:readable",
+        table_note=(
+            "Per sweep point, estimator/prediction and quantity: the predicted and the "
+            "Monte-Carlo major sqrt-eigenvalue (median over the points), their ratio [its extremes "
+            "over every point and axis], the largest major-axis angle, the coverage of the "
+            "predicted 95 % region [95 % bootstrap interval over trials], the mean NEES / dof "
+            "and the verdict."
+        ),
+        in_headline=False,
     ),
     Study(
         "psi_map",

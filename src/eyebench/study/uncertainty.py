@@ -59,6 +59,7 @@ import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
 from eyebench import uncertainty as unc
+from eyebench.scenes import setups
 from eyebench.study._common import Rows, deg, first_trial, selected_methods
 
 STUDY = "uncertainty"
@@ -107,10 +108,6 @@ UNITS = {
     "cy": "px",
 }
 METRICS = tuple(UNITS)
-#: Lens centre of the fixed camera (that of the dlt and locate studies), mm.
-FIXED_EYE = (0.0, -800.0, 600.0)
-#: Side of the cube of calibration and test points around the base origin (dlt, locate), mm.
-CUBE_SIDE = 300.0
 
 
 def split_sweep(sweep: str) -> tuple[str, str]:
@@ -194,9 +191,7 @@ def _noisy(uv: np.ndarray, sigma: float, T: int, rng: np.random.Generator) -> np
 
 
 def _triangulation(section, cond, T, rng, rec: _Recorder) -> None:
-    conv, distance = deg(cond["convergence_deg"]), float(cond["distance_mm"])
-    baseline = 2.0 * distance * np.tan(conv / 2.0)
-    cam1, cam2 = scenes.stereo_rig(baseline, None, distance, scenes.FIXED_INTRINSICS)
+    cam1, cam2 = setups.converging_rig(cond)
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     half = float(cond["extent_mm"]) / 2.0
     X = scene_rng(section, "triangulation").uniform(-half, half, size=(int(section["n_points"]), 3))
@@ -231,19 +226,6 @@ def _triangulation(section, cond, T, rng, rec: _Recorder) -> None:
         rec.add(f"{name}/crlb", "point", err, crlb, reason)
 
 
-def _fixed_camera() -> paper.PaperCamera:
-    return scenes.fixed_camera(FIXED_EYE, (0.0, 0.0, 0.0), scenes.FIXED_INTRINSICS)
-
-
-def _world(cam: paper.PaperCamera, depth: float, scale: float) -> np.ndarray:
-    """The 4x4 map base -> world of the dlt study (origin on the optical axis at ``depth``)."""
-    origin = cam.lens_array + depth * scenes.optical_axis(cam)
-    W = np.eye(4)
-    W[:3, :3] *= scale
-    W[:3, 3] = -scale * origin
-    return W
-
-
 def _per_trial(fn, T: int, reasons: list[str]):
     """``fn(t)`` for every trial; a failure is NaN with its reason."""
     out = []
@@ -261,14 +243,14 @@ def _stack(items: list, shape: tuple) -> np.ndarray:
 
 
 def _dlt(section, cond, T, rng, rec: _Recorder) -> None:
-    cam = _fixed_camera()
+    cam = setups.fixed_study_camera()
     srng = scene_rng(section, "dlt")
     n_cal, n_test = int(round(cond["n_points"])), int(section["n_points"])
-    half = CUBE_SIDE / 2.0
+    half = setups.CUBE_SIDE / 2.0
     Xcal = srng.uniform(-half, half, size=(n_cal, 3))
     Xtest = srng.uniform(-half, half, size=(n_test, 3))
     sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
-    W = _world(cam, float(cond["origin_depth_mm"]), scale)
+    _, W = setups.world_frame(cam, float(cond["origin_depth_mm"]), scale)
     Wcal, Wtest = Xcal @ W[:3, :3].T + W[:3, 3], Xtest @ W[:3, :3].T + W[:3, 3]
     uv_cal = _noisy(scenes.true_pixels(cam, Xcal), sigma, T, rng)
     uv_test = scenes.true_pixels(cam, Xtest)
@@ -368,10 +350,10 @@ LABELS_DLT = {"paper": ("propagated", "sigma_hat", "crlb"), "gold": ("propagated
 
 
 def _locate(section, cond, T, rng, rec: _Recorder) -> None:
-    cam = _fixed_camera()
+    cam = setups.fixed_study_camera()
     P_true = paper.projection_matrix(cam)
     srng = scene_rng(section, "locate")
-    half = CUBE_SIDE / 2.0
+    half = setups.CUBE_SIDE / 2.0
     Xcal = srng.uniform(-half, half, size=(int(cond["n_cal"]), 3))
     Xtest = srng.uniform(-half, half, size=(int(section["n_points"]), 3))
     sigma, ks = float(cond["sigma_px"]), float(cond["known_error_mm"])
@@ -407,9 +389,7 @@ def _locate(section, cond, T, rng, rec: _Recorder) -> None:
 
 
 def _robot_pose(seed: int, psi: float) -> np.ndarray:
-    from eyebench.study.eye_in_hand import robot_pose
-
-    return robot_pose(np.random.default_rng([seed, 0]), psi)
+    return setups.robot_pose(np.random.default_rng([seed, 0]), psi)
 
 
 def _eye_in_hand(section, cond, T, rng, rec: _Recorder) -> None:
@@ -483,9 +463,9 @@ HANDEYE_METHOD = "PARK"
 
 
 def _handeye_module():
-    from eyebench.handeye import study
+    from eyebench.study import handeye
 
-    return study
+    return handeye
 
 
 def _handeye_pose(K, dist, mount, G, uv, h, X, sigma, ks, sd):
@@ -597,10 +577,12 @@ RATIO_TOL = 0.2
 MIN_ANISOTROPY = 1.5
 SUMMARY_COLUMNS = [
     "study",
+    "target",
+    "parameter",
     "sweep",
     "x",
     "method",
-    "prediction",
+    "variant",
     "quantity",
     "unit",
     "predicted",
@@ -706,7 +688,9 @@ def summarize_group(E, C, failed, rng, n_boot: int, level: float) -> dict:
 def summarize(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd.DataFrame:
     """The table ``results/tables/uncertainty.csv`` from the study's tidy rows.
 
-    One row per (target study, swept parameter, x, estimator, prediction, quantity):
+    One row per (sweep, x, estimator, prediction, quantity), with ``study`` the study's name,
+    ``target`` and ``parameter`` the two parts of the sweep's name and ``variant`` the
+    prediction (as in the tidy rows):
     ``predicted`` / ``empirical`` the median over the points of the major sqrt-eigenvalue of the
     typical predicted covariance (elementwise median over the trials) and of the Monte-Carlo
     second moment about the truth (units of the quantity), ``ratio`` the median over the points
@@ -739,11 +723,13 @@ def summarize(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd
         rng = np.random.default_rng(group_seed(int(base_seed), "uncertainty", *key))
         E, C, failed, reasons = _arrays(g)
         row = {
-            "study": target,
-            "sweep": param,
+            "study": STUDY,
+            "target": target,
+            "parameter": param,
+            "sweep": sweep,
             "x": float(x),
             "method": method,
-            "prediction": pred,
+            "variant": pred,
             "quantity": quantity,
             "unit": UNITS.get(quantity, ""),
             **summarize_group(E, C, failed, rng, int(n_boot), float(level)),
@@ -834,7 +820,7 @@ def coverage_figure(summary: pd.DataFrame, sweep: str, out) -> None:
     from eyebench.study.tidy import atomic_write
 
     target, param = split_sweep(sweep)
-    s = summary[(summary["study"] == target) & (summary["sweep"] == param)].copy()
+    s = summary[summary["sweep"] == sweep].copy()
     if s.empty:
         raise ValueError(f"coverage_figure: no rows for sweep {sweep!r}")
     s["panel"] = [PANEL.get(q, q) for q in s["quantity"]]
@@ -855,7 +841,7 @@ def coverage_figure(summary: pd.DataFrame, sweep: str, out) -> None:
         bottom.axhspan(1 - RATIO_TOL, 1 + RATIO_TOL, color="#2ca02c", alpha=0.12, linewidth=0)
         bottom.axhline(1.0, color="black", linestyle="--", linewidth=1)
         sub = s[s["panel"] == panel]
-        groups = sub.groupby(["method", "prediction", "quantity"], sort=False)
+        groups = sub.groupby(["method", "variant", "quantity"], sort=False)
         for (method, pred, quantity), g in groups:
             g = g.sort_values("x")
             ls, marker = PREDICTION_STYLE.get(pred, ("-", "o"))
@@ -949,8 +935,8 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
     """
     out = []
     s = summary.copy()
-    s["label"] = s["method"] + "/" + s["prediction"] + " (" + s["quantity"] + ")"
-    for (target, param), g in s.groupby(["study", "sweep"], sort=False):
+    s["label"] = s["method"] + "/" + s["variant"] + " (" + s["quantity"] + ")"
+    for (target, param), g in s.groupby(["target", "parameter"], sort=False):
         name, unit = SWEEP_TITLE.get(param, (param, ""))
         xs = np.sort(g["x"].unique())
         trusted, failing = [], []
@@ -1051,3 +1037,38 @@ def heldout_rig(points, uv, folds, rng: np.random.Generator, n_boot: int = 1000)
             )
         )
     return pd.DataFrame(out)
+
+
+def findings(inputs) -> list[str]:
+    """The study's findings (:class:`eyebench.study.findings.FindingsInput`): see
+    :func:`findings_from_summary`."""
+    return findings_from_summary(inputs.table.s)
+
+
+def readable(summary: pd.DataFrame) -> pd.DataFrame:
+    """The display version of the summary: coverage with its interval, ratios, verdict."""
+
+    def f3(v):
+        return "-" if not np.isfinite(v) else f"{v:.3g}"
+
+    rows = []
+    for r in summary.itertuples():
+        rows.append(
+            {
+                "target": r.target,
+                "parameter": r.parameter,
+                "x": f"{r.x:g}",
+                "method": f"{r.method}/{r.variant}",
+                "quantity": f"{r.quantity} ({r.unit})" if r.unit else r.quantity,
+                "predicted": f3(r.predicted),
+                "empirical": f3(r.empirical),
+                "ratio": f"{f3(r.ratio)} [{f3(r.ratio_min)}, {f3(r.ratio_max)}]",
+                "axis (deg)": f3(r.axis_deg),
+                "coverage 95 %": f"{f3(r.coverage_95)} [{f3(r.coverage_lo)}, {f3(r.coverage_hi)}]",
+                "NEES/dof": f3(r.mean_nees_over_dof),
+                "trials": int(r.n_trials),
+                "failed": f"{100 * r.failure_rate:.3g} %",
+                "verdict": r.verdict,
+            }
+        )
+    return pd.DataFrame(rows)
