@@ -790,7 +790,7 @@ SWEEP_TITLE = {
     "origin_depth_mm": ("depth of the world origin", "mm"),
     "known_error_mm": ("known-coordinate error", "mm"),
     "joint_sigma_deg": ("joint-angle noise", "deg"),
-    "k1": ("unmodelled radial distortion k1", "1"),
+    "k1": ("unmodelled radial distortion k1", ""),
     "psi_deg": ("camera roll psi", "deg"),
     "rot_spread_deg": ("rotation spread of the calibration poses", "deg"),
     "n_poses": ("calibration poses", "count"),
@@ -871,7 +871,7 @@ def coverage_figure(summary: pd.DataFrame, sweep: str, out) -> None:
         if ratio.size and (ratio.max() > 3 or ratio.min() < 0.33):
             bottom.set_yscale("log")
         bottom.set_ylabel("empirical / predicted sqrt-eigenvalue")
-        bottom.set_xlabel(f"{name} ({unit})")
+        bottom.set_xlabel(f"{name} ({unit})" if unit else name)
         xs = sub["x"].to_numpy(dtype=float)
         positive = np.abs(xs[xs != 0])
         if positive.size and positive.max() / positive.min() > 30:
@@ -947,7 +947,8 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
             else:
                 failing.append(f"{label} {_worst(bad)}")
         good = g[g["label"].isin(trusted)]
-        text = f"{TARGET_TITLE.get(target, target)}, {name} {xs.min():g} to {xs.max():g} {unit}: "
+        span = f"{xs.min():g} to {xs.max():g}" + (f" {unit}" if unit else "")
+        text = f"{TARGET_TITLE.get(target, target)}, {name} {span}: "
         if trusted:
             text += (
                 f"trusted at every point: {', '.join(trusted)} (coverage of the 95 % region "
