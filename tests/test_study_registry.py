@@ -30,6 +30,7 @@ def test_every_study_is_registered_once_in_report_order():
         "triangulation",
         "handeye",
         "uncertainty",
+        "uncertainty_real",
         "psi_map",
         "zhang",
         "real_eye_in_hand",

@@ -216,3 +216,35 @@ def test_figures_have_a_style_for_every_estimator_and_prediction():
         est, pred = label.split("/")
         assert est in S.ESTIMATOR_COLOR and pred in S.PREDICTION_STYLE, label
         assert pred in S.PREDICTION_LABEL, label
+
+
+def test_real_table_on_the_shipped_rig(tmp_path):
+    """The real-data job writes its table from the Heikkila rig; the findings read it."""
+    from importlib.resources import files
+
+    from eyebench.study.findings import FindingsInput
+    from eyebench.study.tidy import verify_checksum
+
+    rig_dir = str(files("eyebench") / "data" / "heikkila1997")
+    outputs = {
+        "csv": tmp_path / "u.csv",
+        "csv_sha256": tmp_path / "u.csv.sha256",
+        "provenance": tmp_path / "u.json",
+        "html": tmp_path / "u.html",
+    }
+    config = {"real_data": {"rig": [rig_dir]}, "bootstrap": {"n_resamples": 100}, "base_seed": 1}
+    S.run_real_table({}, outputs, config)
+    verify_checksum(outputs["csv"])
+    t = pd.read_csv(outputs["csv"])
+    assert list(t.columns) == S.REAL_COLUMNS
+    assert set(t["method"]) == set(S.REAL_RIG_METHODS)
+    assert (t["n"] == 491).all() and (t["folds"] == 5).all()
+    assert t["coverage_95"].between(0, 1).all()
+    assert (t["coverage_lo"] <= t["coverage_95"]).all() and (
+        t["coverage_95"] <= t["coverage_hi"]
+    ).all()
+    text = S.real_findings(FindingsInput(None, {}, {"uncertainty_real": t}))
+    r = t.iloc[0]
+    assert (
+        f"covers {r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]" in text[0]
+    )

@@ -970,8 +970,6 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
 
 # ---------------------------------------------------------------------------- real data
 
-#: Folds of the cross-validation over the points of a real rig (as the real rig study's).
-REAL_FOLDS = 5
 #: Calibrations of the real rig check: name -> (fit, covariance of its parameters).
 REAL_RIG_METHODS = {
     "paper": (
@@ -1073,3 +1071,107 @@ def readable(summary: pd.DataFrame) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
+
+
+#: Columns of the real-data table ``results/tables/uncertainty_real.csv``.
+REAL_COLUMNS = [
+    "dataset",
+    "folds",
+    "method",
+    "n",
+    "sigma_hat",
+    "coverage_95",
+    "coverage_lo",
+    "coverage_hi",
+    "mean_nees_over_dof",
+    "excess",
+    "verdict",
+]
+
+
+def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> None:
+    """The ``uncertainty_real`` job: held-out residuals of the real rigs against their error bars.
+
+    Every rig of ``config["real_data"]["rig"]`` (validated by :func:`eyebench.real.rig.load_rig`,
+    all before anything is written), the folds of the ``real_rig`` study (same k and seed), and
+    :func:`heldout_rig`. Writes ``csv`` (with its checksum), ``provenance`` (hashing the data
+    files and the bootstrap settings) and ``html``.
+    """
+    from eyebench.real import rig
+    from eyebench.study.aggregate import to_html
+    from eyebench.study.real_fixed import SEED
+    from eyebench.study.real_fixed_inputs import data_dirs, input_files
+    from eyebench.study.seeds import group_seed
+    from eyebench.study.tidy import (
+        file_sha256,
+        provenance,
+        write_checksum,
+        write_csv,
+        write_json,
+        write_text,
+    )
+
+    data = [rig.load_rig(d) for d in data_dirs(config, "rig")]
+    boot = config.get("bootstrap") or {}
+    n_boot = int(boot.get("n_resamples", 1000))
+    tables = []
+    for d in data:
+        folds = rig.rig_folds(len(d.points), rig.K_FOLDS, np.random.default_rng(SEED))
+        rng = np.random.default_rng(group_seed(int(config.get("base_seed", 0)), STUDY, d.name))
+        t = heldout_rig(d.points, d.uv, folds, rng, n_boot)
+        t.insert(0, "dataset", d.name)
+        t.insert(1, "folds", len(folds))
+        tables.append(t)
+    out = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=REAL_COLUMNS)
+    out["verdict"] = [
+        "undefined"
+        if not np.isfinite(c)
+        else "overconfident"
+        if c < COVERAGE_MIN
+        else "conservative"
+        if c > COVERAGE_MAX
+        else "trusted"
+        for c in out["coverage_95"]
+    ]
+    out = out[REAL_COLUMNS]
+    write_csv(out, outputs["csv"])
+    write_checksum(outputs["csv"])
+    scope = {
+        "real_data": {"rig": {f: file_sha256(f) for f in input_files(config, "rig")}},
+        "bootstrap": config.get("bootstrap"),
+    }
+    write_json(provenance(scope, code=["eyebench.study.uncertainty"]), outputs["provenance"])
+    note = (
+        f"{rig.K_FOLDS}-fold cross-validation over the rig's points (the folds of real_rig); "
+        "sigma_hat from each fold's training residuals; coverage of the predicted 95 % region "
+        "of each held-out residual (calibration propagated plus the point's own noise), with "
+        "its 95 % bootstrap interval over points; excess = sqrt(mean NEES / dof)."
+    )
+    shown = out.copy()
+    for col in ("sigma_hat", "coverage_95", "coverage_lo", "coverage_hi", "mean_nees_over_dof"):
+        shown[col] = [f"{v:.3g}" for v in shown[col]]
+    shown["excess"] = [f"{v:.3g}" for v in shown["excess"]]
+    write_text(to_html(shown, "Real rigs: held-out residuals against their error bars", note),
+               outputs["html"])  # fmt: skip
+
+
+def real_findings(inputs) -> list[str]:
+    """Findings of ``uncertainty_real`` (the table ``inputs.tables["uncertainty_real"]``)."""
+    t = inputs.tables["uncertainty_real"]
+    out = []
+    for name, g in t.groupby("dataset", sort=False):
+        parts = [
+            f"{r.method}'s DLT covers {_f(r.coverage_95)} [{_f(r.coverage_lo)}, "
+            f"{_f(r.coverage_hi)}] of them ({r.verdict}; residuals {_f(r.excess)}x the "
+            f"predicted size, sigma from the training residuals {_f(r.sigma_hat)} px)"
+            for r in g.itertuples()
+        ]
+        out.append(
+            f"Real rig {name}, {int(g['n'].iloc[0])} held-out points ({int(g['folds'].iloc[0])} "
+            "folds): the "
+            f"predicted 95 % region of a held-out point's residual (calibration propagated plus "
+            f"its own noise): " + "; ".join(parts) + ". Verdicts against "
+            f"[{COVERAGE_MIN:g}, {COVERAGE_MAX:g}]; sigma is estimated from the same residuals "
+            "that carry the unmodelled lens distortion, so the error bar absorbs it."
+        )
+    return out
