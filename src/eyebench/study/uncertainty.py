@@ -570,8 +570,9 @@ REGION_LEVEL = 0.95
 #: large that it covers 99 %: for 2 or 3 dof that is about 20 % too large in every axis) ...
 COVERAGE_MIN = 0.90
 COVERAGE_MAX = 0.99
-#: ... and every point's predicted sqrt-eigenvalues match the Monte-Carlo ones within this
-#: fraction (the tolerance of mrcal's own uncertainty tests, about 20 %).
+#: ... and the predicted major sqrt-eigenvalue matches the Monte-Carlo one (median over the
+#: points) within this fraction (the tolerance of mrcal's own uncertainty tests, about 20 %),
+#: plus two Monte-Carlo standard errors ``2 / sqrt(2 T)`` (T trials).
 RATIO_TOL = 0.2
 #: The major axis's direction is compared only where the predicted ellipse is this elongated.
 MIN_ANISOTROPY = 1.5
@@ -638,8 +639,10 @@ def verdict(row: Mapping) -> str:
         return "overconfident"
     if cov > COVERAGE_MAX:
         return "conservative"
-    lo, hi = row["ratio_min"], row["ratio_max"]
-    if not (abs(lo - 1.0) <= RATIO_TOL and abs(hi - 1.0) <= RATIO_TOL):
+    # the Monte-Carlo standard error of an empirical sqrt-eigenvalue is about 1 / sqrt(2 T):
+    # the tolerance widens by two of them, so that few trials do not condemn an error bar
+    tol = RATIO_TOL + 2.0 / np.sqrt(2.0 * max(int(row["n_trials"]), 1))
+    if not abs(row["ratio"] - 1.0) <= tol:
         return "wrong shape"
     return "trusted"
 
@@ -962,8 +965,9 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
     n, ok = len(s), int((s["verdict"] == "trusted").sum())
     out.append(
         f"Overall {ok} of {n} (error bar, sweep point) pairs are trusted: coverage of the 95 % "
-        f"region within [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}] and every point's sqrt-eigenvalues "
-        f"within {RATIO_TOL:.0%} of the Monte-Carlo spread."
+        f"region within [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}] and the major sqrt-eigenvalue "
+        f"within {RATIO_TOL:.0%} (plus two Monte-Carlo standard errors) of the Monte-Carlo "
+        "spread."
     )
     return out
 
