@@ -232,19 +232,28 @@ def test_real_table_on_the_shipped_rig(tmp_path):
         "provenance": tmp_path / "u.json",
         "html": tmp_path / "u.html",
     }
-    config = {"real_data": {"rig": [rig_dir]}, "bootstrap": {"n_resamples": 100}, "base_seed": 1}
+    stereo_dir = str(files("eyebench") / "data" / "opencv_stereo")
+    config = {
+        "real_data": {"rig": [rig_dir], "stereo": [stereo_dir]},
+        "bootstrap": {"n_resamples": 100},
+        "base_seed": 1,
+    }
     S.run_real_table({}, outputs, config)
     verify_checksum(outputs["csv"])
     t = pd.read_csv(outputs["csv"])
     assert list(t.columns) == S.REAL_COLUMNS
-    assert set(t["method"]) == set(S.REAL_RIG_METHODS)
-    assert (t["n"] == 491).all() and (t["folds"] == 5).all()
+    rigs, pairs = t[t["kind"] == "rig"], t[t["kind"] == "stereo"]
+    assert set(rigs["method"]) == set(S.REAL_RIG_METHODS)
+    assert (rigs["n"] == 491).all() and (rigs["folds"] == 5).all()
+    assert list(pairs["method"]) == ["optimal"] and pairs["n"].iloc[0] == 13 * 54
     assert t["coverage_95"].between(0, 1).all()
     assert (t["coverage_lo"] <= t["coverage_95"]).all() and (
         t["coverage_95"] <= t["coverage_hi"]
     ).all()
     text = S.real_findings(FindingsInput(None, {}, {"uncertainty_real": t}))
-    r = t.iloc[0]
-    assert (
-        f"covers {r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]" in text[0]
-    )
+    r = rigs.iloc[0]
+    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
+    assert f"covers {ci}" in text[1]
+    r = pairs.iloc[0]
+    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
+    assert f"holds {ci}" in text[0]

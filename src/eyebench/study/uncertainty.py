@@ -1077,9 +1077,79 @@ def readable(summary: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def heldout_stereo(data, rng: np.random.Generator, n_boot: int = 1000) -> pd.DataFrame:
+    """Held-out stereo pairs: triangulated corners against their predicted covariance.
+
+    Leave one pair out (as the ``real_stereo`` study): both cameras calibrated on the other pairs
+    (:func:`eyebench.real.stereo.calibrations`, then ``cv2.stereoCalibrate`` with the intrinsics
+    fixed), the held-out pair's pixels undistorted by each camera's model and triangulated by
+    the optimal method; the predicted covariance is its Gauss-Newton covariance with sigma per
+    coordinate the stereo calibration's RMS over sqrt(2) (the pixel noise only: the
+    calibration's own error is not in it). There is no ground truth, but the board is known: the
+    error of each corner is its offset from the known grid after the best rigid motion (the fit
+    takes 6 of the 3N degrees of freedom, so a correct prediction gives a mean NEES / dof of
+    ``1 - 2 / N``, 0.96 for N = 54). Lengths in the board's unit.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row, the columns of :func:`heldout_rig` (``n`` the corners, ``method`` "optimal").
+    """
+    import cv2
+    from scipy.spatial.transform import Rotation
+
+    from eyebench.real import stereo
+
+    n = data.left.shape[0]
+    values, sig = [], []
+    for i in range(n):
+        train = np.setdiff1d(np.arange(n), [i])
+        cl, cr = stereo.calibrations(data, train)
+        grid = [data.grid] * len(train)
+        rms, *_, R, T, _, _ = cv2.stereoCalibrate(
+            grid, list(data.left[train]), list(data.right[train]), cl.K, cl.dist, cr.K,
+            cr.dist, data.image_size, flags=cv2.CALIB_FIX_INTRINSIC,
+            criteria=stereo.STEREO_CRITERIA,
+        )  # fmt: skip
+        P1, P2 = cl.K @ np.eye(3, 4), cr.K @ np.column_stack([R, np.ravel(T)])
+        u1 = cv2.undistortPoints(data.left[i][:, None], cl.K, cl.dist, P=cl.K)[:, 0]
+        u2 = cv2.undistortPoints(data.right[i][:, None], cr.K, cr.dist, P=cr.K)[:, 0]
+        X, _ = baselines.triangulate_optimal(P1, P2, u1, u2, errors="mask")
+        s = float(rms) / np.sqrt(2.0)
+        C = unc.cov_triangulation_gauss_newton(P1, P2, np.nan_to_num(X), s)
+        a, b = X - np.nanmean(X, axis=0), data.grid - data.grid.mean(axis=0)
+        rot, _ = Rotation.align_vectors(np.nan_to_num(a), b)
+        values.append(unc.nees(a - rot.apply(b), C)[0])
+        sig.append(s)
+    c = unc.coverage(np.array(values), 3, rng, REGION_LEVEL, n_boot)
+    return pd.DataFrame(
+        [
+            dict(
+                folds=n,
+                method="optimal",
+                n=c.n,
+                sigma_hat=float(np.mean(sig)),
+                coverage_95=c.coverage,
+                coverage_lo=c.lo,
+                coverage_hi=c.hi,
+                mean_nees_over_dof=c.mean_nees_over_dof,
+                excess=float(np.sqrt(c.mean_nees_over_dof)),
+            )
+        ]
+    )
+
+
+def real_input_files(config: Mapping) -> list[str]:
+    """The data files the ``uncertainty_real`` job reads (every rig and stereo data set)."""
+    from eyebench.study.real_fixed_inputs import input_files
+
+    return input_files(config, "rig") + input_files(config, "stereo")
+
+
 #: Columns of the real-data table ``results/tables/uncertainty_real.csv``.
 REAL_COLUMNS = [
     "dataset",
+    "kind",
     "folds",
     "method",
     "n",
@@ -1101,7 +1171,7 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     :func:`heldout_rig`. Writes ``csv`` (with its checksum), ``provenance`` (hashing the data
     files and the bootstrap settings) and ``html``.
     """
-    from eyebench.real import rig
+    from eyebench.real import rig, stereo
     from eyebench.study.aggregate import to_html
     from eyebench.study.real_fixed import SEED
     from eyebench.study.real_fixed_inputs import data_dirs, input_files
@@ -1116,6 +1186,7 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     )
 
     data = [rig.load_rig(d) for d in data_dirs(config, "rig")]
+    pairs = [stereo.load_stereo(d) for d in data_dirs(config, "stereo")]
     boot = config.get("bootstrap") or {}
     n_boot = int(boot.get("n_resamples", 1000))
     tables = []
@@ -1124,7 +1195,14 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
         rng = np.random.default_rng(group_seed(int(config.get("base_seed", 0)), STUDY, d.name))
         t = heldout_rig(d.points, d.uv, folds, rng, n_boot)
         t.insert(0, "dataset", d.name)
-        t.insert(1, "folds", len(folds))
+        t.insert(1, "kind", "rig")
+        t.insert(2, "folds", len(folds))
+        tables.append(t)
+    for d in pairs:
+        rng = np.random.default_rng(group_seed(int(config.get("base_seed", 0)), STUDY, d.name))
+        t = heldout_stereo(d, rng, n_boot)
+        t.insert(0, "dataset", d.name)
+        t.insert(1, "kind", "stereo")
         tables.append(t)
     out = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=REAL_COLUMNS)
     out["verdict"] = [
@@ -1141,15 +1219,21 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     write_csv(out, outputs["csv"])
     write_checksum(outputs["csv"])
     scope = {
-        "real_data": {"rig": {f: file_sha256(f) for f in input_files(config, "rig")}},
+        "real_data": {
+            kind: {f: file_sha256(f) for f in input_files(config, kind)}
+            for kind in ("rig", "stereo")
+        },
         "bootstrap": config.get("bootstrap"),
     }
     write_json(provenance(scope, code=["eyebench.study.uncertainty"]), outputs["provenance"])
     note = (
-        f"{rig.K_FOLDS}-fold cross-validation over the rig's points (the folds of real_rig); "
-        "sigma_hat from each fold's training residuals; coverage of the predicted 95 % region "
-        "of each held-out residual (calibration propagated plus the point's own noise), with "
-        "its 95 % bootstrap interval over points; excess = sqrt(mean NEES / dof)."
+        f"Rigs: {rig.K_FOLDS}-fold cross-validation over the points (the folds of real_rig), "
+        "sigma_hat from each fold's training residuals, the predicted covariance of each "
+        "held-out residual (calibration propagated plus the point's own noise), bootstrap over "
+        "points. Stereo: leave one pair out, the optimal method's Gauss-Newton covariance of "
+        "each triangulated corner (pixel noise only, sigma from the stereo calibration's RMS) "
+        "against its offset from the rigidly fitted known grid, bootstrap over pairs. Coverage "
+        "of the predicted 95 % region; excess = sqrt(mean NEES / dof)."
     )
     shown = out.copy()
     for col in ("sigma_hat", "coverage_95", "coverage_lo", "coverage_hi", "mean_nees_over_dof"):
@@ -1163,6 +1247,16 @@ def real_findings(inputs) -> list[str]:
     """Findings of ``uncertainty_real`` (the table ``inputs.tables["uncertainty_real"]``)."""
     t = inputs.tables["uncertainty_real"]
     out = []
+    for r in t[t["kind"] == "stereo"].itertuples():
+        out.append(
+            f"Real stereo pairs {r.dataset}, {int(r.n)} corners of {int(r.folds)} held-out pairs: "
+            f"the optimal triangulation's Gauss-Newton 95 % region (pixel noise only, sigma "
+            f"{_f(r.sigma_hat)} px from the stereo calibration) holds {_f(r.coverage_95)} "
+            f"[{_f(r.coverage_lo)}, {_f(r.coverage_hi)}] of the corners' offsets from the known "
+            f"board ({r.verdict}); they are {_f(r.excess)}x the predicted size, the part the "
+            "pixel noise model leaves out (the calibration's own error, the board's flatness)."
+        )
+    t = t[t["kind"] == "rig"]
     for name, g in t.groupby("dataset", sort=False):
         parts = [
             f"{r.method}'s DLT covers {_f(r.coverage_95)} [{_f(r.coverage_lo)}, "
