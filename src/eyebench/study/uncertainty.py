@@ -53,14 +53,17 @@ one row per trial.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
 from eyebench import uncertainty as unc
 from eyebench.scenes import setups
 from eyebench.study._common import Rows, deg, first_trial, selected_methods
+
+if TYPE_CHECKING:  # a chunk job does not import pandas (the summary and figures do)
+    import pandas as pd
 
 STUDY = "uncertainty"
 #: Separates the target study from its parameter in a sweep name.
@@ -168,7 +171,7 @@ class _Recorder:
             reason = np.array([r or default for r in reason], dtype=object)
         self.items.append((est, pred, quantity, err, cov, reason))
 
-    def frame(self, rows: Rows) -> pd.DataFrame:
+    def fill(self, rows: Rows) -> Rows:
         for est, pred, quantity, err, cov, reason in self.items:
             T, N, k = err.shape
             for i in range(N):
@@ -179,7 +182,7 @@ class _Recorder:
                 for j in range(k):
                     for m in range(j, k):
                         rows.add(est, pred, f"{quantity}:{i}:c{j}{m}", cov[:, i, j, m], bad, reason)
-        return rows.frame()
+        return rows
 
 
 # ---------------------------------------------------------------------------- targets
@@ -542,9 +545,9 @@ RUNNERS = {
 }
 
 
-def run_chunk(
+def run_rows(
     config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
-) -> pd.DataFrame:
+) -> Rows:
     """Run ``n_trials`` trials of one target at one sweep point (the study contract)."""
     target, cond = condition(config, sweep, x)
     run = selected_methods(config, METHOD_LABELS) & frozenset(LABELS[target])
@@ -558,7 +561,14 @@ def run_chunk(
     rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
     if not rec.items:
         raise ValueError(f"{sweep}: none of the selected methods runs on target {target!r}")
-    return rec.frame(rows)
+    return rec.fill(rows)
+
+
+def run_chunk(
+    config: Mapping, sweep: str, x: float, chunk: int, n_trials: int, rng: np.random.Generator
+) -> pd.DataFrame:
+    """:func:`run_rows` as a tidy frame (the study contract, :mod:`eyebench.study.registry`)."""
+    return run_rows(config, sweep, x, chunk, n_trials, rng).frame()
 
 
 # ------------------------------------------------------------------------------- summary
@@ -607,6 +617,7 @@ SUMMARY_COLUMNS = [
 
 def _arrays(g: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Errors (T, N, k), covariances (T, N, k, k), failed (T,) and reasons of one group."""
+
     parts = g["metric"].str.split(":", expand=True)
     point = parts[1].astype(int).to_numpy()
     kind = parts[2].to_numpy()
@@ -649,6 +660,7 @@ def verdict(row: Mapping) -> str:
 
 def summarize_group(E, C, failed, rng, n_boot: int, level: float) -> dict:
     """Coverage and spread comparison of one (sweep point, method, prediction, quantity)."""
+
     ok = ~failed
     E, C = E[ok], C[ok]
     out = {"n_trials": int(ok.sum()), "n_points": int(E.shape[1])}
@@ -714,6 +726,8 @@ def summarize(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd
     base_seed : int
         Seeds each group's bootstrap with the group's identity.
     """
+    import pandas as pd
+
     from eyebench.study.seeds import group_seed
 
     df = df.copy()
@@ -905,6 +919,8 @@ def figures(summary_csv, sweeps, out_dir) -> None:
     """``<out_dir>/<sweep>.png`` for every sweep of the study (:func:`coverage_figure`)."""
     import os
 
+    import pandas as pd
+
     summary = pd.read_csv(summary_csv)
     os.makedirs(out_dir, exist_ok=True)
     for sweep in sweeps:
@@ -1014,6 +1030,8 @@ def heldout_rig(points, uv, folds, rng: np.random.Generator, n_boot: int = 1000)
         One row per method: ``method``, ``n``, ``sigma_hat`` (mean over folds, px),
         ``coverage_95``, ``coverage_lo``, ``coverage_hi``, ``mean_nees_over_dof``, ``excess``.
     """
+    import pandas as pd
+
     points, uv = np.asarray(points, dtype=float), np.asarray(uv, dtype=float)
     out = []
     for name, (fit, cov) in REAL_RIG_METHODS.items():
@@ -1050,6 +1068,7 @@ def findings(inputs) -> list[str]:
 
 def readable(summary: pd.DataFrame) -> pd.DataFrame:
     """The display version of the summary: coverage with its interval, ratios, verdict."""
+    import pandas as pd
 
     def f3(v):
         return "-" if not np.isfinite(v) else f"{v:.3g}"
@@ -1096,6 +1115,7 @@ def heldout_stereo(data, rng: np.random.Generator, n_boot: int = 1000) -> pd.Dat
         One row, the columns of :func:`heldout_rig` (``n`` the corners, ``method`` "optimal").
     """
     import cv2
+    import pandas as pd
     from scipy.spatial.transform import Rotation
 
     from eyebench.real import stereo
@@ -1171,6 +1191,8 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     :func:`heldout_rig`. Writes ``csv`` (with its checksum), ``provenance`` (hashing the data
     files and the bootstrap settings) and ``html``.
     """
+    import pandas as pd
+
     from eyebench.real import rig, stereo
     from eyebench.study.aggregate import to_html
     from eyebench.study.real_fixed import SEED
