@@ -1168,7 +1168,7 @@ properties:
         description: 'The error bars to compute (labels estimator/prediction as in the tables). Omitted:
           all of them'
         minItems: 1
-        maxItems: 17
+        maxItems: 18
         uniqueItems: true
         items:
           type: string
@@ -1190,6 +1190,7 @@ properties:
           - printed/propagated
           - park/measurement
           - park/calibration
+          - reproj_park/refined
       trials:
         type: integer
         description: Monte-Carlo trials per sweep point (the scene fixed, the noise repeated)

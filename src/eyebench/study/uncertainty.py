@@ -42,8 +42,11 @@ Methods (``estimator/prediction``; the estimator's error, the prediction's covar
   trial (intrinsics by OpenCV, mount by PARK), ``park/measurement`` (the corrected
   back-projection's covariance from the measurement noise only, with the estimated camera) and
   ``park/calibration`` (the same plus OpenCV's intrinsic standard deviations propagated by
-  central differences). No hand-eye method reports a covariance of its mount, so neither error
-  bar holds the mount's error: the coverage shows how much that leaves out.
+  central differences); and ``reproj_park/refined``: the mount refined on the corners'
+  reprojection error (:func:`eyebench.handeye.refine.refine_hand_eye`, started from PARK),
+  whose Gauss-Newton covariance of the mount is propagated too (central differences). The
+  closed-form methods report no covariance of their mount, so the first two error bars leave
+  the mount's error out; none holds the robot's joint error.
 
 Tidy rows: method = estimator, variant = prediction, metric ``<quantity>:<point>:e<j>`` (the
 error's component j) and ``<quantity>:<point>:c<jk>`` (the predicted covariance's entry, j <= k),
@@ -95,7 +98,7 @@ LABELS = {
         "printed/propagated",
         "opencv/propagated",
     ),
-    "handeye": ("park/measurement", "park/calibration"),
+    "handeye": ("park/measurement", "park/calibration", "reproj_park/refined"),
 }
 #: What ``methods`` in the config may select.
 METHOD_LABELS = tuple(dict.fromkeys(label for labels in LABELS.values() for label in labels))
@@ -471,8 +474,15 @@ def _handeye_module():
     return handeye
 
 
-def _handeye_pose(K, dist, mount, G, uv, h, X, sigma, ks, sd):
-    """One measurement pose: seam error (N, 3) and the two predicted covariances (N, 3, 3)."""
+def _handeye_pose(K, dist, mount, G, uv, h, X, sigma, ks, sd, cov_mount=None):
+    """One measurement pose: seam error (N, 3) and the predicted covariances (N, 3, 3).
+
+    ``(error, measurement only, + intrinsics)``, and with ``cov_mount`` (6, 6) (the mount's left
+    perturbation, rotation vector rad then mm, :attr:`eyebench.handeye.refine.RefinedHandEye
+    .cov_mount`) a fourth: + the mount's covariance, propagated by central differences.
+    """
+    from scipy.spatial.transform import Rotation
+
     from eyebench.handeye import estimated_camera, locate_seam
 
     f = scenes.HAND_INTRINSICS.f
@@ -491,11 +501,30 @@ def _handeye_pose(K, dist, mount, G, uv, h, X, sigma, ks, sd):
     step = unc.NUMERICAL_STEP_PX
     J = np.stack([(seam(k4 + d) - seam(k4 - d)) / (2 * step) for d in step * np.eye(4)], axis=-1)
     c_cal = c_meas + np.einsum("nik,k,njk->nij", J, sd**2, J)
-    return Xh - X, c_meas, c_cal
+    if cov_mount is None:
+        return Xh - X, c_meas, c_cal
+
+    def seam_at(p):
+        M = mount.copy()
+        M[:3, :3] = Rotation.from_rotvec(p[:3]).as_matrix() @ mount[:3, :3]
+        M[:3, 3] = mount[:3, 3] + p[3:]
+        return locate_seam(K, dist, M, G, uv, h, "corrected", f)[0]
+
+    # steps: 1e-6 rad and 1e-3 mm, far below the mount's standard deviations and far above
+    # rounding; the seam is smooth in both
+    steps = np.array([1e-6] * 3 + [1e-3] * 3)
+    Jm = np.stack(
+        [(seam_at(d) - seam_at(-d)) / (2 * d[k]) for k, d in enumerate(np.diag(steps))], axis=-1
+    )
+    c_mount = c_cal + np.einsum("nik,kl,njl->nij", Jm, np.asarray(cov_mount), Jm)
+    return Xh - X, c_meas, c_cal, c_mount
 
 
 def _handeye(section, cond, T, rng, rec: _Recorder) -> None:
+    from eyebench.handeye.refine import refined_label
+
     he = _handeye_module()
+    refined = refined_label(HANDEYE_METHOD)
     he_section = {**section["handeye_setup"], "nominal": {}}
     he_cond = he.Condition(
         calib_sigma_px=float(cond["calib_sigma_px"]),
@@ -511,9 +540,10 @@ def _handeye(section, cond, T, rng, rec: _Recorder) -> None:
     sigma, ks = he_cond.meas_sigma_px, he_cond.known_error_mm
     err = np.full((T, n, 3), np.nan)
     C_meas, C_cal = np.full((T, n, 3, 3), np.nan), np.full((T, n, 3, 3), np.nan)
-    reasons = [""] * T
+    err_ref, C_ref = np.full((T, n, 3), np.nan), np.full((T, n, 3, 3), np.nan)
+    reasons, reasons_ref = [""] * T, [""] * T
     for t in range(T):
-        trial = he.run_trial(he_section, he_cond, rng, (HANDEYE_METHOD,))
+        trial = he.run_trial(he_section, he_cond, rng, (HANDEYE_METHOD, refined))
         est = trial.estimates.get(HANDEYE_METHOD)
         if trial.calibration is None or isinstance(est, str):
             reasons[t] = trial.calib_failure or str(est)
@@ -530,10 +560,30 @@ def _handeye(section, cond, T, rng, rec: _Recorder) -> None:
         ]  # fmt: skip
         e, cm, cc = (np.concatenate([part[j] for part in parts]) for j in range(3))
         err[t], C_meas[t], C_cal[t] = e, cm, cc
+        ref = trial.estimates.get(refined)
+        if isinstance(ref, str) or ref is None:
+            reasons_ref[t] = str(ref)
+            continue
+        parts = [
+            _handeye_pose(
+                K, dist, ref.cam2flange, meas.flange2base_meas[p], meas.uv_meas[p],
+                meas.height_meas[p], meas.points[p], sigma, ks, sd, ref.cov_mount,
+            )
+            for p in range(meas.points.shape[0])
+        ]  # fmt: skip
+        err_ref[t] = np.concatenate([part[0] for part in parts])
+        C_ref[t] = np.concatenate([part[3] for part in parts])
     reason = reasons
     label = HANDEYE_METHOD.lower()
     rec.add(f"{label}/measurement", "seam", err, C_meas, reason)
     rec.add(f"{label}/calibration", "seam", err, C_cal, reason)
+    rec.add(
+        f"reproj_{label}/refined",
+        "seam",
+        err_ref,
+        C_ref,
+        [a or b for a, b in zip(reasons, reasons_ref, strict=True)],
+    )
 
 
 RUNNERS = {
@@ -771,6 +821,7 @@ ESTIMATOR_COLOR = {
     "gold": "#8c564b",
     "true": "#7f7f7f",
     "park": "#2ca02c",
+    "reproj_park": "#bcbd22",
 }
 PREDICTION_STYLE = {
     "propagated": ("-", "o"),
@@ -779,6 +830,7 @@ PREDICTION_STYLE = {
     "opencv_std": ("-", "^"),
     "measurement": ("-", "o"),
     "calibration": ("--", "D"),
+    "refined": ("-.", "P"),
 }
 PREDICTION_LABEL = {
     "propagated": "own Jacobian at the estimate",
@@ -787,6 +839,7 @@ PREDICTION_LABEL = {
     "opencv_std": "calibrateCameraExtended std",
     "measurement": "measurement noise only",
     "calibration": "+ intrinsics' std",
+    "refined": "+ intrinsics' std + refined mount's covariance",
 }
 #: Markers of the quantities that share a panel.
 QUANTITY_MARKER = {"fx": "^", "fy": "v", "cx": "<", "cy": ">"}
