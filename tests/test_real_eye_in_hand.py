@@ -184,8 +184,12 @@ def test_hand_eye_failure_is_a_failed_row_with_its_reason(tmp_path):
     assert not calib["failed"].any()
     methods = df[df["method"] != CALIBRATION]
     assert methods["failed"].all() and methods["value"].isna().all()
-    assert methods["reason"].str.contains("DegenerateGeometryError").all()
-    assert methods["reason"].str.contains("motions with a rotation").all()
+    closed = methods[methods["method"] != "REPROJ(PARK)"]
+    assert closed["reason"].str.contains("DegenerateGeometryError").all()
+    assert closed["reason"].str.contains("motions with a rotation").all()
+    # the refinement has no closed-form start to refine
+    refined = methods[methods["method"] == "REPROJ(PARK)"]
+    assert len(refined) and refined["reason"].str.contains("no PARK result").all()
     assert sorted(set(df["trial"])) == [0, 3]
 
 
@@ -220,8 +224,15 @@ PINNED_OPENCV = {
     "ANDREFF": 1.3455,
     "DANIILIDIS": 1.5524,
     "SHAH": 1.5208,
-    "LI": 2.2320,
+    # LI over the 28 folds that pass the consistency check (2.2320 over all 30 before it)
+    "LI": 1.9125,
+    # the refinement on reprojection error, started from PARK: slightly worse than PARK on the
+    # held-out views (the robot's pose error is not in the reprojection model)
+    "REPROJ(PARK)": 1.5781,
 }
+#: Folds whose result the truth-free consistency check of eyebench.handeye refuses on this
+#: data set (LI: 15.4 fit standard deviations from the least-squares fit, limit 15).
+REFUSED = {"LI": 2}
 PINNED_TSAI = {
     "paper/printed": 345.709,
     "paper/corrected": 2.5433,
@@ -243,7 +254,9 @@ def test_kuka_all_view_calibration_rms():
 
 def test_kuka_pinned_numbers(kuka):
     _, df = kuka
-    assert not df["failed"].any(), df.loc[df["failed"], "reason"].unique()
+    failed = df[df["failed"]]
+    assert failed.groupby("method")["trial"].nunique().to_dict() == REFUSED
+    assert failed["reason"].str.contains("contradicts the data").all()
     med = df.groupby(["method", "variant", "metric"])["value"].median()
     assert med[(CALIBRATION, "", "calib_rms_px")] == pytest.approx(0.11675, abs=2e-4)
     for method, value in PINNED_OPENCV.items():
@@ -276,7 +289,8 @@ def test_summary_table_findings_and_figure(tmp_path, kuka):
     assert not s.duplicated(["dataset", "handeye", "variant", "metric"]).any()
     loo = s[s["metric"] == MAIN_METRIC]
     assert len(loo) == len(METHODS) * len(VARIANTS)
-    assert (loo["n"] == data.n_views).all() and (loo["n_failed"] == 0).all()
+    assert (loo["n"] == data.n_views).all()
+    assert (loo["n_failed"] == loo["handeye"].map(REFUSED).fillna(0)).all()
     assert (loo["median_lo"] <= loo["median"]).all() and (loo["median"] <= loo["median_hi"]).all()
     row = loo[(loo["handeye"] == "TSAI") & (loo["variant"] == "opencv")].iloc[0]
     v = _values(df[df["method"] == "TSAI"], "opencv")
