@@ -234,7 +234,12 @@ def test_real_table_on_the_shipped_rig(tmp_path):
     }
     stereo_dir = str(files("eyebench") / "data" / "opencv_stereo")
     config = {
-        "real_data": {"rig": [rig_dir], "stereo": [stereo_dir]},
+        "real_data": {
+            "rig": [rig_dir],
+            "stereo": [stereo_dir],
+            "eye_in_hand": ["eyebench:ali2019_kuka1"],
+        },
+        "real_eye_in_hand": {"folds": 3},  # 3 of the KUKA set's 30 views (all: ~45 s)
         "bootstrap": {"n_resamples": 100},
         "base_seed": 1,
     }
@@ -242,7 +247,9 @@ def test_real_table_on_the_shipped_rig(tmp_path):
     verify_checksum(outputs["csv"])
     t = pd.read_csv(outputs["csv"])
     assert list(t.columns) == S.REAL_COLUMNS
-    rigs, pairs = t[t["kind"] == "rig"], t[t["kind"] == "stereo"]
+    rigs, pairs, hands = (t[t["kind"] == k] for k in ("rig", "stereo", "eye_in_hand"))
+    assert list(hands["method"]) == list(S.EIH_METHODS)
+    assert (hands["folds"] == 3).all() and (hands["n"] == 3 * 476).all()
     assert set(rigs["method"]) == set(S.REAL_RIG_METHODS)
     assert (rigs["n"] == 491).all() and (rigs["folds"] == 5).all()
     assert list(pairs["method"]) == ["optimal"] and pairs["n"].iloc[0] == 13 * 54
@@ -257,3 +264,8 @@ def test_real_table_on_the_shipped_rig(tmp_path):
     r = pairs.iloc[0]
     ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
     assert f"holds {ci}" in text[0]
+    r = hands.iloc[1]
+    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
+    line = next(x for x in text if x.startswith("Real eye-in-hand set ali2019_kuka1"))
+    assert f"covers {ci}" in line and "do not hold" in line
+    assert f"{r['excess']:.2f}x its size ({hands.iloc[0]['excess']:.2f}x" in line

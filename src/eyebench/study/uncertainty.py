@@ -1212,11 +1212,196 @@ def heldout_stereo(data, rng: np.random.Generator, n_boot: int = 1000) -> pd.Dat
     )
 
 
+#: Central-difference steps of the located corners in the refined mount and board pose (left
+#: perturbations, rad then mm): far below their standard deviations on real data (~1e-4 rad,
+#: ~0.1 mm) and far above rounding; the located point is smooth in both.
+EIH_STEPS = np.array([1e-6] * 3 + [1e-3] * 3 + [1e-6] * 3 + [1e-3] * 3)
+#: The eye-in-hand error bars (``method`` of the rows): the pixel noise alone, and the pixel
+#: noise plus the refined mount and board pose's Gauss-Newton covariance.
+EIH_METHODS = ("reproj_park/pixel", "reproj_park/pixel_mount_board")
+
+
+def _eih_fold(data, i: int):
+    """One held-out view: errors (N, 3) mm, the two predictions (N, 3, 3) mm^2, sigma px.
+
+    Returns ``None, reason`` when the fold's calibration or refinement fails.
+    """
+    import cv2
+    import pytransform3d.transformations as pt
+    from scipy.spatial.transform import Rotation
+
+    from eyebench.baselines.backprojection import undistort_to_normalised
+    from eyebench.handeye import estimated_camera
+    from eyebench.handeye.calibrate import calibrate_hand_eye
+    from eyebench.handeye.refine import refine_hand_eye
+    from eyebench.real import eye_in_hand as eih
+
+    train = [j for j in range(data.n_views) if j != i]
+    objs = [data.view_points(j)[0] for j in train]
+    imgs = [data.uv[j] for j in train]
+    G, f = data.flange2base, data.image_distance_mm
+    try:
+        calib = baselines.calibrate_opencv(objs, imgs, data.image_size, eih.DISTORTION)
+        board2cam = np.array(
+            [
+                pt.transform_from(cv2.Rodrigues(r)[0], t)
+                for r, t in zip(calib.rvecs, calib.tvecs, strict=True)
+            ]
+        )
+        start = calibrate_hand_eye(G[train], board2cam, eih.REFINE_START)
+        ref = refine_hand_eye(
+            G[train], objs, imgs, calib.K, calib.dist, start, board2cam,
+            distortion=eih.DISTORTION,
+        )  # fmt: skip
+    except (RuntimeError, DegenerateGeometryError, ValueError) as exc:
+        return None, f"{type(exc).__name__}: {exc}"
+    K = calib.K
+    meas2board = eih.measurement_frame(eih.board_frame_sign(board2cam))
+    obj_i, uv_i = data.view_points(i)
+    xy, ok = undistort_to_normalised(K, calib.dist, uv_i)
+    if not ok.all():
+        return None, f"undistortion did not converge for {int(np.sum(~ok))} corner(s)"
+    uv_und = xy @ K[:2, :2].T + K[:2, 2]
+    truth = pt.transform(pt.invert_transform(meas2board), pt.vectors_to_points(obj_i))[:, :3]
+
+    def perturbed(T0, p):
+        T = T0.copy()
+        T[:3, :3] = Rotation.from_rotvec(p[:3]).as_matrix() @ T0[:3, :3]
+        T[:3, 3] = T0[:3, 3] + p[3:]
+        return T
+
+    def camera(p):
+        mount, board2base = perturbed(ref.cam2flange, p[:6]), perturbed(ref.board2base, p[6:])
+        flange2meas = pt.invert_transform(board2base @ meas2board) @ G[i]
+        return estimated_camera(K, mount, flange2meas, f)
+
+    def located(p):
+        return paper.backproject(camera(p), uv_und, "y", 0.0, "corrected")
+
+    p0 = np.zeros(12)
+    err = located(p0) - truth
+    # sigma per pixel coordinate from the calibration's RMS (a Euclidean RMS per corner)
+    sigma = float(calib.rms) / np.sqrt(2.0)
+    c_pix = unc.cov_backprojection(camera(p0), uv_und, "y", 0.0, sigma)
+    J = np.stack(
+        [
+            (located(d) - located(-d)) / (2 * h)
+            for h, d in zip(EIH_STEPS, np.diag(EIH_STEPS), strict=True)
+        ],
+        axis=-1,
+    )  # (N, 3, 12)
+    c_all = c_pix + np.einsum("nik,kl,njl->nij", J, ref.cov, J)
+    return (err, c_pix, c_all, sigma), ""
+
+
+def heldout_eye_in_hand(
+    data, rng: np.random.Generator, n_boot: int = 1000, views=None
+) -> pd.DataFrame:
+    """Held-out views of a real eye-in-hand set: located corners against their error bars.
+
+    Leave one view out as the ``real_eye_in_hand`` study (:mod:`eyebench.real.eye_in_hand`):
+    OpenCV's calibration (``k1 k2 p1 p2 k3``) of the other views, PARK's mount refined with
+    the board pose on their corners' reprojection error (``REPROJ(PARK)``,
+    :func:`eyebench.handeye.refine.refine_hand_eye`, intrinsics fixed), then each held-out
+    corner's pixel, undistorted by the fold's model, is back-projected through the robot's
+    reported pose of that view to the board plane (the corrected ray in the renamed board frame
+    of :func:`eyebench.real.eye_in_hand.measurement_frame`, equal to the study's ``opencv``
+    variant). The error is the located corner minus its known position on the board; it lies
+    in the board plane (2 dof). Two predicted covariances of it:
+
+    - ``reproj_park/pixel``: the pixel noise only,
+      :func:`eyebench.uncertainty.cov_backprojection` with sigma per coordinate the fold's
+      calibration RMS over sqrt(2) (applied to the undistorted pixels: the undistortion's own
+      Jacobian, within a few per cent of 1 on these lenses, is left out);
+    - ``reproj_park/pixel_mount_board``: plus the refinement's Gauss-Newton covariance of the
+      mount and board pose (12 x 12, :attr:`RefinedHandEye.cov`) propagated by the central-
+      difference Jacobian of the located corners in the same left perturbations (steps
+      :data:`EIH_STEPS`).
+
+    Neither holds the robot's own pose error of the held-out view, nor the intrinsics' error:
+    ``excess`` (sqrt of the mean NEES / dof, the RMS of the whitened error) says by how much the
+    real errors exceed the error bar. A fold whose calibration or refinement fails is left out.
+
+    Parameters
+    ----------
+    data : eyebench.real.eye_in_hand_data.EyeInHandData
+    rng : numpy.random.Generator
+        For the bootstrap interval of the coverage (held-out views resampled with their
+        corners, which share the fold's calibration and the view's robot pose).
+    n_boot : int
+    views : sequence of int or None
+        Held-out views (folds); None: all.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per error bar (:data:`EIH_METHODS`): ``folds``, ``method``, ``n`` (corners),
+        ``sigma_hat`` (mean over folds, px), ``coverage_95``, ``coverage_lo``, ``coverage_hi``,
+        ``mean_nees_over_dof``, ``excess``, and ``rms_error_mm`` and ``rms_predicted_mm`` (RMS
+        over corners of the error's length and of the square root of the predicted
+        covariance's trace).
+    """
+    import pandas as pd
+
+    from eyebench.real.eye_in_hand_data import EyeInHandData
+
+    if not isinstance(data, EyeInHandData):
+        raise ValueError(f"data: expected an EyeInHandData, got {type(data).__name__}")
+    views = list(range(data.n_views)) if views is None else [int(v) for v in views]
+    bad = [v for v in views if not 0 <= v < data.n_views]
+    if bad or not views:
+        raise ValueError(
+            f"views: expected a non-empty subset of 0 .. {data.n_views - 1}, got {views}"
+        )
+    width = max(data.view_points(v)[1].shape[0] for v in views)
+    nees = np.full((len(EIH_METHODS), len(views), width), np.nan)
+    dof = np.zeros((len(EIH_METHODS), len(views), width), dtype=int)
+    e2, tr = [[] for _ in EIH_METHODS], [[] for _ in EIH_METHODS]
+    sig = []
+    for t, v in enumerate(views):
+        res, _ = _eih_fold(data, v)
+        if res is None:
+            continue
+        err, c_pix, c_all, s = res
+        sig.append(s)
+        for m, C in enumerate((c_pix, c_all)):
+            val, d = unc.nees(err, C)
+            nees[m, t, : err.shape[0]], dof[m, t, : err.shape[0]] = val, d
+            e2[m].append(np.sum(err**2, axis=1))
+            tr[m].append(np.trace(C, axis1=1, axis2=2))
+    out = []
+    for m, name in enumerate(EIH_METHODS):
+        c = unc.coverage(nees[m], dof[m], rng, REGION_LEVEL, n_boot)
+        have = bool(e2[m])
+        out.append(
+            dict(
+                folds=len(views),
+                method=name,
+                n=c.n,
+                sigma_hat=float(np.mean(sig)) if sig else np.nan,
+                coverage_95=c.coverage,
+                coverage_lo=c.lo,
+                coverage_hi=c.hi,
+                mean_nees_over_dof=c.mean_nees_over_dof,
+                excess=float(np.sqrt(c.mean_nees_over_dof)),
+                rms_error_mm=float(np.sqrt(np.mean(np.concatenate(e2[m])))) if have else np.nan,
+                rms_predicted_mm=float(np.sqrt(np.mean(np.concatenate(tr[m])))) if have else np.nan,
+            )
+        )
+    return pd.DataFrame(out)
+
+
 def real_input_files(config: Mapping) -> list[str]:
-    """The data files the ``uncertainty_real`` job reads (every rig and stereo data set)."""
+    """The data files the ``uncertainty_real`` job reads (every rig, stereo and eye-in-hand
+    data set)."""
+    from eyebench.study import real_eye_in_hand
     from eyebench.study.real_fixed_inputs import input_files
 
-    return input_files(config, "rig") + input_files(config, "stereo")
+    return (
+        input_files(config, "rig")
+        + input_files(config, "stereo")
+        + real_eye_in_hand.input_files(config, check=False)
+    )
 
 
 #: Columns of the real-data table ``results/tables/uncertainty_real.csv``.
@@ -1241,12 +1426,16 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
 
     Every rig of ``config["real_data"]["rig"]`` (validated by :func:`eyebench.real.rig.load_rig`,
     all before anything is written), the folds of the ``real_rig`` study (same k and seed), and
-    :func:`heldout_rig`. Writes ``csv`` (with its checksum), ``provenance`` (hashing the data
-    files and the bootstrap settings) and ``html``.
+    :func:`heldout_rig`; every stereo set by :func:`heldout_stereo`; every eye-in-hand set of
+    ``real_data.eye_in_hand`` by :func:`heldout_eye_in_hand`, over the folds of the
+    ``real_eye_in_hand`` study (its ``folds`` setting: all views by default). Writes ``csv``
+    (with its checksum), ``provenance`` (hashing the data files, the folds and the bootstrap
+    settings) and ``html``.
     """
     import pandas as pd
 
     from eyebench.real import rig, stereo
+    from eyebench.study import real_eye_in_hand
     from eyebench.study.aggregate import to_html
     from eyebench.study.real_fixed import SEED
     from eyebench.study.real_fixed_inputs import data_dirs, input_files
@@ -1262,6 +1451,8 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
 
     data = [rig.load_rig(d) for d in data_dirs(config, "rig")]
     pairs = [stereo.load_stereo(d) for d in data_dirs(config, "stereo")]
+    hands = real_eye_in_hand.load_datasets(config)
+    eih_folds = (config.get("real_eye_in_hand") or {}).get("folds")
     boot = config.get("bootstrap") or {}
     n_boot = int(boot.get("n_resamples", 1000))
     tables = []
@@ -1278,6 +1469,13 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
         t = heldout_stereo(d, rng, n_boot)
         t.insert(0, "dataset", d.name)
         t.insert(1, "kind", "stereo")
+        tables.append(t)
+    for d in hands:
+        rng = np.random.default_rng(group_seed(int(config.get("base_seed", 0)), STUDY, d.name))
+        views = real_eye_in_hand.select_folds(d.n_views, eih_folds)
+        t = heldout_eye_in_hand(d, rng, n_boot, views)
+        t.insert(0, "dataset", d.name)
+        t.insert(1, "kind", "eye_in_hand")
         tables.append(t)
     out = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=REAL_COLUMNS)
     out["verdict"] = [
@@ -1299,6 +1497,10 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
             for kind in ("rig", "stereo")
         },
         "bootstrap": config.get("bootstrap"),
+        "eye_in_hand": {
+            "files": {f: file_sha256(f) for f in real_eye_in_hand.input_files(config, check=False)},
+            "folds": eih_folds,
+        },
     }
     write_json(provenance(scope, code=["eyebench.study.uncertainty"]), outputs["provenance"])
     note = (
@@ -1307,7 +1509,11 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
         "held-out residual (calibration propagated plus the point's own noise), bootstrap over "
         "points. Stereo: leave one pair out, the optimal method's Gauss-Newton covariance of "
         "each triangulated corner (pixel noise only, sigma from the stereo calibration's RMS) "
-        "against its offset from the rigidly fitted known grid, bootstrap over pairs. Coverage "
+        "against its offset from the rigidly fitted known grid, bootstrap over pairs. "
+        "Eye-in-hand: leave one view out, REPROJ(PARK)'s mount and board pose, each held-out "
+        "corner located on the board plane through the robot's pose against its known "
+        "position; error bars: pixel noise only (sigma from the calibration's RMS), and plus "
+        "the refinement's mount and board covariance; bootstrap over views. Coverage "
         "of the predicted 95 % region; excess = sqrt(mean NEES / dof)."
     )
     shown = out.copy()
@@ -1331,6 +1537,24 @@ def real_findings(inputs) -> list[str]:
             f"board ({r.verdict}); they are {_f(r.excess)}x the predicted size, the part the "
             "pixel noise model leaves out (the calibration's own error, the board's flatness)."
         )
+    hands = []  # after the rigs' lines
+    for name, g in t[t["kind"] == "eye_in_hand"].groupby("dataset", sort=False):
+        rows = g.set_index("method")
+        if not set(EIH_METHODS) <= set(rows.index):
+            continue
+        pix, full = rows.loc[EIH_METHODS[0]], rows.loc[EIH_METHODS[1]]
+        held = "hold" if full["coverage_95"] >= COVERAGE_MIN else "do not hold"
+        hands.append(
+            f"Real eye-in-hand set {name}, {int(full['n'])} corners of {int(full['folds'])} "
+            "held-out views located through the robot's pose (REPROJ(PARK)): the error bars "
+            f"{held} on the real robot. The 95 % region of the pixel noise plus the refined "
+            f"mount and board pose's covariance covers {_f(full['coverage_95'])} "
+            f"[{_f(full['coverage_lo'])}, {_f(full['coverage_hi'])}] of the corners "
+            f"({full['verdict']} against [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}]); the errors are "
+            f"{_f(full['excess'])}x its size ({_f(pix['excess'])}x that of the pixel noise "
+            "alone), the part the noise model leaves out: the robot's own pose error of the "
+            "held-out view (and the intrinsics' error)."
+        )
     t = t[t["kind"] == "rig"]
     for name, g in t.groupby("dataset", sort=False):
         parts = [
@@ -1347,4 +1571,4 @@ def real_findings(inputs) -> list[str]:
             f"[{COVERAGE_MIN:g}, {COVERAGE_MAX:g}]; sigma is estimated from the same residuals "
             "that carry the unmodelled lens distortion, so the error bar absorbs it."
         )
-    return out
+    return out + hands
