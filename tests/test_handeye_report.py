@@ -103,14 +103,17 @@ def test_method_summary_counts_failures_and_takes_medians(tidy, summary):
     assert np.isfinite(s.loc[s["sweep"] == "budget", "seam_mm"]).all()
 
 
-def test_findings_name_the_methods_and_numbers(tidy, summary):
+def test_findings_say_what_with_at_most_three_numbers_each(tidy, summary):
+    """Every method's numbers are in the table; the findings name the best and the worst."""
+    from eyebench.study.numbers import MAX_NUMBERS, count_numbers
+
     lines = findings_lines(tidy, summary, SECTION["nominal"])
     text = "\n".join(lines)
-    for method in METHODS:
-        assert method in text
+    assert sum(method in text for method in METHODS) >= 2
     assert "R = I, t = 0" in text
     assert "Error budget (PARK" in text and "Which method" in text
     assert not any("nan" in line for line in lines)
+    assert all(count_numbers(line) <= MAX_NUMBERS for line in lines)
 
 
 @pytest.fixture
@@ -237,14 +240,14 @@ def test_which_method_is_computed_from_the_summary():
             {"sweep": "rot_spread_deg", "x": x, "method": m, "failure_rate": r}
             for x, r in zip([1.0, 5.0, 30.0], rates, strict=True)
         ]
-    (text,) = _which_method_lines(nom, pd.DataFrame(rows))
-    assert text == (
-        "Which method: at the nominal condition the median seam error (corrected formula, every "
-        "noise on) is SHAH 0.25 mm (1.00x), PARK 0.5 mm (2.00x), LI 1 mm (4.00x), relative to "
-        "the best, SHAH (left out, failing in 5 % of the trials or more: TSAI 50 %). Over the "
-        "rotation-spread sweep, no trial failed for PARK from 1 deg on, "
-        "SHAH from 5 deg on, TSAI from 30 deg on; LI failed at every spread."
-    )
+    assert _which_method_lines(nom, pd.DataFrame(rows)) == [
+        "Which method: at the nominal condition the smallest median seam error (corrected "
+        "formula, every noise on) is SHAH's, 0.25 mm; next is PARK at 2 times it (every method: "
+        "``tables/handeye.csv`` and the ranking).",
+        "Left out of that comparison, failing in 5 % of the nominal trials or more: TSAI.",
+        "Over the rotation-spread sweep the last method to stop failing is TSAI, from 30 deg on; "
+        "LI failed at every spread.",
+    ]
 
 
 def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers():
@@ -252,15 +255,17 @@ def test_the_jitter_finding_names_the_methods_that_break_down_from_the_numbers()
     for x, errs in {0.0: [1.0, 1.2, 50.0, 80.0], 30.0: [1.0, 1.1, 2.0, 40.0]}.items():
         for m, e in zip(["PARK", "SHAH", "ANDREFF", "LI"], errs, strict=True):
             rows.append({"sweep": "jitter_mm", "x": x, "method": m, "he_trans_mm": e})
-    (text,) = _jitter_lines(pd.DataFrame(rows))
-    assert text.endswith(
-        "PARK 1 mm, SHAH 1.2 mm, ANDREFF 50 mm, LI 80 mm: ANDREFF, LI break down (more than ten "
-        "times the best method's error); shifting the views by up to 30 mm brings ANDREFF back "
-        "within three times the best."
-    )
+    assert _jitter_lines(pd.DataFrame(rows)) == [
+        "With every calibration view aimed at the board centre from the same distance (a point "
+        "fixed in both the camera and the board frame) ANDREFF, LI break down: their median "
+        "translation error is more than 10 times the best method's, 1 mm.",
+        "Shifting the views by up to 30 mm brings ANDREFF back within 3 times the best.",
+    ]
     calm = pd.DataFrame(rows)
     calm["he_trans_mm"] = 1.0
-    assert _jitter_lines(calm)[0].endswith(": no method breaks down.")
+    assert _jitter_lines(calm)[0].endswith(
+        "no method breaks down (best median translation error 1 mm)."
+    )
 
 
 def test_the_report_copes_with_a_method_subset(tidy, tmp_path):

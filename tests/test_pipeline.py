@@ -345,7 +345,8 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(source_snapsh
         assert ran == set(section["sweeps"]), study
     assert not (work / "results" / "figures" / "printed_vs_corrected.png").exists()
     assert not (work / "results" / "tables" / "handeye_budget.csv").exists()
-    assert "Triangulation, nominal" in (work / "results" / "findings.rst").read_text()
+    text = (work / "results" / "findings.rst").read_text()
+    assert "the paper's least squares (3-2) has an RMS 3D error" in text
     assert_headline_is_the_expected(work / "results")
 
 

@@ -149,7 +149,7 @@ def test_findings_of_all_methods_are_generated(tmp_path):
 
     path, config = _triangulation_summary(tmp_path)
     text = findings_rst({"triangulation": path}, {}, config)
-    assert "Triangulation, nominal (sigma_px = 0.5): paper (eq. 3-2)" in text
+    assert "At the nominal condition (pixel noise sigma = 0.5 px) the paper's least squares" in text
     assert "Not generated" not in text
 
 
@@ -205,8 +205,11 @@ def test_study_tables_write_checksums(tmp_path):
 
 
 def test_the_psi_map_finding_reads_where_the_error_lies_from_the_map():
-    from eyebench.study.findings import _psi_map_finding
+    from eyebench.study.findings import _psi_map_findings
     from eyebench.study.psi_map import error_map
+
+    def _psi_map_finding(m):  # the sentence that says where
+        return _psi_map_findings(m)[-1]
 
     m = error_map({"grid_u": 9, "grid_v": 7, "psi_deg": [5.0, 20.0]})
     text = _psi_map_finding(m)

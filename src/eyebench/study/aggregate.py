@@ -177,12 +177,11 @@ def method_label(method: str, variant: str) -> str:
 
 
 def fmt(v: float, digits: int = 3) -> str:
-    """A number with ``digits`` significant digits ('-' for NaN)."""
-    if v is None or not np.isfinite(v):
-        return "-"
-    if v == 0:
-        return "0"
-    return f"{v:.{digits}g}"
+    """A number with ``digits`` significant digits by the report's one rule
+    (:func:`eyebench.study.numbers.fmt_number`: ``1650``, ``0.0726``, ``1.2 × 10⁻¹²``, ``—``)."""
+    from eyebench.study.numbers import fmt_number
+
+    return fmt_number(v, digits)
 
 
 def readable(summary: pd.DataFrame) -> pd.DataFrame:

@@ -6,22 +6,36 @@ every judgement ("exact", "breaks down", "dominates") is made against a named mo
 threshold. Each study's findings function (:attr:`eyebench.study.registry.Study.findings`)
 takes a :class:`FindingsInput`; :func:`findings_rst` puts one section per registered study
 together, and :func:`write_findings` also renders it to a self-contained HTML page.
+
+Each finding is one claim with at most :data:`eyebench.study.numbers.MAX_NUMBERS` numbers
+(the rest is in the table its section names), every number written by the one rule of
+:mod:`eyebench.study.numbers` (significant digits, unit always).
 """
 
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from eyebench import scenes
 from eyebench.handeye import METHODS
 from eyebench.handeye.budget import SOURCE_LABELS
 from eyebench.study import registry
-from eyebench.study.aggregate import fmt, read_summary
+from eyebench.study.aggregate import read_summary
+from eyebench.study.figures import SWEEP_LABEL
+from eyebench.study.numbers import (
+    MISSING,
+    Finding,
+    fmt_number,
+    fmt_percent,
+    fmt_quantity,
+    fmt_ratio,
+    fmt_x,
+)
 from eyebench.study.tidy import verify_checksum, write_text
 
 #: Below this RMS error (mm) a method is called exact (rounding only).
@@ -68,10 +82,14 @@ class Table:
     def rmse(self, *args, **kw) -> float:
         return float(self.row(*args, **kw)["rmse"])
 
-    def ci(self, *args, **kw) -> str:
-        """``a mm [lo, hi]`` formatted RMSE with its CI (no unit)."""
+    def ci(self, *args, unit: str = "mm", **kw) -> str:
+        """The RMSE with its interval and unit, ``0.163 [0.147, 0.177] mm`` (one number)."""
         r = self.row(*args, **kw)
-        return f"{fmt(r['rmse'])} [{fmt(r['rmse_lo'])}, {fmt(r['rmse_hi'])}]"
+        return fmt_quantity(r["rmse"], unit, r["rmse_lo"], r["rmse_hi"])
+
+    def q(self, *args, unit: str = "mm", **kw) -> str:
+        """The RMSE with its unit, ``0.163 mm``."""
+        return fmt_quantity(self.rmse(*args, **kw), unit)
 
 
 @dataclass(frozen=True)
@@ -94,27 +112,24 @@ class FindingsInput:
 
 
 def _ratio(a: float, b: float) -> str:
-    """a / b with 3 decimals below 10, else 3 significant digits."""
+    """``a / b`` as a ratio quantity (``3.2 times``); ``—`` if undefined."""
     if not (b and np.isfinite(a) and np.isfinite(b)):
-        return "-"
-    r = a / b
-    return f"{r:.3f}" if abs(r) < 10 else fmt(r)
+        return MISSING
+    return fmt_ratio(a / b)
 
 
-def fx(x: float) -> str:
-    """A sweep value as written in the config (up to 6 significant digits)."""
-    return f"{x:.6g}"
+def at(sweep: str, x: float, study: str = "") -> str:
+    """A sweep value as a quantity with its unit, ``0.5 px`` (the figures' axis units)."""
+    _, unit = SWEEP_LABEL.get(sweep, (sweep, "1"))
+    try:
+        return fmt_x(x, unit)
+    except ValueError:
+        return fmt_number(x)
 
 
-UNITS = {
-    "known_error_mm": "mm",
-    "joint_sigma_deg": "deg",
-    "k1": "",
-    "sigma_px": "px",
-    "psi_deg": "deg",
-    "n_points": "points",
-    "convergence_deg": "deg",
-}
+def cond(sweep: str, x: float) -> str:
+    """A condition as a reader says it: ``pixel noise sigma = 0.5 px``."""
+    return f"{SWEEP_LABEL.get(sweep, (sweep, ''))[0]} = {at(sweep, x)}"
 
 
 def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
@@ -123,61 +138,56 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
     out = []
     sw, x = head["sweep"], float(head["x"])
     c = t.rmse(sw, x, "paper", "corrected")
-    p = t.rmse(sw, x, "paper", "printed")
-    z = t.rmse(sw, x, "paper", "corrected_psi0")
-    o = t.rmse(sw, x, "opencv")
-    b = t.rmse(sw, x, "crlb")
-    cs = t.rmse(sw, x, "paper", "corrected", metric="err3d_spatial_mm")
     out.append(
-        f"Eye-in-hand, nominal condition ({sw} = {fx(x)}): the corrected back-projection has an "
-        f"RMS 3D error of {t.ci(sw, x, 'paper', 'corrected')} mm on planar seams "
-        f"({fmt(cs)} mm on spatial seams), {_ratio(c, b)} times the Cramer-Rao bound "
-        f"({fmt(b)} mm); the OpenCV route gives {t.ci(sw, x, 'opencv')} mm "
-        f"({_ratio(o, c)} times the corrected error). The formulas as printed give "
-        f"{t.ci(sw, x, 'paper', 'printed')} mm, {_ratio(p, c)} times the corrected error, and "
-        f"the psi = 0 simplification (eq. 2-1) gives "
-        f"{t.ci(sw, x, 'paper', 'corrected_psi0')} mm ({_ratio(z, c)} times)."
+        f"At the nominal condition ({cond(sw, x)}) the corrected back-projection's RMS "
+        f"3D error is {t.ci(sw, x, 'paper', 'corrected')}, "
+        f"{_ratio(c, t.rmse(sw, x, 'crlb'))} the Cramér–Rao bound."
+    )
+    out.append(
+        f"The OpenCV route gives {t.ci(sw, x, 'opencv')} there, "
+        f"{_ratio(t.rmse(sw, x, 'opencv'), c)} the corrected error; on spatial seams the "
+        f"corrected error is {t.q(sw, x, 'paper', 'corrected', metric='err3d_spatial_mm')}."
+    )
+    out.append(
+        f"The formulas as printed, (2-2)–(2-8), give {t.ci(sw, x, 'paper', 'printed')} at the "
+        f"nominal condition, {_ratio(t.rmse(sw, x, 'paper', 'printed'), c)} the corrected error."
+    )
+    out.append(
+        f"The ψ = 0 simplification (2-1) gives {t.ci(sw, x, 'paper', 'corrected_psi0')} at the "
+        f"nominal condition, {_ratio(t.rmse(sw, x, 'paper', 'corrected_psi0'), c)} the "
+        "corrected error."
     )
     if t.has("lens_distance_mm"):
         sweep = "lens_distance_mm"
         xs = t.xs(sweep)
-        p0, c0 = (t.rmse(sweep, xs[0], "paper", v) for v in ("printed", "corrected"))
-        ratios = [
-            t.rmse(sweep, d, "paper", "printed") / t.rmse(sweep, d, "paper", "corrected")
-            for d in xs
-        ]
-        bad = [d for d, r in zip(xs, ratios, strict=True) if r > PRINTED_RATIO]
-        first_bad = (
-            f"it exceeds {PRINTED_RATIO:g} times the corrected error from a lens distance of "
-            f"{fx(bad[0])} mm on"
-            if bad
-            else f"it stays within {PRINTED_RATIO:g} times the corrected error over the whole sweep"
-        )
-        pmax = t.rmse(sweep, xs[-1], "paper", "printed")
-        cmax = t.rmse(sweep, xs[-1], "paper", "corrected")
         printed = {d: t.rmse(sweep, d, "paper", "printed") for d in xs}
-        d_peak = max(printed, key=printed.get)
-        nonzero = [d for d in xs if d > 0]
-        near = (
-            f" (already {fmt(printed[nonzero[0]])} mm at {fx(nonzero[0])} mm: the image plane is "
-            f"only f from the lens, so a lens offset tilts the printed line by about offset / f)"
-            if nonzero
-            else ""
+        ratios = {d: printed[d] / t.rmse(sweep, d, "paper", "corrected") for d in xs}
+        bad = [d for d in xs if ratios[d] > PRINTED_RATIO]
+        where = "at the base origin" if xs[0] == 0 else f"at a distance of {at(sweep, xs[0])}"
+        text = (
+            f"The printed formula holds only when the lens sits at the base origin: with the lens "
+            f"{where} it gives {fmt_ratio(ratios[xs[0]])} the corrected error"
         )
+        if bad:
+            text += (
+                f", and more than {fmt_ratio(PRINTED_RATIO)} from a lens distance of "
+                f"{at(sweep, bad[0])} on"
+            )
+        out.append(text + ".")
+        d_peak = max(printed, key=printed.get)
         out.append(
-            f"The printed formula holds only when the lens sits at the base origin: at a lens "
-            f"distance of {fx(xs[0])} mm printed and corrected give {fmt(p0)} and {fmt(c0)} mm; "
-            f"{first_bad}{near}; the printed error peaks at {fmt(printed[d_peak])} mm at "
-            f"{fx(d_peak)} mm, and at {fx(xs[-1])} mm it is {fmt(pmax)} mm against "
-            f"{fmt(cmax)} mm corrected ({_ratio(pmax, cmax)} times)."
+            f"The printed error peaks at {fmt_quantity(printed[d_peak], 'mm')} (lens distance "
+            f"{at(sweep, d_peak)}): the image plane is only f from the lens, so a lens offset "
+            "tilts the printed line by about offset / f."
         )
     if t.has("psi_deg"):
         xs = t.xs("psi_deg")
-        parts = ", ".join(
-            f"{fmt(t.rmse('psi_deg', a, 'paper', 'corrected_psi0'))} mm at psi = {fx(a)} deg"
-            for a in xs
+        a = xs[-1]
+        out.append(
+            f"Dropping the roll (ψ = 0, eq. 2-1) of a camera rolled by {at('psi_deg', a)} gives "
+            f"{t.q('psi_deg', a, 'paper', 'corrected_psi0')} against "
+            f"{t.q('psi_deg', a, 'paper', 'corrected')} for the full chain."
         )
-        cpsi = t.rmse("psi_deg", xs[-1], "paper", "corrected")
         ratio = {
             a: t.rmse("psi_deg", a, "paper", "corrected_psi0")
             / t.rmse("psi_deg", a, "paper", "corrected")
@@ -186,26 +196,27 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         holds = [a for a in xs if ratio[a] <= PSI0_HOLDS]
         fails = [a for a in xs if ratio[a] > PSI0_FAILS]
         if fails and holds and max(holds) < min(fails):
+            out.append(
+                f"The ψ = 0 error stays within {fmt_ratio(PSI0_HOLDS)} the full chain's up to "
+                f"ψ = {at('psi_deg', max(holds))}."
+            )
             verdict = (
-                f"within {PSI0_HOLDS:g} times the full chain's error up to psi = "
-                f"{fx(max(holds))} deg and more than {PSI0_FAILS:g} times it from "
-                f"{fx(min(fails))} deg: the paper's 'without loss of generality' holds only for "
-                "a camera that is not rolled"
+                f"It exceeds {fmt_ratio(PSI0_FAILS)} the full chain's error from "
+                f"ψ = {at('psi_deg', min(fails))} on: 'without loss of generality' holds only "
+                "for a camera that is not rolled."
             )
         elif not fails:
-            verdict = f"never more than {PSI0_FAILS:g} times the full chain's error over the sweep"
+            verdict = (
+                f"It never exceeds {fmt_ratio(PSI0_FAILS)} the full chain's error over the sweep."
+            )
         else:
             verdict = (
-                f"more than {PSI0_FAILS:g} times the full chain's error at psi = "
-                + ", ".join(fx(a) for a in fails)
-                + " deg"
+                f"It exceeds {fmt_ratio(PSI0_FAILS)} the full chain's error from "
+                f"ψ = {at('psi_deg', min(fails))} on."
             )
-        out.append(
-            f"Dropping the camera roll (psi = 0, eq. 2-1) gives RMS errors of {parts}, against "
-            f"{fmt(cpsi)} mm for the full chain at psi = {fx(xs[-1])} deg: {verdict}."
-        )
+        out.append(verdict)
     if psi_map is not None and len(psi_map):
-        out.append(_psi_map_finding(psi_map))
+        out += _psi_map_findings(psi_map)
     if t.has("sigma_px") and 0.0 in t.xs("sigma_px"):
         exact = max(
             t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
@@ -213,205 +224,207 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         if exact < EXACT_MM:
             out.append(
                 f"Without noise the corrected back-projection and the OpenCV route are exact "
-                f"(largest RMS error {fmt(exact)} mm, below {EXACT_MM:g} mm), so every error "
-                "above comes from the perturbation swept."
+                f"(largest RMS error {fmt_quantity(exact, 'mm')}, below "
+                f"{fmt_quantity(EXACT_MM, 'mm')}), so every error above comes from the "
+                "perturbation swept."
             )
         else:
             out.append(
                 f"Without noise the corrected back-projection or the OpenCV route still has an "
-                f"RMS error of {fmt(exact)} mm (not exact: above {EXACT_MM:g} mm)."
+                f"RMS error of {fmt_quantity(exact, 'mm')} (not exact: above "
+                f"{fmt_quantity(EXACT_MM, 'mm')})."
             )
     for sweep, what in (
-        ("known_error_mm", "an error in the known height"),
-        ("joint_sigma_deg", "joint-angle noise"),
-        ("k1", "unmodelled radial distortion"),
+        ("known_error_mm", "an error in the known height of"),
+        ("joint_sigma_deg", "joint-angle noise of"),
+        ("k1", "unmodelled radial distortion k1 ="),
     ):
         if not t.has(sweep):
             continue
         xs = t.xs(sweep)
         xe = xs[np.argmax(np.abs(xs))]
         ref = xs[np.argmin(np.abs(xs))]
-        unit = UNITS.get(sweep, "")
-        size = f"{fx(xe)} {unit} (sigma)" if sweep != "k1" else f"k1 = {fx(xe)}"
-        text = (
-            f"With {what} of {size} the corrected back-projection's RMS error is "
-            f"{t.ci(sweep, xe, 'paper', 'corrected')} mm, against "
-            f"{fmt(t.rmse(sweep, ref, 'paper', 'corrected'))} mm at {fx(ref)}"
+        size = at(sweep, xe) + (" (sigma)" if sweep != "k1" else "")
+        out.append(
+            f"With {what} {size} the corrected back-projection's RMS error is "
+            f"{t.ci(sweep, xe, 'paper', 'corrected')}, against "
+            f"{t.q(sweep, ref, 'paper', 'corrected')} without it."
         )
         if sweep == "k1":
-            text += (
-                f"; the OpenCV route, which models the distortion, gives "
-                f"{fmt(t.rmse(sweep, xe, 'opencv'))} mm"
+            out.append(
+                f"The OpenCV route, which models the distortion, gives "
+                f"{t.q(sweep, xe, 'opencv')} at the same k1."
             )
-        out.append(text + ".")
     return out
 
 
-def _psi_map_finding(psi_map: pd.DataFrame) -> str:
-    """Largest and median psi = 0 error per psi, and where on the image its extremes lie."""
+def _psi_map_findings(psi_map: pd.DataFrame) -> list[str]:
+    """Largest and median psi = 0 error at the largest psi, and where on the image it lies."""
     g = psi_map.groupby("psi_deg")["err_mm"]
     mx, md = g.max(), g.median()
-    parts = ", ".join(
-        f"{fmt(mx[a])} mm (median {fmt(md[a])} mm) at psi = {fx(a)} deg" for a in mx.index
-    )
-    top = psi_map[psi_map["psi_deg"] == mx.index[-1]]
+    a = mx.index[-1]
+    top = psi_map[psi_map["psi_deg"] == a]
     lo, hi = top.loc[top["err_mm"].idxmin()], top.loc[top["err_mm"].idxmax()]
     corners = {
         (u, v) for u in (top["u"].min(), top["u"].max()) for v in (top["v"].min(), top["v"].max())
     }
     where = "an image corner" if (hi["u"], hi["v"]) in corners else "not at an image corner"
-    cx, cy = scenes.HAND_INTRINSICS.K[0, 2], scenes.HAND_INTRINSICS.K[1, 2]
-    return (
-        f"Over the whole image (noise-free map, seam plane 450 mm along the axis) the psi = 0 "
-        f"error reaches {parts}. At psi = {fx(mx.index[-1])} deg it is smallest, "
-        f"{fmt(lo['err_mm'])} mm, at the grid pixel ({lo['u']:.0f}, {lo['v']:.0f}) (principal "
-        f"point ({cx:.0f}, {cy:.0f})) and largest at ({hi['u']:.0f}, {hi['v']:.0f}), {where}."
-    )
+    return [
+        f"Over the whole image (noise-free map; every roll in ``tidy/psi_map.csv``) the ψ = 0 "
+        f"error at ψ = {fmt_quantity(a, 'deg')} reaches {fmt_quantity(mx[a], 'mm')} "
+        f"(median {fmt_quantity(md[a], 'mm')}).",
+        f"At that roll it is smallest, {fmt_quantity(lo['err_mm'], 'mm')}, near the principal "
+        f"point and largest at ({hi['u']:.0f}, {hi['v']:.0f}), {where}.",
+    ]
 
 
 def dlt_findings(inp: FindingsInput) -> list[str]:
-    """Fixed-camera calibration: nominal, point count, a34 = 1 near the principal plane, units."""
+    """Fixed-camera calibration: nominal, point count, origin on the principal plane, units."""
     t, head = inp.table, inp.section["headline"]
     out = []
     sw, x = head["sweep"], float(head["x"])
-    names = {
-        "paper": "the paper's DLT (a34 = 1)",
-        "normalized": "the normalised DLT",
-        "gold": "the gold standard",
-        "opencv": "OpenCV calibrateCamera",
-    }
-    parts = "; ".join(f"{n} {t.ci(sw, x, m, metric='reproj_px')} px" for m, n in names.items())
-    b = t.rmse(sw, x, "crlb", metric="reproj_px")
-    eff = ", ".join(f"{m} {_ratio(t.rmse(sw, x, m, metric='reproj_px'), b)}" for m in names)
-    below = [m for m in names if t.rmse(sw, x, m, metric="reproj_px") < b]
-    if not below:
-        note = ""
-    elif below == ["opencv"]:
-        note = (
-            " opencv is below the bound: it fits 10 parameters (zero skew), so the "
-            "11-parameter bound does not bind it."
-        )
-    else:
-        note = f" {', '.join(below)} are below the 11-parameter bound."
+    m = "reproj_px"
+    p = t.rmse(sw, x, "paper", metric=m)
+    b = t.rmse(sw, x, "crlb", metric=m)
     out.append(
-        f"Fixed-camera calibration, nominal condition ({sw} = {fx(x)}): held-out reprojection "
-        f"RMSE {parts}. The 11-parameter bound is {fmt(b)} px; RMSE / bound: {eff}.{note}"
+        f"At the nominal condition ({cond(sw, x)}) the paper's DLT (a34 = 1) has a held-out "
+        f"reprojection RMSE of {t.ci(sw, x, 'paper', metric=m, unit='px')}, {_ratio(p, b)} the "
+        "eleven-parameter bound."
+    )
+    others = {
+        "normalized": "normalised DLT",
+        "gold": "gold standard",
+        "opencv": "OpenCV calibration",
+    }
+    dev = max(abs(t.rmse(sw, x, k, metric=m) / p - 1.0) for k in others)
+    below = [others[k] for k in others if t.rmse(sw, x, k, metric=m) < b]
+    note = (
+        ""
+        if not below
+        else " (OpenCV fits ten parameters, zero skew, so the eleven-parameter bound does not "
+        "bind it)"
+        if below == ["OpenCV calibration"]
+        else f" ({', '.join(below)} below the eleven-parameter bound)"
+    )
+    out.append(
+        "The normalised DLT, the gold standard and OpenCV calibrateCamera differ from it by at "
+        f"most {fmt_percent(dev)} there{note}."
     )
     if t.has("n_points"):
         xs = t.xs("n_points")
         lo, hi = xs[0], xs[-1]
-        m = "err3d_mm"
+        e = "err3d_mm"
         out.append(
-            f"With {fx(lo)} calibration points the paper's DLT locates held-out points (z known) "
-            f"with an RMS 3D error of {t.ci('n_points', lo, 'paper', metric=m)} mm (gold standard "
-            f"{t.ci('n_points', lo, 'gold', metric=m)} mm); with {fx(hi)} points "
-            f"{fmt(t.rmse('n_points', hi, 'paper', metric=m))} mm (gold "
-            f"{fmt(t.rmse('n_points', hi, 'gold', metric=m))} mm)."
+            f"With {fmt_number(lo)} calibration points the paper's DLT locates held-out points "
+            f"(z known) with an RMS 3D error of {t.ci('n_points', lo, 'paper', metric=e)}, "
+            f"{_ratio(*(t.rmse('n_points', lo, k, metric=e) for k in ('paper', 'gold')))} the "
+            "gold standard's."
         )
+        out.append(f"With {at('n_points', hi)} it is {t.q('n_points', hi, 'paper', metric=e)}.")
     if t.has("origin_depth_mm"):
-        sweep, m = "origin_depth_mm", "reproj_px"
+        sweep = "origin_depth_mm"
         xs = t.xs(sweep)
         near = xs[np.argmin(np.abs(xs))]
-        r = t.row(sweep, near, "paper", metric=m)
         far = xs[np.argmax(np.abs(xs))]
-        text = (
+        r = t.row(sweep, near, "paper", metric=m)
+        loc = t.row(sweep, near, "paper", metric="err3d_mm")
+        out.append(
             f"The a34 = 1 normalisation breaks when the world origin lies on the camera's "
-            f"principal plane: with the origin at depth {fx(near)} mm the paper's DLT has a "
-            f"held-out reprojection RMSE of {t.ci(sweep, near, 'paper', metric=m)} px (normalised "
-            f"DLT {fmt(t.rmse(sweep, near, 'normalized', metric=m))} px); the calibration itself "
-            f"is flagged as failed in {fmt(100 * r['failure_rate'])} % of the trials, but locating "
-            f"the held-out points with it fails (masked by locate_with_known) in "
-            f"{fmt(100 * t.row(sweep, near, 'paper', metric='err3d_mm')['failure_rate'])} % and "
-            f"gives {t.ci(sweep, near, 'paper', metric='err3d_mm')} mm in the others"
+            f"principal plane: with the origin at depth {at(sweep, near)} the paper's DLT has a "
+            f"held-out reprojection RMSE of {t.ci(sweep, near, 'paper', metric=m, unit='px')}, "
+            f"against {t.q(sweep, near, 'normalized', metric=m, unit='px')} for the normalised DLT."
         )
-        others = [d for d in xs if d != near and abs(d) < 50]
-        if others:
-            parts = ", ".join(
-                f"{fmt(t.rmse(sweep, d, 'paper', metric=m))} px at {fx(d)} mm" for d in others
-            )
-            text += f"; near the plane it gives {parts}"
-        text += f"; at {fx(far)} mm it is {fmt(t.rmse(sweep, far, 'paper', metric=m))} px."
-        worst = []
-        for other in ("normalized", "gold", "opencv"):
-            vals = {d: t.rmse(sweep, d, other, metric=m) for d in xs}
-            d_max = max(vals, key=lambda d: vals[d] if np.isfinite(vals[d]) else -1.0)
+        out.append(
+            f"There the calibration is flagged as failed in {fmt_percent(r['failure_rate'])} of "
+            f"the trials, but locating held-out points with it fails in "
+            f"{fmt_percent(loc['failure_rate'])} and gives "
+            f"{fmt_quantity(loc['rmse'], 'mm')} in the others."
+        )
+        out.append(
+            f"Far from the plane (depth {at(sweep, far)}) the paper's DLT is back to "
+            f"{t.q(sweep, far, 'paper', metric=m, unit='px')}."
+        )
+        for other, name in others.items():
+            vals = np.array([t.rmse(sweep, d, other, metric=m) for d in xs])
             fail = max(float(t.row(sweep, d, other, metric=m)["failure_rate"]) for d in xs)
-            worst.append(
-                f"{other} at most {fmt(vals[d_max])} px (at {fx(d_max)} mm, "
-                f"{_ratio(vals[d_max], vals[far])} times its value at {fx(far)} mm; up to "
-                f"{fmt(100 * fail)} % of the calibrations failed)"
+            worst = np.nanmax(vals) / t.rmse(sweep, far, other, metric=m)
+            out.append(
+                f"Over the same sweep the {name} stays within {fmt_ratio(worst)} its error far "
+                f"from the plane; up to {fmt_percent(fail)} of its calibrations fail."
             )
-        text += " Over the same sweep: " + "; ".join(worst) + "."
-        out.append(text)
     if t.has("unit_scale"):
         xs = t.xs("unit_scale")
-        parts = ", ".join(
-            f"{t.ci('unit_scale', u, 'paper', metric='reproj_px')} px with {fx(u)} world units "
-            f"per mm"
-            for u in xs
-        )
-        rows = [t.row("unit_scale", u, "paper", metric="reproj_px") for u in xs]
+        names = {0.001: "metres", 1.0: "millimetres"}
+        rows = [t.row("unit_scale", u, "paper", metric=m) for u in xs]
         overlap = max(r["rmse_lo"] for r in rows) <= min(r["rmse_hi"] for r in rows)
+        parts = [
+            f"{t.ci('unit_scale', u, 'paper', metric=m, unit='px')} in "
+            f"{names.get(float(u), 'another unit')}"
+            for u in (xs[0], xs[-1])
+        ]
         verdict = (
-            "their bootstrap intervals overlap: no effect of the length unit is seen (the a34 = 1 "
-            "least squares is invariant to it in exact arithmetic; the sweep points draw "
+            "their bootstrap intervals overlap: no effect of the length unit is seen (the "
+            "a34 = 1 least squares is invariant to it in exact arithmetic; the sweep points draw "
             "different trials)"
             if overlap
             else "their bootstrap intervals do not overlap: the length unit changes the a34 = 1 "
             "least squares"
         )
-        out.append(f"Unit of the coordinates: the paper's DLT gives {parts}; {verdict}.")
+        out.append(
+            f"Unit of the coordinates: the paper's DLT gives {parts[0]} and {parts[1]}; {verdict}."
+        )
     return out
 
 
 def locate_findings(inp: FindingsInput) -> list[str]:
-    """Single-image location with one known coordinate."""
+    """One image, one known coordinate: nominal, other calibrations, known-coordinate error."""
     t, head = inp.table, inp.section["headline"]
     sw, x = head["sweep"], float(head["x"])
-    p, g, b = (t.rmse(sw, x, m) for m in ("paper", "gold", "crlb"))
+    p, b = t.rmse(sw, x, "paper"), t.rmse(sw, x, "crlb")
     out = [
-        f"Single-image location with z known (section 3.2), nominal ({sw} = {fx(x)}): with the "
-        f"paper's DLT the RMS 3D error is {t.ci(sw, x, 'paper')} mm, with a gold-standard P "
-        f"{t.ci(sw, x, 'gold')} mm, with the exact P {t.ci(sw, x, 'true')} mm; the bound "
-        f"including the calibration error is {fmt(b)} mm (paper {_ratio(p, b)}, gold "
-        f"{_ratio(g, b)} times it)."
+        f"At the nominal condition ({cond(sw, x)}) single-image location with z known (§3.2) "
+        f"and the paper's DLT has an RMS 3D error of {t.ci(sw, x, 'paper')}, {_ratio(p, b)} "
+        "the bound that includes the calibration error.",
+        f"With a gold-standard P it is {t.ci(sw, x, 'gold')}, with the exact P "
+        f"{t.ci(sw, x, 'true')}.",
     ]
     if t.has("known_error_mm"):
         xe = t.xs("known_error_mm")[-1]
         out.append(
-            f"An error of {fx(xe)} mm (sigma) in the known coordinate raises it to "
-            f"{fmt(t.rmse('known_error_mm', xe, 'paper'))} mm (paper) and "
-            f"{fmt(t.rmse('known_error_mm', xe, 'true'))} mm (exact P)."
+            f"An error of {at('known_error_mm', xe)} (sigma) in the known coordinate raises it "
+            f"to {t.q('known_error_mm', xe, 'paper')} (exact P: "
+            f"{t.q('known_error_mm', xe, 'true')})."
         )
     return out
 
 
 def triangulation_findings(inp: FindingsInput) -> list[str]:
-    """Two-camera triangulation: nominal and the narrowest convergence."""
+    """Two-image triangulation: nominal against the bound, the other methods, convergence."""
     t, head = inp.table, inp.section["headline"]
     sw, x = head["sweep"], float(head["x"])
-    names = {
-        "paper": "paper (eq. 3-2)",
-        "opencv": "cv2.triangulatePoints",
-        "midpoint": "midpoint",
-        "optimal": "optimal",
-    }
-    b = t.rmse(sw, x, "crlb")
-    parts = "; ".join(
-        f"{n} {t.ci(sw, x, m)} mm ({_ratio(t.rmse(sw, x, m), b)} times the bound)"
-        for m, n in names.items()
+    p = t.rmse(sw, x, "paper")
+    out = [
+        f"At the nominal condition ({cond(sw, x)}) the paper's least squares (3-2) has an RMS 3D "
+        f"error of {t.ci(sw, x, 'paper')}, {_ratio(p, t.rmse(sw, x, 'crlb'))} the Cramér–Rao "
+        "bound."
+    ]
+    dev = max(abs(t.rmse(sw, x, m) / p - 1.0) for m in ("opencv", "midpoint", "optimal"))
+    out.append(
+        "cv2.triangulatePoints, the midpoint and the optimal method differ from it by at most "
+        f"{fmt_percent(dev)} there."
     )
-    out = [f"Triangulation, nominal ({sw} = {fx(x)}): {parts}; the bound is {fmt(b)} mm."]
     if t.has("convergence_deg"):
         sweep = "convergence_deg"
         a = t.xs(sweep)[0]
-        parts = ", ".join(f"{m} {fmt(t.rmse(sweep, a, m))} mm" for m in names)
         opt = t.rmse(sweep, a, "optimal")
         out.append(
-            f"At the narrowest convergence ({fx(a)} deg) the errors grow to {parts} (bound "
-            f"{fmt(t.rmse(sweep, a, 'crlb'))} mm): the paper's 4x3 least squares has "
-            f"{_ratio(t.rmse(sweep, a, 'paper'), opt)} times the optimal method's RMSE and "
-            f"cv2.triangulatePoints {_ratio(t.rmse(sweep, a, 'opencv'), opt)} times."
+            f"At the narrowest convergence ({at(sweep, a)}) the paper's least squares has "
+            f"{_ratio(t.rmse(sweep, a, 'paper'), opt)} the optimal method's RMSE and "
+            f"cv2.triangulatePoints {_ratio(t.rmse(sweep, a, 'opencv'), opt)}."
+        )
+        out.append(
+            f"There the optimal method's RMS error is {t.q(sweep, a, 'optimal')} (bound "
+            f"{t.q(sweep, a, 'crlb')})."
         )
     return out + _field_triangulation_findings(t, sw, x)
 
@@ -426,10 +439,10 @@ def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
     ours = [m for m in ("mid2", "wmid2", "lindstrom") if present(m)]
     if not ours or not present("optimal"):
         return []
-    parts = ", ".join(f"{m} {t.ci(sw, x, m)} mm" for m in ours)
     out = [
-        f"The field's closed forms at the nominal point: {parts}, against the optimal "
-        f"method's {fmt(t.rmse(sw, x, 'optimal'))} mm (Lee & Civera 2019; Lindstrom 2010)."
+        f"At the nominal point {m} (Lee & Civera 2019; Lindstrom 2010) gives {t.ci(sw, x, m)}, "
+        f"{_ratio(t.rmse(sw, x, m), t.rmse(sw, x, 'optimal'))} the optimal method's RMSE."
+        for m in ours
     ]
     pairs = [m for m in ours if present(f"mrcal/{m}")]
     if pairs:
@@ -446,7 +459,7 @@ def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
             "mrcal's own implementations ("
             + ", ".join(f"mrcal/{m}" for m in pairs)
             + ") give the same RMSEs as ours to a relative difference of at most "
-            f"{fmt(np.nanmax(rel))} at every noisy sweep point."
+            f"{fmt_percent(np.nanmax(rel))} at every noisy sweep point."
         )
     return out
 
@@ -459,36 +472,30 @@ def zhang_findings(inp: FindingsInput) -> list[str]:
     dlt = inp.tables["zhang_dlt"].set_index("method").loc["paper"]
     shares = {k: z.loc[k, "skew_effect"] / z.loc[k, "diff"] for k in ("fx", "fy", "u0", "v0")}
     verdict = (
-        f"the missing skew explains nearly all of it (more than {100 * SKEW_EXPLAINS:.0f} % of "
-        "each)"
+        "the missing skew explains nearly all of it"
         if min(shares.values()) > SKEW_EXPLAINS
         else "the missing skew explains only part of it"
     )
-    eff = z["skew_effect"]
+    pp = float(np.hypot(z.loc["u0", "diff"], z.loc["v0", "diff"]))
     out = [
-        "On Zhang's real data (five views of a planar target, 256 corners each) OpenCV "
-        "calibrateCamera with k1, k2 gives fx = "
-        f"{z.loc['fx', 'opencv']:.2f} and fy = {z.loc['fy', 'opencv']:.2f} px against the "
-        f"published {z.loc['fx', 'published']:.2f} and {z.loc['fy', 'published']:.2f} "
-        f"({100 * z.loc['fx', 'rel_diff']:+.3f} % and {100 * z.loc['fy', 'rel_diff']:+.3f} %), "
-        f"and the principal point ({z.loc['u0', 'opencv']:.2f}, {z.loc['v0', 'opencv']:.2f}) "
-        f"against ({z.loc['u0', 'published']:.2f}, {z.loc['v0', 'published']:.2f}) px "
-        f"(reprojection RMS {z.loc['rms', 'opencv']:.3f} px).",
+        "On Zhang's real data (five views of a planar target) OpenCV calibrateCamera's fx and "
+        f"fy differ from the published values by {fmt_percent(z.loc['fx', 'rel_diff'])} and "
+        f"{fmt_percent(z.loc['fy', 'rel_diff'])} (every parameter: ``tables/zhang.csv``).",
+        f"Its principal point is {fmt_quantity(pp, 'px')} from the published one, with a "
+        f"reprojection RMS of {fmt_quantity(z.loc['rms', 'opencv'], 'px')}.",
         "OpenCV assumes zero skew; calibrating noise-free pixels of Zhang's published camera "
-        f"(skew {z.loc['skew', 'published']:.4g} px) the same way moves fx by "
-        f"{eff['fx']:+.3f}, fy by {eff['fy']:+.3f}, u0 by {eff['u0']:+.3f} and v0 by "
-        f"{eff['v0']:+.3f} px, i.e. "
-        + ", ".join(f"{100 * v:.0f} % of the {k} difference" for k, v in shares.items())
-        + f": {verdict}.",
+        f"(skew {fmt_quantity(z.loc['skew', 'published'], 'px')}) the same way reproduces "
+        f"{fmt_percent(min(shares.values()))} to {fmt_percent(max(shares.values()))} of the "
+        f"four differences (fx, fy, u0, v0): {verdict}.",
     ]
     if not bool(dlt["failed"]):
         out.append("The paper's DLT did not detect the planar target (unexpected).")
     else:
         out.append(
-            "The paper's 11-parameter DLT cannot be run on this target: eyebench raises "
-            f'DegenerateGeometryError ("{dlt["reason"]}"). With every point at Z = 0 the third '
-            "column of P multiplies zeros, so eq. (3-1) is rank deficient; the paper's method "
-            "needs a non-coplanar rig (the fixed-camera studies use a 3D volume)."
+            "The paper's eleven-parameter DLT cannot be run on this target: eyebench raises "
+            "DegenerateGeometryError, because with every point on the target plane the third "
+            "column of P multiplies zeros and (3-1) is rank deficient; the paper's method needs a "
+            "non-coplanar rig (the fixed-camera studies use a 3D volume)."
         )
     return out
 
@@ -544,10 +551,6 @@ def handeye_method_summary(summary: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index()
 
 
-def _f(x: float, digits: int = 2) -> str:
-    return "n/a" if not np.isfinite(x) else f"{x:.{digits}g}"
-
-
 def _join(items) -> str:
     return ", ".join(items)
 
@@ -556,9 +559,17 @@ def _nominal_rows(s: pd.DataFrame, nominal: Mapping) -> pd.DataFrame:
     """Summary rows at the nominal condition: the budget sweep, else the nominal sigma point."""
     nom = s[s["sweep"] == "budget"]
     if nom.empty and "calib_sigma_px" in set(s["sweep"]):
-        at = np.isclose(s["x"], float(nominal["calib_sigma_px"]))
-        nom = s[(s["sweep"] == "calib_sigma_px") & at]
+        at_nominal = np.isclose(s["x"], float(nominal["calib_sigma_px"]))
+        nom = s[(s["sweep"] == "calib_sigma_px") & at_nominal]
     return nom.set_index("method")
+
+
+def _deg(v: float) -> str:
+    return fmt_quantity(v, "deg")
+
+
+def _mm(v: float) -> str:
+    return fmt_quantity(v, "mm")
 
 
 def _spread_lines(s: pd.DataFrame, summary: pd.DataFrame) -> list[str]:
@@ -574,28 +585,28 @@ def _spread_lines(s: pd.DataFrame, summary: pd.DataFrame) -> list[str]:
     failing = tsai.index[tsai["failure_rate"] > TSAI_FAILING]
     if len(failing):
         last = failing.max()
-        clean = tsai.index[(tsai.index > last) & (tsai["failure_rate"] == 0.0)]
-        text = (
+        lines.append(
             "OpenCV's TSAI returns R = I, t = 0 without raising (it only logs an error) when the "
-            "rotations between the calibration poses are small. Detected and counted as a "
-            f"failure, it happened in {100 * tsai.loc[last, 'failure_rate']:.0f} % of the trials "
-            f"at a rotation spread of {last:g} deg (median RMS rotation between poses "
-            f"{_f(rms_between.get(last, np.nan))} deg)"
+            "rotations between the calibration poses are small: detected and counted as a "
+            f"failure, it happened in {fmt_percent(tsai.loc[last, 'failure_rate'])} of the trials "
+            f"at a rotation spread of {_deg(last)} (median RMS rotation between poses "
+            f"{_deg(rms_between.get(last, np.nan))})."
         )
+        clean = tsai.index[(tsai.index > last) & (tsai["failure_rate"] == 0.0)]
         if len(clean):
             first = clean.min()
-            text += (
-                f" and in none from {first:g} deg (RMS rotation between poses "
-                f"{_f(rms_between.get(first, np.nan))} deg)"
+            lines.append(
+                f"TSAI fails in none of the trials from a rotation spread of {_deg(first)} on "
+                f"(median RMS rotation between poses {_deg(rms_between.get(first, np.nan))})."
             )
-        lines.append(text + ".")
     flagged = on_sweep[on_sweep["metric"] == "calib_rms_px"].set_index("x")["failure_rate"]
     if (flagged > 0).any():
+        worst = flagged.idxmax()
         lines.append(
             "Calibration views rotated by little do not determine the intrinsics: the intrinsic "
-            "calibration (same views) was flagged or did not converge in "
-            + _join(f"{100 * v:.0f} % of the trials at {x:g} deg" for x, v in flagged.items() if v)
-            + " of rotation spread, which fails every hand-eye method of those trials."
+            f"calibration (same views) was flagged or did not converge in up to "
+            f"{fmt_percent(flagged.max())} of the trials (at a rotation spread of {_deg(worst)}), "
+            "which fails every hand-eye method of those trials."
         )
     others = spread[(spread["method"] != "TSAI") & (spread["failure_rate"] < 1.0)]
     if not others.empty:
@@ -604,20 +615,16 @@ def _spread_lines(s: pd.DataFrame, summary: pd.DataFrame) -> list[str]:
         both = [m for m in low.index if m in high.index]
         gains = [low.loc[m, "he_rot_deg"] / high.loc[m, "he_rot_deg"] for m in both]
         verdict = (
-            f"every method's rotation error falls by more than {SPREAD_GAIN:g} times: the rotation "
-            "between the poses sets the accuracy"
+            f"every method's median rotation error falls by more than {fmt_ratio(SPREAD_GAIN)}: "
+            "the rotation between the poses sets the accuracy"
             if gains and all(np.isfinite(g) and g > SPREAD_GAIN for g in gains)
-            else f"not every method's rotation error falls by more than {SPREAD_GAIN:g} times"
+            else f"not every method's median rotation error falls by more than "
+            f"{fmt_ratio(SPREAD_GAIN)}"
         )
         lines.append(
-            f"Where the calibration succeeds, the median hand-eye error at {low['x'].iloc[0]:g} "
-            f"deg of rotation spread against {high['x'].iloc[0]:g} deg is "
-            + _join(
-                f"{m} {_f(low.loc[m, 'he_rot_deg'])} -> {_f(high.loc[m, 'he_rot_deg'])} deg, "
-                f"{_f(low.loc[m, 'he_trans_mm'])} -> {_f(high.loc[m, 'he_trans_mm'])} mm"
-                for m in both
-            )
-            + f": {verdict}."
+            f"Where the calibration succeeds, from {_deg(low['x'].iloc[0])} to "
+            f"{_deg(high['x'].iloc[0])} of rotation spread {verdict} (every method's errors: "
+            "``tables/handeye.csv``)."
         )
     return lines
 
@@ -631,20 +638,21 @@ def _budget_lines(table: pd.DataFrame | None) -> list[str]:
         b = table[(table["budget"] == "noise") & (table["method"] == method)].set_index("source")
         if b.empty or not np.isfinite(b["share"]).all():
             continue
+        top = b["share"].idxmax()
         lines.append(
             f"Error budget ({method}, corrected formula): RMS seam error "
-            f"{_f(b['total_rmse_mm'].iloc[0], 3)} mm with every noise on (root-sum-square of "
-            f"the separate sources {_f(b['rss_mm'].iloc[0], 3)} mm); shares "
-            + _join(f"{SOURCE_LABELS[k]} {100 * v:.0f} %" for k, v in b["share"].items())
-            + f". The largest: {SOURCE_LABELS[b['share'].idxmax()]}."
+            f"{_mm(b['total_rmse_mm'].iloc[0])} with every noise on (root-sum-square of the "
+            f"separate sources {_mm(b['rss_mm'].iloc[0])}); the largest source is "
+            f"{SOURCE_LABELS[top]}, {fmt_percent(b.loc[top, 'share'])} (every share: "
+            "``tables/handeye_budget.csv``)."
         )
     psi0 = table[(table["budget"] == "psi0") & (table["method"] == "PARK")].set_index("source")
     if not psi0.empty and np.isfinite(psi0["share"]).all():
         lines.append(
-            "With the psi = 0 matrix of eq. (2-1) in the corrected formula (PARK) the RMS seam "
-            f"error is {_f(psi0['total_rmse_mm'].iloc[0], 3)} mm, psi = 0 alone "
-            f"{_f(psi0.loc['psi_zero', 'rmse_mm'], 3)} mm "
-            f"({100 * psi0.loc['psi_zero', 'share']:.0f} % of the budget)."
+            "With the ψ = 0 matrix of (2-1) in the corrected formula (PARK) the RMS seam error is "
+            f"{_mm(psi0['total_rmse_mm'].iloc[0])}, the ψ = 0 simplification alone "
+            f"{_mm(psi0.loc['psi_zero', 'rmse_mm'])} "
+            f"({fmt_percent(psi0.loc['psi_zero', 'share'])} of the budget)."
         )
     paper = table[(table["budget"] == "paper") & (table["method"] == "PARK")].set_index("source")
     if not paper.empty and np.isfinite(paper["share"]).all():
@@ -655,9 +663,9 @@ def _budget_lines(table: pd.DataFrame | None) -> list[str]:
             else "the calibration errors matter even with the printed formula"
         )
         lines.append(
-            "With the paper's own recipe (printed formula, psi = 0) the RMS seam error is "
-            f"{_f(paper['total_rmse_mm'].iloc[0], 3)} mm, "
-            f"{100 * share:.2f} % of the budget from the printed formula: {verdict}."
+            "With the paper's own recipe (printed formula, ψ = 0) the RMS seam error is "
+            f"{_mm(paper['total_rmse_mm'].iloc[0])}, {fmt_percent(share)} of the budget from the "
+            f"printed formula: {verdict}."
         )
     return lines
 
@@ -665,7 +673,7 @@ def _budget_lines(table: pd.DataFrame | None) -> list[str]:
 def handeye_lines(
     summary: pd.DataFrame, nominal: Mapping, budget: pd.DataFrame | None = None
 ) -> list[str]:
-    """The handeye study's findings, one sentence each, with numbers.
+    """The handeye study's findings, one sentence each, at most three numbers each.
 
     Parameters
     ----------
@@ -683,18 +691,19 @@ def handeye_lines(
     s = handeye_method_summary(summary)
     lines = []
     nom = _nominal_rows(s, nominal)
-    if not nom.empty:
+    ok = nom[(nom.index != "oracle") & np.isfinite(nom["he_rot_deg"])] if not nom.empty else nom
+    if not ok.empty:
+        best = ok["he_rot_deg"].idxmin()
         lines.append(
-            f"Hand-eye error at the nominal condition ({nominal['n_poses']:g} poses, rotations "
-            f"up to {nominal['rot_spread_deg']:g} deg, {nominal['calib_sigma_px']:g} px corner "
-            f"noise, {nominal['joint_sigma_deg']:g} deg joint noise; median rotation / "
-            "translation): "
-            + _join(
-                f"{m} {_f(r['he_rot_deg'])} deg / {_f(r['he_trans_mm'])} mm"
-                + (f" ({100 * r['failure_rate']:.0f} % failed)" if r["failure_rate"] > 0 else "")
-                for m, r in nom.iterrows()
-            )
-            + "."
+            f"At the nominal condition ({fmt_quantity(nominal['n_poses'], 'poses')}, rotations up "
+            f"to {_deg(nominal['rot_spread_deg'])}) the smallest median hand-eye error is "
+            f"{best}'s, {_deg(ok.loc[best, 'he_rot_deg'])} (every method: "
+            "``tables/handeye.csv``)."
+        )
+        lines.append(
+            f"{best}'s median translation error there is {_mm(ok.loc[best, 'he_trans_mm'])}; the "
+            f"largest median rotation error is {ok['he_rot_deg'].idxmax()}'s, "
+            f"{_deg(ok['he_rot_deg'].max())}."
         )
     lines += _spread_lines(s, summary)
     lines += _jitter_lines(s)
@@ -702,21 +711,18 @@ def handeye_lines(
     if not poses.empty:
         few = poses[poses["x"] == poses["x"].min()].set_index("method")
         many = poses[poses["x"] == poses["x"].max()].set_index("method")
-        lines.append(
-            f"Median hand-eye rotation error with {poses['x'].min():g} poses against "
-            f"{poses['x'].max():g}: "
-            + _join(
-                f"{m} {_f(few.loc[m, 'he_rot_deg'])} -> {_f(many.loc[m, 'he_rot_deg'])} deg"
-                + (
-                    f" ({100 * few.loc[m, 'failure_rate']:.0f} % failed with {poses['x'].min():g})"
-                    if few.loc[m, "failure_rate"] > FEW_POSES_FAILING
-                    else ""
-                )
-                for m in few.index
-                if m in many.index
+        both = [m for m in few.index if m in many.index and m != "oracle"]
+        gain = [few.loc[m, "he_rot_deg"] / many.loc[m, "he_rot_deg"] for m in both]
+        gain = [g for g in gain if np.isfinite(g)]
+        failing = [m for m in both if few.loc[m, "failure_rate"] > FEW_POSES_FAILING]
+        if gain:
+            lines.append(
+                f"With {fmt_quantity(poses['x'].min(), 'poses')} instead of "
+                f"{fmt_quantity(poses['x'].max(), 'poses')} the median hand-eye rotation error "
+                f"is up to {fmt_ratio(max(gain))} larger"
+                + (f"; with the fewest poses {', '.join(failing)} fail often" if failing else "")
+                + "."
             )
-            + "."
-        )
     lines += _budget_lines(budget)
     if not nom.empty:
         lines += _which_method_lines(nom, s)
@@ -773,33 +779,34 @@ def _jitter_lines(s: pd.DataFrame) -> list[str]:
     :data:`RESTORED` times the best.
     """
     sweep = s[s["sweep"] == "jitter_mm"]
-    jitter = sweep[sweep["x"] == 0.0].set_index("method")
+    jitter = sweep[(sweep["x"] == 0.0) & (sweep["method"] != "oracle")].set_index("method")
     if jitter.empty:
         return []
-    text = (
-        "With every calibration view aimed at the board centre from the same distance (jitter 0: "
-        "a point fixed in both the camera and the board frame) the median translation error is "
-        + _join(f"{m} {_f(r['he_trans_mm'])} mm" for m, r in jitter.iterrows())
-    )
     typical = float(np.nanmin(jitter["he_trans_mm"]))
     # refused in most trials (the consistency check of issue 13): broken down, and said so
     rate = jitter["failure_rate"] if "failure_rate" in jitter else pd.Series(0.0, jitter.index)
     refused = sorted(jitter.index[rate > 0.5])
-    if refused:
-        text += (
-            " (refused in more than half of the trials: "
-            + _join(
-                f"{m} {100 * rate[m]:.0f} %: " + _cause(jitter.loc[m, "top_reason"], m)
-                for m in refused
-            )
-            + ")"
-        )
     broken = sorted(set(jitter.index[jitter["he_trans_mm"] > BREAKDOWN * typical]) | set(refused))
+    lead = (
+        "With every calibration view aimed at the board centre from the same distance (a point "
+        "fixed in both the camera and the board frame)"
+    )
     if not broken:
-        return [text + ": no method breaks down."]
-    why = "refused, or more than ten times" if refused else "more than ten times"
-    text += f": {', '.join(broken)} break down ({why} the best method's error)"
-    far = sweep[sweep["x"] == sweep["x"].max()].set_index("method")
+        return [f"{lead} no method breaks down (best median translation error {_mm(typical)})."]
+    lines = [
+        f"{lead} {_join(broken)} break down: "
+        + ("refused in more than half of the trials, or " if refused else "")
+        + f"a median translation error more than {fmt_ratio(BREAKDOWN)} the best method's, "
+        f"{_mm(typical)}."
+    ]
+    for m in refused:
+        lines.append(
+            f"{m} is refused in {fmt_percent(rate[m])} of those trials: "
+            + _cause(jitter.loc[m, "top_reason"], m)
+            + "."
+        )
+    far = sweep[(sweep["x"] == sweep["x"].max()) & (sweep["method"] != "oracle")]
+    far = far.set_index("method")
     if sweep["x"].max() > 0.0:
         typical_far = float(np.nanmin(far["he_trans_mm"]))
         restored = [
@@ -807,40 +814,39 @@ def _jitter_lines(s: pd.DataFrame) -> list[str]:
             for m in broken
             if m in far.index and far.loc[m, "he_trans_mm"] <= RESTORED * typical_far
         ]
-        text += (
-            f"; shifting the views by up to {sweep['x'].max():g} mm brings "
-            + (", ".join(restored) if restored else "none of them")
-            + " back within three times the best"
+        lines.append(
+            f"Shifting the views by up to {_mm(sweep['x'].max())} brings "
+            + (_join(restored) if restored else "none of them")
+            + f" back within {fmt_ratio(RESTORED)} the best."
         )
-    return [text + "."]
+    return lines
 
 
 def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
-    """Ranking by the nominal seam error, ratios to the best, and from which rotation spread
-    each method never failed (all computed from the summary)."""
+    """The best method by the nominal seam error, the next one, the ones left out for failing,
+    and the rotation spread from which the last method stops failing."""
     ranked = nom[(nom["failure_rate"] < RANKED_FAILING) & np.isfinite(nom["seam_mm"])]
     ranked = ranked[ranked.index != "oracle"].sort_values("seam_mm")
     if ranked.empty:
         return []
     best = ranked.index[0]
     text = (
-        "Which method: at the nominal condition the median seam error (corrected formula, every "
-        "noise on) is "
-        + _join(
-            f"{m} {_f(r['seam_mm'], 3)} mm ({r['seam_mm'] / ranked['seam_mm'].iloc[0]:.2f}x)"
-            for m, r in ranked.iterrows()
+        "Which method: at the nominal condition the smallest median seam error (corrected "
+        f"formula, every noise on) is {best}'s, {_mm(ranked['seam_mm'].iloc[0])}"
+    )
+    if len(ranked) > 1:
+        text += (
+            f"; next is {ranked.index[1]} at "
+            f"{fmt_ratio(ranked['seam_mm'].iloc[1] / ranked['seam_mm'].iloc[0])} it"
         )
-        + f", relative to the best, {best}"
-    )
+    lines = [text + " (every method: ``tables/handeye.csv`` and the ranking)."]
     out = nom[(nom["failure_rate"] >= RANKED_FAILING) & (nom.index != "oracle")]
-    text += (
-        " (left out, failing in 5 % of the trials or more: "
-        + _join(f"{m} {100 * r['failure_rate']:.0f} %" for m, r in out.iterrows())
-        + ")."
-        if not out.empty
-        else "."
-    )
-    spread = s[s["sweep"] == "rot_spread_deg"]
+    if not out.empty:
+        lines.append(
+            f"Left out of that comparison, failing in {fmt_percent(RANKED_FAILING)} of the "
+            f"nominal trials or more: {_join(out.index)}."
+        )
+    spread = s[(s["sweep"] == "rot_spread_deg") & (s["method"] != "oracle")]
     if not spread.empty:
         since = {}
         for m, g in spread.groupby("method"):
@@ -848,18 +854,17 @@ def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
             bad = g["x"][g["failure_rate"] > 0]
             later = g["x"] > bad.max() if len(bad) else g["x"] >= g["x"].min()
             since[m] = g["x"][later].min() if later.any() else np.nan
-        groups: dict[float, list[str]] = {}
-        for m, x in since.items():
-            groups.setdefault(x, []).append(m)
-        parts = [
-            f"{', '.join(sorted(ms))} from {x:g} deg on"
-            for x, ms in sorted(groups.items(), key=lambda kv: (np.isnan(kv[0]), kv[0]))
-            if np.isfinite(x)
-        ]
         never = sorted(m for m, x in since.items() if not np.isfinite(x))
-        text += " Over the rotation-spread sweep, no trial failed for " + _join(parts)
-        text += f"; {', '.join(never)} failed at every spread." if never else "."
-    return [text]
+        finite = {m: x for m, x in since.items() if np.isfinite(x)}
+        if finite:
+            last = max(finite, key=finite.get)
+            text = (
+                f"Over the rotation-spread sweep the last method to stop failing is {last}, from "
+                f"{_deg(finite[last])} on"
+            )
+            text += f"; {_join(never)} failed at every spread." if never else "."
+            lines.append(text)
+    return lines
 
 
 def handeye_findings(inp: FindingsInput) -> list[str]:
@@ -895,6 +900,8 @@ def findings_rst(
     summaries: Mapping[str, str | os.PathLike],
     tables: Mapping[str, str | os.PathLike],
     config: Mapping,
+    glance: tuple[str | os.PathLike, str | os.PathLike] | None = None,
+    strict: bool = False,
 ) -> str:
     """The findings as reStructuredText, one section per registered study with findings.
 
@@ -907,6 +914,13 @@ def findings_rst(
         Table name -> path, for the names in the studies' ``findings_tables``.
     config : mapping
         The experiment config (each study's section).
+    glance : (path-like, path-like) or None
+        ``(verdicts_csv, ranking_csv)``: their sentences open the page (a verdict per claim of
+        the paper, what method to use per task; :mod:`eyebench.study.glance`).
+    strict : bool
+        A finding with more than :data:`eyebench.study.numbers.MAX_NUMBERS` numbers raises
+        ``ValueError`` (the tests); otherwise it is kept and a warning names it on stderr, so
+        that one long sentence cannot stop a run's report.
 
     When a study's ``methods`` leaves out a method its findings compare, its section says so
     instead of the findings.
@@ -915,9 +929,13 @@ def findings_rst(
         "Findings",
         "========",
         "",
-        "Generated from the summary tables; RMSE with 95 % bootstrap intervals in brackets.",
+        "Generated from the tables: each finding is one claim with at most three numbers (the "
+        "rest is in the table its section names); an RMSE is followed by its 95 % bootstrap "
+        "interval in brackets, ``0.163 [0.147, 0.177] mm``.",
         "",
     ]
+    if glance is not None:
+        lines += _glance_lines(list(summaries.values()), *glance)
     for study in registry.STUDIES:
         if study.findings is None or (study.monte_carlo and study.name not in summaries):
             continue
@@ -927,7 +945,7 @@ def findings_rst(
             continue
         section = config.get(study.name, {})
         try:
-            found = study.find(FindingsInput(table, section, extra))
+            found = [_bullet(f, strict) for f in study.find(FindingsInput(table, section, extra))]
         except KeyError as err:
             chosen = section.get("methods")
             if chosen is None:  # every method ran: a missing row is a bug, not a choice
@@ -938,7 +956,47 @@ def findings_rst(
             ]
         lines += [study.section, "-" * len(study.section), ""]
         lines += [f"- {f}" for f in found] + [""]
+        where = study.table_path if study.monte_carlo else _first_table(study)
+        if where:
+            lines += [f"Every number of this study: ``{where}``.", ""]
     return "\n".join(lines) + "\n"
+
+
+def _first_table(study) -> str:
+    """The first CSV a table study writes ('' if none)."""
+    return next((p for p in study.outputs.values() if p.endswith(".csv")), "")
+
+
+def _bullet(text: str, strict: bool) -> str:
+    """A finding's bullet text, checked for its count of numbers (see :func:`findings_rst`)."""
+    try:
+        return Finding(text).rst()
+    except ValueError as err:
+        if strict:
+            raise
+        print(f"eyebench: WARNING {err}", file=sys.stderr)
+        return text
+
+
+def _glance_lines(tables, verdicts_csv, ranking_csv) -> list[str]:
+    """The "At a glance" section: the verdict and advice sentences."""
+    from eyebench.study import glance
+
+    v = pd.read_csv(verdicts_csv, keep_default_na=False)
+    r = pd.read_csv(ranking_csv, keep_default_na=False, na_values=[""])
+    r["worst_failure_at"] = r["worst_failure_at"].astype("string").fillna("").astype(str)
+    summaries = [read_summary(p) for p in tables]
+    lines = ["At a glance", "-----------", "", "What a reader of the paper should believe:", ""]
+    lines += [f"- {f.rst()}" for f in glance.verdict_findings(v)]
+    lines += ["", "Which method to use:", ""]
+    lines += [f"- {f.rst()}" for f in glance.advice_findings(r, summaries)]
+    return lines + [
+        "",
+        "Every number of these two lists, with the rules and thresholds that decide them: "
+        "``results/tables/verdicts.csv`` and ``results/tables/ranking.csv`` (in the report: "
+        "0 At a glance).",
+        "",
+    ]
 
 
 def write_findings(
@@ -947,11 +1005,12 @@ def write_findings(
     rst: str | os.PathLike,
     html_path: str | os.PathLike,
     config: Mapping,
+    glance: tuple[str | os.PathLike, str | os.PathLike] | None = None,
 ) -> str:
     """Write the findings as RST and as a self-contained HTML page; returns the RST."""
     from docutils.core import publish_string
 
-    text = findings_rst(summaries, tables, config)
+    text = findings_rst(summaries, tables, config, glance)
     write_text(text, rst)
     page = publish_string(
         text, writer_name="html5", settings_overrides={"embed_stylesheet": True, "report_level": 4}
