@@ -14,7 +14,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: report test lint bench clean venv
+.PHONY: report report-zip test lint bench clean venv
 
 venv: $(STAMP)
 
@@ -36,6 +36,13 @@ report: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) --printshellcmds
 	$(BIN)/snakemake --configfile $(CONFIG) --cores 1 --report results/report.html
 	@echo "report: results/report.html"
+
+# the same report as a zip of a small site (one page per item, links between items work): the
+# better read once there are many figures; unzip it and open report.html inside
+report-zip: $(STAMP)
+	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) --printshellcmds
+	$(BIN)/snakemake --configfile $(CONFIG) --cores 1 --report results/report.zip
+	@echo "report: results/report.zip (unzip it, then open report.html inside)"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 --dist loadgroup

@@ -14,6 +14,7 @@ include: "workflow/rules/methods.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/glance.smk"
 
 
 rule all:

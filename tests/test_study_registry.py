@@ -32,6 +32,7 @@ def test_every_study_is_registered_once_in_report_order():
         "uncertainty",
         "uncertainty_real",
         "psi_map",
+        "zero_cases",
         "zhang",
         "real_eye_in_hand",
         "real_rig",

@@ -117,16 +117,29 @@ def test_the_findings_job_reads_the_paths_its_rule_passes(tmp_path):
     table.parent.mkdir()
     write_csv(summarize_tidy(df, 20, 0.95, 1), table)
     write_checksum(table)
+    from eyebench.study.glance import write_ranking, write_verdicts
+
+    heads = {"triangulation": CONFIG["triangulation"]["headline"]}
+    v, r = tmp_path / "v.csv", tmp_path / "r.csv"
+    write_verdicts([table], heads, v, tmp_path / "v.html")
+    write_ranking([table], r, tmp_path / "r.html")
     smk = job(
         "findings",
         tmp_path,
-        inputs={"tables": [str(table)], "checksums": [f"{table}.sha256"], "study_tables": []},
+        inputs={
+            "tables": [str(table)],
+            "checksums": [f"{table}.sha256"],
+            "study_tables": [],
+            "verdicts": str(v),
+            "ranking": str(r),
+        },
         output={"rst": "f.rst", "html": "f.html"},
         params={"studies": ["triangulation"], "table_names": []},
     )
     workflow.run(smk)
     text = (tmp_path / "f.rst").read_text()
-    assert "Triangulation, nominal (sigma_px = 0.5)" in text
+    assert "At the nominal condition (pixel noise sigma = 0.5 px) the paper's least" in text
+    assert "At a glance" in text and "Two-image triangulation (eq. 3-2): use" in text
     assert "<html" in (tmp_path / "f.html").read_text()
 
 

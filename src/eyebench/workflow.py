@@ -113,7 +113,44 @@ def findings(smk: Any) -> None:
 
     summaries = dict(zip(smk.params.studies, smk.input.tables, strict=True))
     tables = dict(zip(smk.params.table_names, smk.input.study_tables, strict=True))
-    write_findings(summaries, tables, smk.output.rst, smk.output.html, config=smk.config)
+    write_findings(
+        summaries,
+        tables,
+        smk.output.rst,
+        smk.output.html,
+        config=smk.config,
+        glance=(smk.input.verdicts, smk.input.ranking),
+    )
+
+
+def verdicts(smk: Any) -> None:
+    """``verdicts``: a verdict for each claim of the paper (:mod:`eyebench.study.glance`)."""
+    from eyebench.study.glance import report_hrefs, write_verdicts
+
+    write_verdicts(
+        list(smk.input.tables),
+        smk.params.headline,
+        smk.output.csv,
+        smk.output.html,
+        others=dict(zip(smk.params.table_names, smk.input.others, strict=True)),
+        errata=smk.input.errata[0] if smk.input.errata else None,
+        hrefs=report_hrefs(smk.params.figures, smk.report_href),
+        config=smk.config,
+    )
+
+
+def ranking(smk: Any) -> None:
+    """``ranking``: which method to use per task (:mod:`eyebench.study.glance`)."""
+    from eyebench.study.glance import write_ranking
+
+    write_ranking(
+        list(smk.input.tables),
+        smk.output.csv,
+        smk.output.html,
+        others=dict(zip(smk.params.table_names, smk.input.others, strict=True)),
+        base_seed=smk.params.base_seed,
+        config=smk.config,
+    )
 
 
 #: Rule name -> the function its job runs.
@@ -128,6 +165,8 @@ ENTRIES: dict[str, Callable[[Any], None]] = {
     "scene_figure": scene_figure,
     "handeye_budget": handeye_budget,
     "findings": findings,
+    "verdicts": verdicts,
+    "ranking": ranking,
 }
 TABLE_RULE_PREFIX = "table_"
 

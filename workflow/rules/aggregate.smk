@@ -93,7 +93,7 @@ rule handeye_budget:
             caption="../../report/handeye_budget.rst",
             category="3 Figures",
             subcategory="handeye",
-            labels={"study": "handeye", "sweep": "error budget"},
+            labels=fixed_figure_labels("handeye_budget"),
         ),
     log:
         "logs/tables/handeye_budget.log",

@@ -143,6 +143,49 @@ def headline_conditions():
     return {name: config[name]["headline"] for name in MC_STUDIES}
 
 
+def errata_doc():
+    """docs/paper-errata.md, whose table the verdict page carries ([] in a copy without docs)."""
+    path = Path(workflow.basedir) / "docs" / "paper-errata.md"
+    return [str(path)] if path.exists() else []
+
+
+def verdict_figures():
+    """The report items of the figures the verdict table links to (those this run draws)."""
+    from eyebench.study.glance import figure_items
+
+    return figure_items(all_targets())
+
+
+def sweep_figure_labels(wildcards, input):
+    """Labels of a study's figure against one sweep (study, swept parameter, metric), read at
+    report time from the summary table it is drawn from."""
+    from eyebench.study.report_labels import sweep_figure_labels as labels
+
+    return labels(wildcards.study, wildcards.sweep, input[0])
+
+
+def fixed_figure_labels(name):
+    """Labels of a figure that is not a sweep figure (eyebench.study.report_labels.FIXED)."""
+    from eyebench.study.report_labels import FIXED
+
+    return FIXED[name]
+
+
+def glance_table_names():
+    """The registered tables the verdicts and the ranking read besides the summaries (the
+    zero-case map, the real-data tables), those this workflow has."""
+    from eyebench.study.glance import OTHER_TABLES
+
+    paths = registry.table_paths()
+    return [name for name in OTHER_TABLES if name in paths]
+
+
+def glance_table_paths():
+    """Their paths, in the same order."""
+    paths = registry.table_paths()
+    return [paths[name] for name in glance_table_names()]
+
+
 def study_sweeps(wildcards):
     """The sweeps of one study, one figure each."""
     return list(config[wildcards.study]["sweeps"])

@@ -21,7 +21,7 @@ rule sweep_figures:
             caption="../../report/sweep_figure.rst",
             category="3 Figures",
             subcategory="{study}",
-            labels={"study": "{study}", "sweep": "{sweep}"},
+            labels=sweep_figure_labels,
         ),
     log:
         "logs/figures/{study}.log",
@@ -42,10 +42,7 @@ rule printed_vs_corrected:
             caption="../../report/printed_vs_corrected.rst",
             category="3 Figures",
             subcategory="eye_in_hand",
-            labels={
-                "study": "eye_in_hand",
-                "sweep": "lens_distance_mm (printed/corrected)",
-            },
+            labels=fixed_figure_labels("printed_vs_corrected"),
         ),
     log:
         "logs/figures/printed_vs_corrected.log",
@@ -65,7 +62,7 @@ rule psi_map_figure:
             caption="../../report/psi_map.rst",
             category="3 Figures",
             subcategory="eye_in_hand",
-            labels={"study": "eye_in_hand", "sweep": "psi map over the image"},
+            labels=fixed_figure_labels("psi_map"),
         ),
     log:
         "logs/figures/psi_map.log",
@@ -81,7 +78,7 @@ rule scene_figure:
             "results/figures/scene3d.png",
             caption="../../report/scene3d.rst",
             category="5 Scenes",
-            labels={"figure": "3D scene"},
+            labels=fixed_figure_labels("scene3d"),
         ),
     log:
         "logs/figures/scene3d.log",

@@ -11,6 +11,8 @@ rule findings:
         tables=study_tables(),
         checksums=[f"{path}.sha256" for path in study_tables()],
         study_tables=findings_table_paths(),
+        verdicts="results/tables/verdicts.csv",
+        ranking="results/tables/ranking.csv",
     output:
         rst="results/findings.rst",
         html=report(

@@ -139,7 +139,8 @@ def final_targets(config: Mapping) -> list[str]:
     """Every file the workflow's ``rule all`` asks for, from the registry.
 
     Per Monte-Carlo study its tidy table, summary table and figures; per table study its
-    outputs; then the headline, the 3D scene figure and the findings. The printed-vs-corrected
+    outputs; then the headline, the verdict and ranking pages (:mod:`eyebench.study.glance`),
+    the 3D scene figure and the findings. The printed-vs-corrected
     figure needs the eye-in-hand ``lens_distance_mm`` sweep and the hand-eye error budget the
     handeye ``budget`` sweep; without them they are not asked for.
     """
@@ -154,6 +155,10 @@ def final_targets(config: Mapping) -> list[str]:
     targets += [
         "results/tables/headline.csv",
         "results/tables/headline.html",
+        "results/tables/verdicts.csv",
+        "results/tables/verdicts.html",
+        "results/tables/ranking.csv",
+        "results/tables/ranking.html",
         "results/figures/scene3d.png",
         "results/findings.rst",
         "results/findings.html",

@@ -309,6 +309,20 @@ STUDIES: tuple[Study, ...] = (
         },
     ),
     Study(
+        "zero_cases",
+        title="The paper's zero cases against the ray's cut of the plane z = 0",
+        section="",
+        kind="table",
+        module="eyebench.study.zero_cases",
+        summary=None,
+        figures=None,
+        outputs={
+            "csv": "results/tables/zero_cases.csv",
+            "provenance": "results/tables/zero_cases.provenance.json",
+            "html": "results/tables/zero_cases.html",
+        },
+    ),
+    Study(
         "zhang",
         title="Zhang (1998) calibration data: real images",
         section="Real data: Zhang (1998)",
