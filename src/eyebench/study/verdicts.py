@@ -593,7 +593,11 @@ def verdict_table(
             synthetic_hi=d.ratio.hi,
             basis="synthetic study "
             + c.study
-            + ("" if real_r is not None else "; no real-data table in this run"),
+            + (
+                "; real data: the same ratio on the real-data table"
+                if real_r is not None
+                else "; no real-data table in this run: the verdict rests on synthetic data"
+            ),
         )
         if real_r is not None:
             row.update(real=real_r.text(), real_value=real_r.value)
