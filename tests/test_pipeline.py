@@ -143,7 +143,7 @@ def test_figures_and_report_inputs_exist(smoke):
     assert {"psi_map.png", "printed_vs_corrected.png", "scene3d.png", "sigma_px.png"} <= set(pngs)
 
 
-NUM = r"-?\d+(?:\.\d+)?(?:e[+-]\d+)?"
+NUM = r"[-−]?\d+(?:\.\d+)?(?: × 10[⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)?"
 STATS = ["rmse", "rmse_lo", "rmse_hi", "mean", "median", "p95", "max"]
 # findings section title -> the study whose summary table its numbers come from
 MC_SECTIONS = {
@@ -181,10 +181,11 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     (rmse, rmse_lo, rmse_hi) to the three significant digits printed; every other length,
     pixel or angle is a statistic of a row or a swept value (the psi-map sentence: a statistic
     of the psi map, and its seam plane at 450 mm along the axis, a constant of the map); every
-    percentage a row's failure rate (and any number may be a named threshold of
-    :mod:`eyebench.study.findings`); every ratio ("r times", "RMSE / bound") the ratio of two
-    RMSEs of one sweep; the first sentence states every method's RMSE and interval of the
-    headline table, the bound and the paper's ratio to it. Hand-eye: every length, angle and
+    percentage a row's failure rate or the relative difference of two RMSEs of one sweep (and
+    any number may be a named threshold of :mod:`eyebench.study.findings`); every ratio ("r
+    times") the ratio of two RMSEs of one sweep; the first sentence states the paper method's
+    RMSE and interval of the headline table and its ratio to the bound (every other method's
+    is in the tables: at most three numbers a finding). Hand-eye: every length, angle and
     percentage is a cell of the hand-eye summary or budget table (medians to two digits), of
     the medians of the method named before it where one is. Zhang: every decimal and
     percentage is a cell of zhang.csv. (Membership, not position: a number swapped for another
@@ -192,7 +193,6 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     """
     from eyebench.study import findings
     from eyebench.study.aggregate import fmt
-    from eyebench.study.findings import _ratio
 
     # the findings' named thresholds (module constants), which sentences may state
     limits = [
@@ -220,35 +220,35 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
             allowed |= psi_numbers
         rates = {fmt(100.0 * v) for v in t["failure_rate"]} | named_rates
         singles = _numbers_with_units(re.sub(rf"{NUM} \[{NUM}, {NUM}\]", "", body))
-        stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
-        assert not stray, f"{title}: numbers that are in no row of {study}.csv: {stray}"
         ratios = re.findall(rf"({NUM}) times", body)
         listed = re.search(r"RMSE / bound: (.*?) \(", body)
         ratios += re.findall(NUM, listed.group(1)) if listed else []
         pairs = set(named)  # two rows of one condition, or a row's values at two sweep points
         for _, g in [*t.groupby(["sweep", "x"]), *t.groupby(["sweep", "method", "variant"])]:
             v = g["rmse"].dropna().to_numpy()
-            pairs |= {_ratio(a, b) for a in v for b in v}
+            pairs |= {fmt(a / b) for a in v for b in v if b}
+            # "differ from it by at most p %": the relative difference of two RMSEs
+            rates |= {fmt(100.0 * abs(a / b - 1.0)) for a in v for b in v if b}
         assert not [r for r in ratios if r not in pairs], f"{title}: ratios of no two RMSEs"
+        stray = [(n, u) for n, u in singles if n not in (rates if u == "%" else allowed)]
+        assert not stray, f"{title}: numbers that are in no row of {study}.csv: {stray}"
         checked += len(triples) + len(singles) + len(ratios)
 
-    # the nominal sentence (a study's first) states the headline table: every method's RMSE
-    # with its interval, the bound, and the paper method's ratio to the bound
+    # the nominal sentence (a study's first) states the headline table's row of the paper's
+    # method (the corrected ray for eye-in-hand) with its interval, and its ratio to the bound
+    # (at most three numbers a finding: the other methods are in the tables)
     head = pd.read_csv(res / "tables" / "headline.csv")
     head["variant"] = head["variant"].fillna("")
     for title, study in MC_SECTIONS.items():
         first = next(b for b in re.split(r"^- ", sections[title], flags=re.M) if b.strip())
         rows = head[(head["study"] == study) & (head["metric"] == HEADLINE_METRIC[study])]
         assert len(rows) >= 4, study
-        for r in rows.itertuples():
-            if r.method == "crlb":
-                assert f"{fmt(r.rmse)} {UNIT[study]}" in first, (study, "bound")
-            else:
-                triple = f"{fmt(r.rmse)} [{fmt(r.rmse_lo)}, {fmt(r.rmse_hi)}] {UNIT[study]}"
-                assert triple in first, (study, r.method, r.variant, triple)
         paper = rows[(rows["method"] == "paper") & (rows["variant"].isin(["", "corrected"]))]
+        r = paper.iloc[0]
+        triple = f"{fmt(r.rmse)} [{fmt(r.rmse_lo)}, {fmt(r.rmse_hi)}] {UNIT[study]}"
+        assert triple in first, (study, triple)
         bound = rows[rows["method"] == "crlb"]
-        assert _ratio(paper["rmse"].iloc[0], bound["rmse"].iloc[0]) in first, (study, "efficiency")
+        assert f"{fmt(r.rmse / bound['rmse'].iloc[0])} times" in first, (study, "efficiency")
 
     body = sections[HANDEYE_SECTION]
     summary = pd.read_csv(res / "tables" / "handeye.csv")
@@ -267,6 +267,7 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
         out["mm"] |= {fmt(v) for v in _cells(b, ["rmse_mm", "total_rmse_mm", "rss_mm"])}
         shares = [*s["failure_rate"], *b["share"].dropna()]
         out["%"] = {f"{100.0 * v:.0f}" for v in shares} | {f"{100.0 * v:.2f}" for v in shares}
+        out["%"] |= {fmt(100.0 * v) for v in shares}
         out["%"] |= named_rates
         return out
 
@@ -289,8 +290,12 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     z = pd.read_csv(res / "tables" / "zhang.csv").set_index("parameter")
     cells = _cells(z, ["published", "opencv", "diff", "rel_diff", "skew_effect"])
     allowed = {f"{v:{f}}" for v in cells for f in (".2f", ".3f", "+.3f", ".4g")} | named
+    allowed |= {fmt(abs(v)) for v in cells}  # the one number format (sign written apart)
+    allowed.add(fmt(float(np.hypot(z.loc["u0", "diff"], z.loc["v0", "diff"]))))  # pp offset
     rates = {f"{100.0 * v:+.3f}" for v in cells} | named_rates
-    rates |= {f"{100.0 * v:.0f}" for v in (z["skew_effect"] / z["diff"]).dropna()}
+    rates |= {fmt(abs(100.0 * v)) for v in cells}
+    shares = (z["skew_effect"] / z["diff"]).dropna()
+    rates |= {f"{100.0 * v:.0f}" for v in shares} | {fmt(100.0 * v) for v in shares}
     body = sections[ZHANG_SECTION]
     decimals = re.findall(r"(?<![\w.])([-+]?\d+\.\d+)(?![\d.]| %)", body)
     percents = re.findall(r"(?<![\w.])([-+]?\d+(?:\.\d+)?) %", body)
@@ -298,7 +303,9 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     assert not [n for n in decimals if n not in allowed], "Zhang: numbers not in zhang.csv"
     assert not [n for n in percents if n not in rates], "Zhang: percentages not from zhang.csv"
     checked += len(decimals) + len(percents)
-    assert checked >= 150, checked  # the findings really are numbers
+    # the findings really are numbers: 109 in the smoke run (at most three a finding, issue 15;
+    # the rest is in the tables), so a floor of 90 catches findings that lost their numbers
+    assert checked >= 90, checked
 
 
 def test_report_builds(smoke, source_snapshot):
