@@ -379,7 +379,7 @@ CLAIMS: tuple[Claim, ...] = (
         ratios=_zero_case_ratios,
         number="RMS error of the zero case on the table plane through the base origin (no "
         "noise) / RMSE of the corrected ray at the nominal noise",
-        figure="tables/zero_cases.csv",
+        figure="tables/zero_cases.html",
         errata=("E8",),
         note="only for image points that lie on the plane",
         real=_real_eye_in_hand("paper/printed"),
