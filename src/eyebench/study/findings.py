@@ -744,22 +744,30 @@ def _axis_cone_lines(s: pd.DataFrame) -> list[str]:
         since[m] = g["x"][later].min() if later.any() else np.nan
     narrow = cone[cone["x"] == cone["x"].min()].set_index("method")
     parallel = narrow["top_reason"].str.contains("parallel within the measurement noise")
-    text = (
+    lines = [
         f"Axis diversity: with every calibration rotation about axes within "
-        f"{cone['x'].min():g} deg of one direction, "
+        f"{_deg(cone['x'].min())} of one direction, "
         + (
             _join(sorted(narrow.index[parallel]))
             + " are refused as not determined beyond the noise (axes parallel within the "
-            "measurement noise)"
+            "measurement noise)."
             if parallel.any()
-            else "no method is refused as parallel within the noise"
+            else "no method is refused as parallel within the noise."
         )
-        + "; no trial fails from a cone of "
-        + _join(f"{x:g} deg on for {m}" for m, x in sorted(since.items()) if np.isfinite(x))
-    )
+    ]
+    groups: dict[float, list[str]] = {}
+    for m, x in since.items():
+        if np.isfinite(x):
+            groups.setdefault(float(x), []).append(m)
+    for x, ms in sorted(groups.items()):
+        lines.append(
+            f"No trial of {_join(sorted(ms))} fails from an axis cone of {_deg(x)} on "
+            "(every cone: ``tables/handeye.csv``)."
+        )
     never = sorted(m for m, x in since.items() if not np.isfinite(x))
-    text += f"; {', '.join(never)} fail at every cone." if never else "."
-    return [text]
+    if never:
+        lines.append(f"{_join(never)} fail at every axis cone of the sweep.")
+    return lines
 
 
 def _cause(reason: str, method: str) -> str:
@@ -796,8 +804,8 @@ def _jitter_lines(s: pd.DataFrame) -> list[str]:
     lines = [
         f"{lead} {_join(broken)} break down: "
         + ("refused in more than half of the trials, or " if refused else "")
-        + f"a median translation error more than {fmt_ratio(BREAKDOWN)} the best method's, "
-        f"{_mm(typical)}."
+        + f"their median translation error is more than {fmt_ratio(BREAKDOWN)} the best "
+        f"method's, {_mm(typical)}."
     ]
     for m in refused:
         lines.append(

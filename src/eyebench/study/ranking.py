@@ -148,7 +148,7 @@ TASKS: tuple[Task, ...] = (
     Task(
         "triangulation",
         "Two-image triangulation (eq. 3-2)",
-        ("paper", "opencv", "midpoint", "optimal"),
+        ("paper", "opencv", "midpoint", "optimal", "mid2", "wmid2", "lindstrom"),
         (("triangulation", ("err3d_mm",), ""),),
         (
             (
@@ -169,6 +169,9 @@ TASKS: tuple[Task, ...] = (
             ("opencv", "cv2.triangulatePoints"),
             ("midpoint", "the midpoint"),
             ("optimal", "the optimal method"),
+            ("mid2", "Lee & Civera's mid2"),
+            ("wmid2", "Lee & Civera's wmid2"),
+            ("lindstrom", "Lindstrom's method"),
         ),
     ),
     Task(
