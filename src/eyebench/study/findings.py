@@ -440,7 +440,7 @@ def _field_triangulation_findings(t: Table, sw: str, x: float) -> list[str]:
     if not ours or not present("optimal"):
         return []
     out = [
-        f"At the nominal point {m} (Lee & Civera 2019; Lindstrom 2010) gives {t.ci(sw, x, m)}, "
+        f"At the nominal point {m} (Lee & Civera; Lindstrom) gives {t.ci(sw, x, m)}, "
         f"{_ratio(t.rmse(sw, x, m), t.rmse(sw, x, 'optimal'))} the optimal method's RMSE."
         for m in ours
     ]
