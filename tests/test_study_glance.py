@@ -45,3 +45,24 @@ def test_pages_are_written_with_links_and_sentences_have_at_most_three_numbers(t
         "Back-projection with one known coordinate (section 2)",
         "Two-image triangulation (eq. 3-2)",
     ]
+
+
+def test_a_summary_of_another_shape_is_skipped(tmp_path):
+    """The uncertainty study's table has no metric/rmse columns: the pages leave it out."""
+    other = tmp_path / "uncertainty.csv"
+    write_csv(pd.DataFrame({"study": ["uncertainty"], "quantity": ["q"], "ratio": [1.0]}), other)
+    write_checksum(other)
+    tri = tmp_path / "triangulation.csv"
+    t = rows(SPEC)
+    t["rmse_lo"], t["rmse_hi"], t["n"], t["n_failed"], t["top_reason"] = (
+        t["rmse"],
+        t["rmse"],
+        9,
+        0,
+        "",
+    )
+    write_csv(t, tri)
+    write_checksum(tri)
+    assert len(glance.read_summaries([other, tri])) == 1
+    r = glance.write_ranking([other, tri], tmp_path / "r.csv", tmp_path / "r.html")
+    assert set(r["task"]) == {"triangulation"}

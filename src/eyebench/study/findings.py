@@ -993,7 +993,7 @@ def _glance_lines(tables, verdicts_csv, ranking_csv) -> list[str]:
     v = pd.read_csv(verdicts_csv, keep_default_na=False)
     r = pd.read_csv(ranking_csv, keep_default_na=False, na_values=[""])
     r["worst_failure_at"] = r["worst_failure_at"].astype("string").fillna("").astype(str)
-    summaries = [read_summary(p) for p in tables]
+    summaries = glance.read_summaries(tables)
     lines = ["At a glance", "-----------", "", "What a reader of the paper should believe:", ""]
     lines += [f"- {f.rst()}" for f in glance.verdict_findings(v)]
     lines += ["", "Which method to use:", ""]

@@ -235,10 +235,20 @@ def _others(others: Mapping[str, str | os.PathLike] | None) -> dict[str, pd.Data
     return {k: read(p) for k, p in (others or {}).items() if p and os.path.exists(p)}
 
 
-def _read(path) -> pd.DataFrame:
+def read_summaries(paths: Sequence[str | os.PathLike]) -> list[pd.DataFrame]:
+    """The summary tables among ``paths`` (each verified against its checksum) that have the
+    columns the verdicts and the ranking read (``metric``, ``rmse``); a study's table of
+    another shape (the uncertainty study's) is skipped."""
     from eyebench.study.aggregate import read_summary
+    from eyebench.study.tidy import verify_checksum
 
-    return read_summary(path)
+    out = []
+    for path in paths:
+        verify_checksum(path)
+        head = pd.read_csv(path, nrows=0).columns
+        if {"metric", "rmse", "method", "variant", "sweep", "x"} <= set(head):
+            out.append(read_summary(path))
+    return out
 
 
 def write_verdicts(
@@ -271,7 +281,7 @@ def write_verdicts(
     config : mapping or None
         Hashed into the provenance record.
     """
-    summaries = [_read(p) for p in tables]
+    summaries = read_summaries(tables)
     loaded = {k: pd.read_csv(p) for k, p in (others or {}).items() if p and os.path.exists(p)}
     table = verdicts.verdict_table(summaries, headlines, loaded)
     write_csv(table, csv)
@@ -289,7 +299,7 @@ def write_ranking(
     config: Mapping | None = None,
 ) -> pd.DataFrame:
     """Write the method ranking (CSV + provenance sidecar, HTML with one sentence per task)."""
-    summaries = [_read(p) for p in tables]
+    summaries = read_summaries(tables)
     real = _others(others)
     table = ranking.ranking_table(summaries, real, base_seed)
     write_csv(table, csv)

@@ -67,8 +67,9 @@ def sweep_figure_labels(study: str, sweep: str, summary_csv: str | os.PathLike) 
 
         metric = ", ".join(label.replace("\n", " ") for _, _, label in HANDEYE_PANELS)
     else:
-        s = pd.read_csv(summary_csv, usecols=["metric"], keep_default_na=False)
-        metric = _metric_names(list(dict.fromkeys(s["metric"])))
+        s = pd.read_csv(summary_csv, keep_default_na=False)
+        col = "metric" if "metric" in s else "quantity" if "quantity" in s else None
+        metric = _metric_names(list(dict.fromkeys(s[col]))) if col else "see the caption"
     return {"study": _study_title(study), "swept parameter": swept(study, sweep), "metric": metric}
 
 
