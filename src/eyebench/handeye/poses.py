@@ -111,6 +111,7 @@ def calibration_poses(
     robot: scenes.DHRobot = scenes.PUMA560,
     cam2flange=scenes.CAM2FLANGE_DEFAULT,
     intr: scenes.Intrinsics = scenes.HAND_INTRINSICS,
+    dist=None,
     margin: float = 10.0,
     max_tries: int = 50,
 ) -> CalibrationPoses:
@@ -134,6 +135,9 @@ def calibration_poses(
     cam2flange : array-like, shape (4, 4), mm
         The true hand-camera mount.
     intr : Intrinsics
+    dist : array-like, shape (5,), or None
+        OpenCV lens distortion ``(k1, k2, p1, p2, k3)`` the corner pixels are imaged through
+        (None: none). Visibility is checked on the undistorted pixels.
     margin : float, px
     max_tries : int
         Draws allowed per pose.
@@ -192,7 +196,7 @@ def calibration_poses(
             qs.append(q)
             flanges.append(robot.fk(q))
             cams.append(cam.cam2base)
-            uvs.append(scenes.true_pixels(cam, corners_base))
+            uvs.append(scenes.true_pixels(cam, corners_base, dist))
             break
         else:
             raise DegenerateGeometryError(

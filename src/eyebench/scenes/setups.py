@@ -9,9 +9,16 @@ Each study of :mod:`eyebench.study` draws its trials from one of these set-ups; 
   at a seam :data:`FREE_DISTANCE` mm away (:func:`free_seam`); :func:`spatial_seam` draws a
   spatial seam around a planar one, fully in view.
 - Fixed camera (section 3.1, 3.2): :func:`fixed_study_camera` at :data:`FIXED_EYE` looking at
-  the base origin 1000 mm away, points uniform in a cube of side :data:`CUBE_SIDE` mm
-  (:func:`cube_points`), calibrated in a world frame of :func:`world_frame`.
+  the base origin 1000 mm away, points uniform in a cube around the base origin
+  (:func:`cube_points`; side :data:`CUBE_SIDE` mm for the legacy camera, the config's
+  ``cube_mm``), calibrated in a world frame of :func:`world_frame`.
 - Two cameras (eq. 3-2): :func:`converging_rig`, a stereo pair converging on the base origin.
+
+Every builder takes the camera's :class:`~eyebench.scenes.Intrinsics` (the studies take them
+from a preset of :mod:`eyebench.scenes.presets`, the config's ``camera``); the sizes of seams and
+point clouds are fractions of the field of view or config values, so that the points cover the
+image of a wide camera as well as of the legacy narrow one (:func:`eyebench.scenes.presets
+.covered_radius` measures how far they reach).
 
 Lengths mm, angles rad (``psi`` as the paper's roll: ``look_at``'s roll is ``-psi``).
 """
@@ -25,8 +32,6 @@ import numpy as np
 from eyebench._errors import DegenerateGeometryError
 from eyebench.paper import PaperCamera
 from eyebench.scenes.cameras import (
-    FIXED_INTRINSICS,
-    HAND_INTRINSICS,
     Intrinsics,
     camera_from_pose,
     fixed_camera,
@@ -45,9 +50,11 @@ __all__ = [
     "FREE_AXIS",
     "FREE_DISTANCE",
     "LENS_DIRECTION",
+    "SEAM_SIZE",
     "converging_rig",
     "cube_points",
     "fixed_study_camera",
+    "fov_side",
     "free_camera",
     "free_seam",
     "robot_pose",
@@ -63,8 +70,12 @@ FREE_AXIS = np.array([np.sin(np.deg2rad(20.0)), 0.0, -np.cos(np.deg2rad(20.0))])
 FREE_DISTANCE = 450.0
 #: Lens centre of the fixed camera in base, mm (1000 mm from the base origin it looks at).
 FIXED_EYE = (0.0, -800.0, 600.0)
-#: Side of the cube of calibration and test points around the base origin, mm.
+#: Side of the cube of calibration and test points around the base origin with the legacy
+#: fixed camera, mm (the config's ``cube_mm`` sets it per study).
 CUBE_SIDE = 300.0
+#: Range of a seam's size as a fraction of the smaller side of the field of view at the seam's
+#: distance, for the legacy hand camera (the config's ``seam_size`` sets it per study).
+SEAM_SIZE = (0.3, 0.6)
 
 
 def robot_pose(rng: np.random.Generator, psi: float, max_tries: int = 200) -> np.ndarray:
@@ -112,7 +123,7 @@ def robot_pose(rng: np.random.Generator, psi: float, max_tries: int = 200) -> np
     raise DegenerateGeometryError(f"robot_pose: no reachable camera pose in {max_tries} draws")
 
 
-def free_camera(lens_distance: float, psi: float) -> PaperCamera:
+def free_camera(lens_distance: float, psi: float, intr: Intrinsics) -> PaperCamera:
     """The free hand camera of the lens-distance set-up.
 
     Parameters
@@ -121,16 +132,16 @@ def free_camera(lens_distance: float, psi: float) -> PaperCamera:
         Distance of the lens from the base origin along :data:`LENS_DIRECTION`.
     psi : float, rad
         The paper's camera roll.
+    intr : Intrinsics
+        The hand camera.
 
     Returns
     -------
     PaperCamera
-        Looking along :data:`FREE_AXIS` with :data:`eyebench.scenes.HAND_INTRINSICS`.
+        Looking along :data:`FREE_AXIS`.
     """
     eye = lens_distance * LENS_DIRECTION / np.linalg.norm(LENS_DIRECTION)
-    return camera_from_pose(
-        look_at(eye, eye + FREE_DISTANCE * FREE_AXIS, roll=-psi), HAND_INTRINSICS
-    )
+    return camera_from_pose(look_at(eye, eye + FREE_DISTANCE * FREE_AXIS, roll=-psi), intr)
 
 
 def fov_side(intr: Intrinsics) -> float:
@@ -138,27 +149,50 @@ def fov_side(intr: Intrinsics) -> float:
     return min(intr.width / abs(intr.Ku), intr.height / abs(intr.Kv)) / intr.f
 
 
-def free_seam(rng: np.random.Generator, cam: PaperCamera, n: int) -> np.ndarray:
+def free_seam(
+    rng: np.random.Generator,
+    cam: PaperCamera,
+    n: int,
+    intr: Intrinsics,
+    seam_size: tuple[float, float] = SEAM_SIZE,
+    max_tries: int = 100,
+) -> np.ndarray:
     """A random planar seam of ``n`` points around the free camera's axis point, fully in view.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    cam : PaperCamera
+        The free camera (:func:`free_camera`).
+    n : int
+    intr : Intrinsics
+        Its intrinsics (image size).
+    seam_size : (float, float)
+        Range of the seam size as a fraction of the smaller side of the field of view.
+    max_tries : int
+        Draws before giving up.
 
     Returns
     -------
     ndarray, shape (n, 3), mm
     """
-    intr = HAND_INTRINSICS
     target = cam.lens_array + FREE_DISTANCE * optical_axis(cam)
-    for _ in range(100):
-        size = rng.uniform(0.3, 0.6) * fov_side(intr) * FREE_DISTANCE
+    lo, hi = (float(a) for a in seam_size)
+    for _ in range(max_tries):
+        size = rng.uniform(lo, hi) * fov_side(intr) * FREE_DISTANCE
         pts = random_planar_seam(rng, target[:2], size, float(target[2]), n)
         if np.all(in_view(cam, pts, intr, margin=5.0)):
             return pts
-    raise DegenerateGeometryError("free_seam: no seam fully in view in 100 draws")
+    raise DegenerateGeometryError(f"free_seam: no seam fully in view in {max_tries} draws")
 
 
 def spatial_seam(
-    rng: np.random.Generator, cam: PaperCamera, planar: np.ndarray, n: int
+    rng: np.random.Generator, cam: PaperCamera, planar: np.ndarray, n: int, intr: Intrinsics
 ) -> np.ndarray:
     """A spatial seam around a planar seam's centre, fully in view of the hand camera ``cam``.
+
+    Its span starts at 0.8 times the planar seam's and shrinks until the seam is in view of
+    ``cam`` (image size of ``intr``).
 
     Returns
     -------
@@ -168,14 +202,17 @@ def spatial_seam(
     span = float(np.ptp(planar[:, :2], axis=0).max())
     for shrink in (0.8, 0.6, 0.4, 0.3, 0.2, 0.1):
         pts = seam_spatial(max(n, 4), rng, center, max(shrink * span, 5.0), 30.0)
-        if np.all(in_view(cam, pts, HAND_INTRINSICS, margin=5.0)):
+        if np.all(in_view(cam, pts, intr, margin=5.0)):
             return pts[:n] if n >= 4 else pts
     raise DegenerateGeometryError("spatial_seam: no spatial seam fully in view")
 
 
-def fixed_study_camera() -> PaperCamera:
-    """The fixed camera of the calibration and location studies (looks at the base origin)."""
-    return fixed_camera(FIXED_EYE, (0.0, 0.0, 0.0), FIXED_INTRINSICS)
+def fixed_study_camera(intr: Intrinsics) -> PaperCamera:
+    """The fixed camera of the calibration and location studies at :data:`FIXED_EYE`.
+
+    Looks at the base origin, 1000 mm away, with intrinsics ``intr``.
+    """
+    return fixed_camera(FIXED_EYE, (0.0, 0.0, 0.0), intr)
 
 
 def world_frame(cam: PaperCamera, depth: float, scale: float) -> tuple[np.ndarray, np.ndarray]:
@@ -203,17 +240,22 @@ def world_frame(cam: PaperCamera, depth: float, scale: float) -> tuple[np.ndarra
     return origin, T
 
 
-def cube_points(rng: np.random.Generator, n_trials: int, n: int) -> np.ndarray:
-    """Points uniform in the cube of side :data:`CUBE_SIDE` around the base origin.
+def cube_points(
+    rng: np.random.Generator, n_trials: int, n: int, side: float = CUBE_SIDE
+) -> np.ndarray:
+    """Points uniform in the cube of side ``side`` mm around the base origin.
 
     Returns
     -------
     ndarray, shape (n_trials, n, 3), mm
     """
-    return rng.uniform(-CUBE_SIDE / 2.0, CUBE_SIDE / 2.0, size=(n_trials, n, 3))
+    side = float(side)
+    if not side > 0.0:
+        raise ValueError(f"cube_mm: expected a positive cube side in mm, got {side!r}")
+    return rng.uniform(-side / 2.0, side / 2.0, size=(n_trials, n, 3))
 
 
-def converging_rig(cond: Mapping) -> tuple[PaperCamera, PaperCamera]:
+def converging_rig(cond: Mapping, intr: Intrinsics) -> tuple[PaperCamera, PaperCamera]:
     """Two fixed cameras converging on the base origin.
 
     Parameters
@@ -221,6 +263,8 @@ def converging_rig(cond: Mapping) -> tuple[PaperCamera, PaperCamera]:
     cond : mapping
         ``convergence_deg`` (angle between the optical axes, degrees) and ``distance_mm``
         (from the baseline midpoint to the origin); ``baseline = 2 distance tan(conv / 2)``.
+    intr : Intrinsics
+        Shared by both cameras.
 
     Returns
     -------
@@ -229,4 +273,4 @@ def converging_rig(cond: Mapping) -> tuple[PaperCamera, PaperCamera]:
     conv = float(np.deg2rad(cond["convergence_deg"]))
     distance = float(cond["distance_mm"])
     baseline = 2.0 * distance * np.tan(conv / 2.0)
-    return stereo_rig(baseline, None, distance, FIXED_INTRINSICS)
+    return stereo_rig(baseline, None, distance, intr)

@@ -1,11 +1,15 @@
 """Fixed-camera calibration study: the paper's DLT (eq. 3-1, a34 = 1) against the baselines.
 
-Scene: one fixed camera (:func:`eyebench.scenes.setups.fixed_study_camera`,
-:data:`eyebench.scenes.FIXED_INTRINSICS`) looking at the base origin, 1000 mm away. Each trial
-draws ``n_points`` calibration points and ``n_test`` held-out points uniformly in a cube of side
-:data:`eyebench.scenes.setups.CUBE_SIDE` mm around the base origin
-(:func:`eyebench.scenes.setups.cube_points`), images the
-calibration points with Gaussian pixel noise ``sigma_px`` and calibrates.
+Scene: one fixed camera (:func:`eyebench.scenes.setups.fixed_study_camera`, the preset
+``camera`` of :mod:`eyebench.scenes.presets`: ``heikkila_fixed`` by default, the 768 x 576,
+41 degree camera of Heikkila's rig; ``legacy_fixed`` the first synthetic one) looking at the
+base origin, 1000 mm away. Each trial draws ``n_points`` calibration points and ``n_test``
+held-out points uniformly in a cube of side ``cube_mm`` around the base origin
+(:func:`eyebench.scenes.setups.cube_points`; the default cube fills most of the image: the
+``scene//covered_radius`` rows say how far its points reach, 1 = an image corner), images the
+calibration points with Gaussian pixel noise ``sigma_px`` and calibrates. The pixels are those
+of a pinhole camera (the paper's DLT has no distortion model; the real-data study measures what
+a real lens adds).
 
 World coordinates. The calibration runs in a world frame whose origin lies on the optical axis
 at signed depth ``origin_depth_mm`` from the lens (1000 mm: the base origin, the nominal), and
@@ -35,7 +39,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
-from eyebench.scenes.setups import cube_points, fixed_study_camera, world_frame
+from eyebench.scenes.presets import camera_preset, covered_radius
+from eyebench.scenes.setups import CUBE_SIDE, cube_points, fixed_study_camera, world_frame
 from eyebench.study._common import (
     Rows,
     condition,
@@ -52,6 +57,29 @@ METHODS = ("paper", "normalized", "gold", "opencv")
 #: What ``methods`` in the config may select (every method and the bound).
 METHOD_LABELS = (*METHODS, "crlb")
 METRICS = ("reproj_px", "err3d_mm")
+#: Pseudo-method of the rows that describe the scene (``covered_radius``).
+SCENE = "scene"
+
+
+def study_camera(section: Mapping) -> tuple[paper.PaperCamera, scenes.Intrinsics]:
+    """The fixed camera of a section (its ``camera`` preset) and its intrinsics."""
+    intr = camera_preset(section.get("camera", "heikkila_fixed")).intrinsics
+    return fixed_study_camera(intr), intr
+
+
+def trial_points(
+    section: Mapping, rng: np.random.Generator, n_trials: int, n_cal: int, n_test: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Calibration and test points in the section's cube: ``(T, n_cal, 3)``, ``(T, n_test, 3)``."""
+    side = float(section.get("cube_mm", CUBE_SIDE))
+    return cube_points(rng, n_trials, n_cal, side), cube_points(rng, n_trials, n_test, side)
+
+
+def coverage(intr: scenes.Intrinsics, *uv: np.ndarray) -> np.ndarray:
+    """Per-trial covered radius of the pixels ``uv`` (each (T, n, 2)), shape (T,)."""
+    return np.array(
+        [covered_radius(intr, np.concatenate([u[t] for u in uv])) for t in range(uv[0].shape[0])]
+    )
 
 
 def pixels(cam: paper.PaperCamera, X: np.ndarray) -> np.ndarray:
@@ -98,8 +126,12 @@ def _opencv_one(size: tuple[int, int]) -> Callable:
     return fn
 
 
-def calibrate(method: str, points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    """Calibrate every trial with one method: ``(P (T, 3, 4), failure reasons (T,))``."""
+def calibrate(
+    method: str, points: np.ndarray, uv: np.ndarray, intr: scenes.Intrinsics
+) -> tuple[np.ndarray, list[str]]:
+    """Calibrate every trial with one method: ``(P (T, 3, 4), failure reasons (T,))``.
+
+    ``intr`` gives the image size OpenCV needs."""
     if method == "paper":
         return calibrate_paper(points, uv)
     if method == "normalized":
@@ -107,7 +139,6 @@ def calibrate(method: str, points: np.ndarray, uv: np.ndarray) -> tuple[np.ndarr
     if method == "gold":
         return per_trial(baselines.dlt_gold_standard, points, uv)
     if method == "opencv":
-        intr = scenes.FIXED_INTRINSICS
         return per_trial(_opencv_one((intr.width, intr.height)), points, uv)
     raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
 
@@ -159,10 +190,10 @@ def run_rows(
 ) -> Rows:
     """Run ``n_trials`` calibration trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
-    cam = fixed_study_camera()
+    cam, intr = study_camera(config)
     n_cal, n_test = int(round(cond["n_points"])), int(config["n_test"])
     sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
-    Xcal, Xtest = cube_points(rng, n_trials, n_cal), cube_points(rng, n_trials, n_test)
+    Xcal, Xtest = trial_points(config, rng, n_trials, n_cal, n_test)
     uv_cal = pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = pixels(cam, Xtest)
@@ -175,7 +206,7 @@ def run_rows(
     for method in METHODS:
         if method not in run:
             continue
-        P, reasons = calibrate(method, Wcal, uv_cal)
+        P, reasons = calibrate(method, Wcal, uv_cal, intr)
         rep = np.linalg.norm(project_batch(P, Wtest) - uv_test, axis=-1)
         value, failed = trial_rms(rep)
         rows.add(method, "", "reproj_px", value, failed, _reasons(reasons, method))
@@ -187,6 +218,7 @@ def run_rows(
         rep, loc, reasons = crlb_rows(cam, Xcal, Xtest, sigma)
         rows.add("crlb", "", "reproj_px", rep, None, _reasons(reasons, "crlb"))
         rows.add("crlb", "", "err3d_mm", loc, None, _reasons(reasons, "crlb"))
+    rows.add(SCENE, "", "covered_radius", coverage(intr, uv_cal, uv_test))
     return rows
 
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from eyebench import scenes
 from eyebench.handeye import METHODS
 from eyebench.handeye.budget import SOURCE_LABELS
+from eyebench.scenes.presets import camera_preset
 from eyebench.study import registry
 from eyebench.study.aggregate import fmt, read_summary
 from eyebench.study.tidy import verify_checksum, write_text
@@ -260,7 +260,9 @@ def _psi_map_finding(psi_map: pd.DataFrame) -> str:
         (u, v) for u in (top["u"].min(), top["u"].max()) for v in (top["v"].min(), top["v"].max())
     }
     where = "an image corner" if (hi["u"], hi["v"]) in corners else "not at an image corner"
-    cx, cy = scenes.HAND_INTRINSICS.K[0, 2], scenes.HAND_INTRINSICS.K[1, 2]
+    name = str(psi_map["camera"].iloc[0]) if "camera" in psi_map else "legacy_hand"
+    K = camera_preset(name).intrinsics.K
+    cx, cy = K[0, 2], K[1, 2]
     return (
         f"Over the whole image (noise-free map, seam plane 450 mm along the axis) the psi = 0 "
         f"error reaches {parts}. At psi = {fx(mx.index[-1])} deg it is smallest, "

@@ -3,26 +3,34 @@
 One trial (:func:`run_trial`):
 
 1. The PUMA 560 puts the hand camera (true mount :data:`eyebench.scenes.CAM2FLANGE_DEFAULT`,
-   true intrinsics :data:`eyebench.scenes.HAND_INTRINSICS`, no lens distortion) at
+   true intrinsics and lens distortion of the preset ``camera`` of
+   :mod:`eyebench.scenes.presets`: ``kuka_hand`` by default, the real KUKA camera with its
+   k1 k2 p1 p2 k3; ``legacy_hand`` the first synthetic camera, no distortion) at
    ``n_poses`` poses over a chessboard lying on the table
    (:func:`eyebench.handeye.poses.calibration_poses`: rotations of up to ``rot_spread_deg``
-   about the board centre, IK for the joints). The board corners are imaged with Gaussian
-   noise ``calib_sigma_px``; the robot reports its joints with Gaussian noise
-   ``joint_sigma_deg`` per joint.
+   about the board centre, IK for the joints). The board corners are imaged through the
+   lens distortion with Gaussian noise ``calib_sigma_px``; the robot reports its joints with
+   Gaussian noise ``joint_sigma_deg`` per joint.
 2. Intrinsics from :func:`eyebench.baselines.calibrate_opencv` on those views (model
-   ``distortion``); a calibration whose RMS is far above the injected noise, or whose focal
+   ``distortion``; ``auto``: the full ``k1k2p1p2k3`` for a camera with distortion, ``k1k2``
+   for the distortion-free legacy one); a calibration whose RMS is far above the injected
+   noise, or whose focal
    lengths are more than ``max_f_deviation`` from the datasheet values, is flagged and the
    trial fails for every method.
 3. The mount from each of OpenCV's hand-eye methods (:data:`eyebench.handeye.METHODS`), fed
    with the forward kinematics of the reported joints and the board poses of step 2.
 4. ``n_meas_poses`` measurement poses (:func:`eyebench.handeye.poses.measurement_pose`, the
    camera 350-500 mm above a planar seam of ``n_points`` points, tilted 10-30 degrees, paper
-   angle psi uniform in +-``psi_deg``). The seam pixels carry noise ``meas_sigma_px``, the joints
+   angle psi uniform in +-``psi_deg``; seam size ``seam_size`` times the smaller side of the
+   field of view). The seam pixels are imaged through the lens distortion and carry noise
+   ``meas_sigma_px``, the joints
    ``joint_sigma_deg``, and the known height a per-trial error ``known_error_mm``
    (a systematic error, e.g. a wrong table height). Each method's estimated mount and the
    estimated intrinsics give the seam points by each variant of
    :data:`eyebench.variants.SWEPT` (``printed``, ``corrected``, ``corrected_psi0``,
-   ``opencv``). Method ``oracle`` uses the true intrinsics and mount (measurement errors only).
+   ``opencv``): the paper's formulas take the distorted pixels as they are (they have no lens
+   model), ``opencv`` undistorts them with the estimated distortion. Method ``oracle`` uses the
+   true intrinsics, distortion and mount (measurement errors only).
 
 The section's optional ``methods`` (:data:`METHOD_LABELS`) restricts steps 3-4 to those
 methods; the hand-eye methods draw nothing from the generator, so the others' numbers do not
@@ -32,6 +40,9 @@ Tidy rows (the study contract of :mod:`eyebench.study`), per trial:
 
 - ``calibration//calib_rms_px``: reprojection RMS of the intrinsic calibration, px;
   ``calibration//rot_spread_deg``: RMS rotation between the calibration poses, degrees;
+  ``calibration//covered_radius``: how far the board corners reach in the calibration views
+  (:func:`eyebench.scenes.presets.covered_radius`, 1 = an image corner);
+- ``scene//covered_radius``: the same for the measured seam pixels of the trial;
 - ``<method>//he_rot_deg``, ``he_trans_mm``: error of the estimated mount (rotation angle,
   degrees; translation, mm);
 - ``SHAH|LI//board_rot_deg``, ``board_trans_mm``: error of the board pose they also estimate;
@@ -68,6 +79,8 @@ from eyebench.handeye.calibrate import (
 )
 from eyebench.handeye.chain import estimated_camera, locate_seam_with
 from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
+from eyebench.scenes.presets import CameraPreset, camera_preset, covered_radius
+from eyebench.scenes.setups import SEAM_SIZE
 from eyebench.study import _common
 from eyebench.study._common import (
     Rows,
@@ -121,10 +134,29 @@ METRICS = (
     "board_trans_mm",
     "seam_mm",
     "budget_mm",
+    "covered_radius",
 )
 #: Measurement poses drawn before giving up on finding one with a seam fully in view.
 MEASUREMENT_TRIES = 10
 BUDGET_SWEEP = "budget"
+#: Pseudo-method of the rows that describe the scene (``covered_radius`` of the seams).
+SCENE = "scene"
+
+
+def study_camera(section: Mapping) -> CameraPreset:
+    """The hand camera of a section: the preset its ``camera`` names (default ``kuka_hand``)."""
+    return camera_preset(section.get("camera", "kuka_hand"))
+
+
+def distortion_model(section: Mapping, preset: CameraPreset) -> str:
+    """The calibration's distortion model: ``distortion``, with ``auto`` resolved.
+
+    ``auto`` (the default): ``k1k2p1p2k3`` when the camera has lens distortion, else ``k1k2``.
+    """
+    model = str(section.get("distortion", "auto"))
+    if model == "auto":
+        return "k1k2p1p2k3" if np.any(preset.dist_array) else "k1k2"
+    return model
 
 
 @dataclass(frozen=True)
@@ -187,12 +219,21 @@ class Measurement:
 
 def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) -> Measurement:
     robot = scenes.PUMA560
+    preset = study_camera(section)
+    dist = preset.dist_array if np.any(preset.dist_array) else None
+    seam_size = tuple(section.get("seam_size", SEAM_SIZE))
     out = {k: [] for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")}
     for _ in range(int(section["n_meas_poses"])):
         for attempt in range(MEASUREMENT_TRIES):
             q = measurement_pose(rng, rng.uniform(-cond.psi, cond.psi))
             try:
-                scene = scenes.eye_in_hand_scene(rng, n=int(section["n_points"]), q=q)
+                scene = scenes.eye_in_hand_scene(
+                    rng,
+                    n=int(section["n_points"]),
+                    q=q,
+                    intr=preset.intrinsics,
+                    seam_size=seam_size,
+                )
                 break
             except DegenerateGeometryError:
                 # no seam fully in view from this pose: draw another pose
@@ -200,23 +241,24 @@ def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) ->
                     raise
         out["G"].append(robot.fk(q))
         out["Gm"].append(robot.fk(scenes.joint_noise(q, cond.joint_sigma, rng)))
+        # the seam imaged through the lens (scene.uv is the pinhole image)
+        uv = scene.uv if dist is None else scenes.true_pixels(scene.camera, scene.points, dist)
         out["X"].append(np.asarray(scene.points))
-        out["uv"].append(np.asarray(scene.uv))
-        out["uvm"].append(scenes.add_pixel_noise(scene.uv, cond.meas_sigma_px, rng))
+        out["uv"].append(np.asarray(uv))
+        out["uvm"].append(scenes.add_pixel_noise(uv, cond.meas_sigma_px, rng))
         out["h"].append(scene.height)
         out["hm"].append(scenes.perturb(scene.height, cond.known_error_mm, rng))
     return Measurement(*(np.array(out[k]) for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")))
 
 
 def _seam_error(
-    K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping, cameras=None
+    K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping, f: float, cameras=None
 ) -> np.ndarray:
-    """Per-point 3D error (P * N,), mm, NaN where a point failed.
+    """Per-point 3D error (P * N,), mm, NaN where a point failed (``f``: image distance, mm).
 
     ``cameras`` (a dict kept per trial and method) holds the estimated camera of each
     (intrinsics, mount, joints) choice and pose, shared by the variants that measure with it.
     """
-    intr = scenes.HAND_INTRINSICS
     cameras = {} if cameras is None else cameras
     errs = []
     for p in range(meas.points.shape[0]):
@@ -225,7 +267,7 @@ def _seam_error(
         h = meas.height_meas[p] if noisy["height"] else meas.height[p]
         key = (noisy["K"], noisy["X"], noisy["joints"], p)
         if key not in cameras:
-            cameras[key] = estimated_camera(K, cam2flange, G, intr.f)
+            cameras[key] = estimated_camera(K, cam2flange, G, f)
         X, _ = locate_seam_with(cameras[key], K, dist, uv, h, variant)
         errs.append(np.linalg.norm(X - meas.points[p], axis=1))
     return np.concatenate(errs)
@@ -238,6 +280,8 @@ class Trial:
     Attributes
     ----------
     calibration : CameraCalibration or None
+    calib_uv : ndarray, shape (V, M, 2), px
+        The noisy corner pixels the intrinsics were calibrated from.
     calib_failure : str
         "" when the intrinsic calibration succeeded.
     spread : float, rad
@@ -248,6 +292,7 @@ class Trial:
     """
 
     calibration: CameraCalibration | None
+    calib_uv: np.ndarray
     calib_failure: str
     spread: float
     estimates: dict
@@ -285,7 +330,8 @@ def run_trial(
         int(section["board_rows"]), int(section["board_cols"]), float(section["square_mm"])
     )
     board2base = _board2base(section)
-    intr = scenes.HAND_INTRINSICS
+    preset = study_camera(section)
+    intr = preset.intrinsics
     poses = calibration_poses(
         rng,
         cond.n_poses,
@@ -294,6 +340,8 @@ def run_trial(
         corners=corners,
         distance=float(section["view_distance_mm"]),
         jitter=cond.jitter_mm,
+        intr=intr,
+        dist=preset.dist_array if np.any(preset.dist_array) else None,
     )
     uv = scenes.add_pixel_noise(poses.uv, cond.calib_sigma_px, rng)
     G = scenes.PUMA560.fk(scenes.joint_noise(poses.q, cond.joint_sigma, rng))
@@ -304,20 +352,20 @@ def run_trial(
             uv,
             (intr.width, intr.height),
             cond.calib_sigma_px,
-            str(section["distortion"]),
+            distortion_model(section, preset),
             float(section["rms_factor"]),
             K_nominal=intr.K,
             max_f_deviation=float(section["max_f_deviation"]),
         )
     except (RuntimeError, DegenerateGeometryError) as exc:
-        return Trial(None, failure_reason(exc), rotation_spread(G), {}, meas)
+        return Trial(None, uv, failure_reason(exc), rotation_spread(G), {}, meas)
     estimates = {}
     for method in methods:
         try:
             estimates[method] = calibrate_hand_eye(G, calib.board2cam_cv, method)
         except (RuntimeError, DegenerateGeometryError) as exc:
             estimates[method] = failure_reason(exc)
-    return Trial(calib, "", rotation_spread(G), estimates, meas)
+    return Trial(calib, uv, "", rotation_spread(G), estimates, meas)
 
 
 def run_rows(
@@ -345,7 +393,9 @@ def run_rows(
     cond = condition(config, sweep, x)
     budget = sweep == BUDGET_SWEEP
     true_X = scenes.CAM2FLANGE_DEFAULT
-    true_K = scenes.HAND_INTRINSICS.K
+    preset = study_camera(config)
+    intr = preset.intrinsics
+    true_K, true_dist = intr.K, preset.dist_array
     board_true = _board2base(config)
     run = selected_methods(config, METHOD_LABELS)
     methods = tuple(m for m in METHOD_LABELS if m in run)
@@ -354,6 +404,7 @@ def run_rows(
     n_seam = int(config["n_meas_poses"]) * int(config["n_points"])
     nan = np.full(n_trials, np.nan)
     calib_rms, spread = nan.copy(), nan.copy()
+    board_reach, seam_reach = nan.copy(), nan.copy()
     he = {(m, k): nan.copy() for m in solvers for k in ("he_rot_deg", "he_trans_mm")}
     board = {
         (m, k): nan.copy()
@@ -368,6 +419,8 @@ def run_rows(
     for t in range(n_trials):
         trial = run_trial(config, cond, rng, solvers)
         spread[t] = np.rad2deg(trial.spread)
+        board_reach[t] = covered_radius(intr, trial.calib_uv)
+        seam_reach[t] = covered_radius(intr, trial.measurement.uv_meas)
         if trial.calibration is None:
             calib_reason[t] = trial.calib_failure
             for m in solvers:
@@ -376,7 +429,7 @@ def run_rows(
             calib_rms[t] = trial.calibration.result.rms
         for m in methods:
             if m == ORACLE:
-                K, dist, X_est = true_K, np.zeros(5), true_X
+                K, dist, X_est = true_K, true_dist, true_X
             elif trial.calibration is None:
                 continue
             else:
@@ -402,17 +455,20 @@ def run_rows(
                 )
                 seam[m, name][t] = _seam_error(
                     K if spec["K"] else true_K,
-                    dist if spec["K"] else np.zeros(5),
+                    dist if spec["K"] else true_dist,
                     X_est if spec["X"] else true_X,
                     trial.measurement,
                     spec["variant"],
                     spec,
+                    intr.f,
                     cameras,
                 )
 
     rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
     rows.add("calibration", "", "calib_rms_px", calib_rms, calib_reason != "", calib_reason)
     rows.add("calibration", "", "rot_spread_deg", spread)
+    rows.add("calibration", "", "covered_radius", board_reach)
+    rows.add(SCENE, "", "covered_radius", seam_reach)
     for (m, metric), value in {**he, **board}.items():
         rows.add(m, "", metric, value, reasons[m] != "", reasons[m])
     metric = "budget_mm" if budget else "seam_mm"

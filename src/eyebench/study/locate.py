@@ -1,9 +1,10 @@
 """Single-image location with one known coordinate (paper section 3.2), fixed camera.
 
-Scene: the camera and point cube of :mod:`eyebench.study.dlt`
-(:mod:`eyebench.scenes.setups`). Each trial calibrates the camera
-from ``n_cal`` points with pixel noise ``sigma_px``, then locates ``n_test`` new points from their
-pixels (same noise) with their base z known up to a Gaussian error ``known_error_mm``
+Scene: the camera (config ``camera``) and point cube (``cube_mm``) of :mod:`eyebench.study.dlt`
+(:mod:`eyebench.scenes.setups`); ``scene//covered_radius`` says how far the pixels reach.
+Each trial calibrates the camera from ``n_cal`` points with pixel noise ``sigma_px``, then
+locates ``n_test`` new points from their pixels (same noise) with their base z known
+up to a Gaussian error ``known_error_mm``
 (:func:`eyebench.scenes.perturb`), by :func:`eyebench.paper.locate_with_known`.
 
 Methods differ in the projection matrix used: ``paper`` (the paper's DLT, a34 = 1), ``gold``
@@ -22,7 +23,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from eyebench import DegenerateGeometryError, bounds, paper, scenes
-from eyebench.scenes.setups import cube_points, fixed_study_camera
 from eyebench.study import dlt
 from eyebench.study._common import (
     Rows,
@@ -47,10 +47,10 @@ def run_rows(
 ) -> Rows:
     """Run ``n_trials`` location trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
-    cam = fixed_study_camera()
+    cam, intr = dlt.study_camera(config)
     n_cal, n_test = int(config["n_cal"]), int(config["n_test"])
     sigma = float(cond["sigma_px"])
-    Xcal, Xtest = cube_points(rng, n_trials, n_cal), cube_points(rng, n_trials, n_test)
+    Xcal, Xtest = dlt.trial_points(config, rng, n_trials, n_cal, n_test)
     uv_cal = dlt.pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = dlt.pixels(cam, Xtest)
@@ -66,12 +66,13 @@ def run_rows(
         if method == "true":
             P, reasons = P_true, [""] * n_trials
         else:
-            P, reasons = dlt.calibrate(method, Xcal, uv_cal)
+            P, reasons = dlt.calibrate(method, Xcal, uv_cal, intr)
         located = dlt.locate_batch(P, uv_test, z_known)
         value, failed = trial_rms(np.linalg.norm(located - Xtest, axis=-1))
         rows.add(method, "", "err3d_mm", value, failed, dlt._reasons(reasons, method, "locate"))
     if "crlb" in run:
         rows.add("crlb", "", "err3d_mm", *crlb(cam, Xcal, Xtest, sigma))
+    rows.add(dlt.SCENE, "", "covered_radius", dlt.coverage(intr, uv_cal, uv_test))
     return rows
 
 

@@ -1,10 +1,14 @@
 """Two-camera triangulation study: the paper's eq. (3-2) against the textbook methods.
 
-Scene: two fixed cameras (:func:`eyebench.scenes.setups.converging_rig`) whose
+Scene: two fixed cameras (:func:`eyebench.scenes.setups.converging_rig`, both the preset
+``camera`` of :mod:`eyebench.scenes.presets`: ``stereo_left`` by default, the 640 x 480,
+62 degree camera of OpenCV's stereo sample; ``legacy_fixed`` the first synthetic one) whose
 optical axes converge at ``convergence_deg`` on the centre of the work volume, ``distance_mm``
 from the baseline midpoint (so ``baseline = 2 distance tan(convergence / 2)``). Each trial draws
 ``n_points`` points uniformly in a cube of side ``extent_mm`` around the centre and adds
-Gaussian pixel noise ``sigma_px`` to both images. The cameras are known exactly (their true P),
+Gaussian pixel noise ``sigma_px`` to both images (pinhole pixels: the paper's eq. 3-2 has no
+distortion model). ``scene//covered_radius``: how far the trial's pixels reach in the two
+images (the larger), 1 = an image corner. The cameras are known exactly (their true P),
 so the methods differ only in how they triangulate.
 
 Methods: ``paper`` (eq. 3-2, 4x3 linear least squares), ``opencv`` (cv2.triangulatePoints,
@@ -25,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from eyebench import baselines, bounds, paper, scenes
+from eyebench.scenes.presets import camera_preset, covered_radius
 from eyebench.scenes.setups import converging_rig
 from eyebench.study._common import (
     Rows,
@@ -64,12 +69,13 @@ def run_rows(
 ) -> Rows:
     """Run ``n_trials`` triangulation trials at one sweep point (the study contract)."""
     cond = condition(config, sweep, x)
-    cam1, cam2 = converging_rig(cond)
+    intr = camera_preset(config.get("camera", "stereo_left")).intrinsics
+    cam1, cam2 = converging_rig(cond, intr)
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     n, half = int(config["n_points"]), float(config["extent_mm"]) / 2.0
     X = rng.uniform(-half, half, size=(n_trials * n, 3))
     for cam in (cam1, cam2):
-        if not np.all(scenes.in_view(cam, X, scenes.FIXED_INTRINSICS)):
+        if not np.all(scenes.in_view(cam, X, intr)):
             raise ValueError(f"triangulation: condition {cond} puts points outside an image")
     sigma = float(cond["sigma_px"])
     uv1 = scenes.add_pixel_noise(scenes.true_pixels(cam1, X), sigma, rng)
@@ -91,6 +97,14 @@ def run_rows(
         rows.add(name, "", "err3d_mm", value, failed, reasons)
     if "crlb" in run:
         rows.add("crlb", "", "err3d_mm", *crlb_rms(P1, P2, X, sigma, n_trials, n))
+    reach = [
+        max(
+            covered_radius(intr, uv1[t * n : (t + 1) * n]),
+            covered_radius(intr, uv2[t * n : (t + 1) * n]),
+        )
+        for t in range(n_trials)
+    ]
+    rows.add("scene", "", "covered_radius", reach)
     return rows
 
 

@@ -1,0 +1,64 @@
+"""With the legacy cameras (configs/legacy.yaml) every study gives the numbers it gave before
+the camera presets.
+
+``tests/expected/legacy_rows.parquet`` holds chunk 0 of one job per sweep point of the smoke
+config for every Monte-Carlo study, computed by ``tests/expected/legacy_rows.py`` from main's
+code before the presets existed (commit f41c902). The same jobs (same seeds) rerun here on
+configs/default.yaml with configs/legacy.yaml merged over it. The new ``covered_radius`` rows
+are the only rows added. Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far
+below any difference a change of scene or camera makes, and above the last-bit differences of
+projecting through distortion with ``cv2.projectPoints`` instead of the old separate radial
+distortion of the undistorted pixels.
+"""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from eyebench.study.runner import run_job
+from eyebench.study.seeds import job_rng
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location(
+    "legacy_rows", ROOT / "tests" / "expected" / "legacy_rows.py"
+)
+_capture = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_capture)
+jobs = _capture.jobs
+EXPECTED = pd.read_parquet(ROOT / "tests" / "expected" / "legacy_rows.parquet")
+KEY = ["study", "sweep", "x", "chunk", "method", "variant", "trial", "metric"]
+
+
+def legacy_config() -> dict:
+    """configs/default.yaml with configs/legacy.yaml merged over it (sweeps replaced)."""
+    default = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
+    legacy = yaml.safe_load((ROOT / "configs" / "legacy.yaml").read_text())
+    for study, section in legacy.items():
+        for key, value in section.items():
+            default[study][key] = value
+    return default
+
+
+@pytest.mark.parametrize("study", sorted(EXPECTED["study"].unique()))
+def test_legacy_cameras_reproduce_the_old_rows(study):
+    config = legacy_config()
+    section = config[study]
+    frames = [
+        run_job(s, sweep, x, 0, n, job_rng(int(config["base_seed"]), s, sweep, x, 0), section)
+        for s, sweep, x, n in jobs()
+        if s == study
+    ]
+    got = pd.concat(frames, ignore_index=True)
+    added = got["metric"] == "covered_radius"
+    assert added.any()
+    got = got[~added].sort_values(KEY).reset_index(drop=True)
+    want = EXPECTED[EXPECTED["study"] == study].sort_values(KEY).reset_index(drop=True)
+    assert len(got) == len(want)
+    pd.testing.assert_frame_equal(got[KEY], want[KEY])
+    assert (got["failed"] == want["failed"]).all()
+    assert (got["reason"] == want["reason"]).all()
+    np.testing.assert_allclose(got["value"], want["value"], rtol=1e-12, atol=1e-15)
