@@ -7,10 +7,15 @@ bootstrap:
   n_resamples: 1000
   level: 0.95
 
+# Cameras (`camera`): presets of eyebench.scenes.presets, copies of the real cameras of the
+# shipped data (image size, focal length, principal point, lens distortion); configs/legacy.yaml
+# selects the first synthetic cameras and scene sizes, and reproduces the old numbers.
 eye_in_hand:
   trials: 1000
   chunks: 2
   # methods: [paper/printed, paper/corrected, paper/corrected_psi0, opencv, crlb]  # default: all
+  camera: kuka_hand
+  seam_size: [1.0, 1.8]
   n_points: 20
   scene_seed: 560
   nominal:
@@ -19,14 +24,16 @@ eye_in_hand:
     lens_distance_mm: 800.0
     known_error_mm: 0.0
     joint_sigma_deg: 0.0
-    k1: 0.0
+    k1: null  # the camera's own k1 (times dist_scale)
+    dist_scale: 1.0  # the camera's real lens distortion
   sweeps:
     sigma_px: [0.0, 0.25, 0.5, 1.0, 1.5, 2.0]
     psi_deg: [0.0, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0]
     lens_distance_mm: [0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 2000.0]
     known_error_mm: [0.0, 0.1, 0.3, 1.0, 3.0, 10.0]
     joint_sigma_deg: [0.0, 0.01, 0.03, 0.1, 0.3]
-    k1: [-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0]
+    k1: [-0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1]  # the range of real lenses
+    dist_scale: [0.0, 0.25, 0.5, 1.0, 1.5]
   headline:
     sweep: sigma_px
     x: 0.5
@@ -44,6 +51,7 @@ real_eye_in_hand:
   folds: null  # every view held out in turn
 
 psi_map:
+  camera: kuka_hand
   grid_u: 64
   grid_v: 48
   psi_deg: [5.0, 10.0, 20.0]
@@ -52,6 +60,10 @@ dlt:
   trials: 1000
   chunks: 2
   # methods: [paper, normalized, gold, opencv, crlb]  # default: all
+  camera: heikkila_fixed
+  volume: frustum  # points over 90 % of each image side, in a 300 mm slab
+  depth_mm: 300.0
+  image_fill: 0.9
   n_test: 50
   nominal:
     n_points: 20
@@ -71,6 +83,10 @@ locate:
   trials: 1000
   chunks: 2
   # methods: [paper, gold, true, crlb]  # default: all
+  camera: heikkila_fixed
+  volume: frustum
+  depth_mm: 300.0
+  image_fill: 0.9
   n_cal: 20
   n_test: 20
   nominal:
@@ -87,8 +103,9 @@ triangulation:
   trials: 1000
   chunks: 2
   # methods: [paper, opencv, midpoint, optimal, crlb]  # default: all
+  camera: stereo_left
   n_points: 10
-  extent_mm: 200.0
+  extent_mm: 400.0  # the largest cube in view of both cameras at every sweep point
   nominal:
     sigma_px: 0.5
     convergence_deg: 30.0
@@ -109,14 +126,16 @@ handeye:
   trials: 40
   chunks: 1
   # methods: [TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, SHAH, LI, oracle]  # default: all
+  camera: kuka_hand
+  seam_size: [1.0, 1.8]
   board_rows: 8
   board_cols: 11
-  square_mm: 8.0
+  square_mm: 20.0
   board_center_mm: [450.0, -150.0, -200.0]
   view_distance_mm: 450.0
   n_meas_poses: 2
   n_points: 20
-  distortion: k1k2
+  distortion: auto  # k1k2p1p2k3 for a distorted camera, k1k2 for the legacy one
   rms_factor: 2.0
   max_f_deviation: 0.2
   nominal:

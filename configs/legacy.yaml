@@ -18,10 +18,12 @@ psi_map:
 
 dlt:
   camera: legacy_fixed
+  volume: cube
   cube_mm: 300.0
 
 locate:
   camera: legacy_fixed
+  volume: cube
   cube_mm: 300.0
 
 triangulation:

@@ -13,7 +13,8 @@ eye_in_hand:
     lens_distance_mm: [0.0, 1000.0]
     known_error_mm: [0.0, 1.0]
     joint_sigma_deg: [0.0, 0.1]
-    k1: [0.0, 0.5]
+    k1: [-0.3, 0.0]
+    dist_scale: [0.0, 1.0]
 
 real_data:  # the shipped sets, as in the default (both fixed-camera studies take seconds)
   rig: [src/eyebench/data/heikkila1997]

@@ -39,6 +39,8 @@ INTR = scenes.HAND_INTRINSICS
 TRUE_X = scenes.CAM2FLANGE_DEFAULT
 
 SECTION = {
+    # the machinery at the first synthetic camera (no distortion); the real-lens camera below
+    "camera": "legacy_hand",
     "trials": 4,
     "chunks": 2,
     "board_rows": ROWS,
@@ -162,6 +164,30 @@ def test_zero_noise_end_to_end_seam_error():
         assert (seam.loc[seam["variant"] == variant, "value"] < 1e-6).all(), variant
     # the model errors stay: psi = 0 with psi up to 5 deg, and the printed formula
     assert (seam.loc[seam["variant"] == "printed", "value"] > 1.0).all()
+
+
+def test_real_lens_zero_noise_opencv_exact_and_the_paper_biased():
+    """kuka_hand (real distortion), the default board, no noise: the full 5-coefficient
+    calibration recovers the lens, so the OpenCV route is exact (1e-6 mm: the iterative
+    calibration and undistortion converge to ~1e-9 relative); the paper's corrected formula,
+    with no lens model, is off by the distortion; the budget's lens source carries it."""
+    import yaml
+
+    default = yaml.safe_load(open("configs/default.yaml"))["handeye"]
+    section = {**default, "n_points": 10, "nominal": {**default["nominal"], **ZERO_NOISE}}
+    assert he_study.distortion_model(section, he_study.study_camera(section)) == "k1k2p1p2k3"
+    df = he_study.run_chunk(section, "calib_sigma_px", 0.0, 0, 2, np.random.default_rng(4))
+    assert not df["failed"].any(), df.loc[df["failed"], "reason"].unique()
+    seam = df[(df["metric"] == "seam_mm") & (df["method"] == "PARK")]
+    assert (seam.loc[seam["variant"] == "opencv", "value"] < 1e-6).all()
+    assert (seam.loc[seam["variant"] == "corrected", "value"] > 0.05).all()
+    reach = df[df["metric"] == "covered_radius"].set_index("method")["value"]
+    assert (reach > 0.4).all() and (reach <= 1.0).all()
+    budget = he_study.run_chunk(section, "budget", 0.0, 0, 2, np.random.default_rng(4))
+    table = budget_table(budget)
+    oracle = table[(table["method"] == "oracle") & (table["budget"] == "noise")].set_index("source")
+    # no noise: the lens is the whole of the oracle's error
+    assert oracle.loc["lens", "share"] == pytest.approx(1.0, abs=1e-9)
 
 
 def test_locate_seam_with_true_parameters_matches_the_truth():
@@ -310,6 +336,7 @@ def test_budget_table_shares_from_known_values(tmp_path):
         "joint": 0.0,
         "meas_px": 2.0,
         "known_height": 4.0,
+        "lens": 3.0,
         "psi_zero": 0.5,
         "printed": 10.0,
         "all": 11.0,
@@ -336,7 +363,7 @@ def test_budget_table_shares_from_known_values(tmp_path):
                 }
             )
     table = budget_table(check_frame(pd.DataFrame(rows))).set_index(["budget", "source"])
-    noise_sum = 1.0 + 4.0 + 0.0 + 4.0 + 16.0
+    noise_sum = 1.0 + 4.0 + 0.0 + 4.0 + 16.0 + 9.0
     assert table.loc[("noise", "known_height"), "share"] == pytest.approx(16.0 / noise_sum)
     assert table.loc[("noise", "handeye"), "rmse_mm"] == pytest.approx(2.0)
     assert table.loc[("noise", "handeye"), "total_rmse_mm"] == pytest.approx(5.0)

@@ -2,16 +2,16 @@
 the camera presets.
 
 ``tests/expected/legacy_rows.parquet`` holds chunk 0 of one job per sweep point of the smoke
-config for every Monte-Carlo study, computed by ``tests/expected/legacy_rows.py`` from main's
-code before the presets existed (commit f41c902). The same jobs (same seeds) rerun here on
+config of that time for every Monte-Carlo study, computed by ``tests/expected/legacy_rows.py``
+from main's code before the presets existed (commit f41c902). The same jobs (same seeds) rerun
+here on
 configs/default.yaml with configs/legacy.yaml merged over it. The new ``covered_radius`` rows
-are the only rows added. Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far
+and the hand-eye budget's ``lens`` source are the only rows added. Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far
 below any difference a change of scene or camera makes, and above the last-bit differences of
 projecting through distortion with ``cv2.projectPoints`` instead of the old separate radial
 distortion of the undistorted pixels.
 """
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -23,14 +23,15 @@ from eyebench.study.runner import run_job
 from eyebench.study.seeds import job_rng
 
 ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location(
-    "legacy_rows", ROOT / "tests" / "expected" / "legacy_rows.py"
-)
-_capture = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_capture)
-jobs = _capture.jobs
 EXPECTED = pd.read_parquet(ROOT / "tests" / "expected" / "legacy_rows.parquet")
 KEY = ["study", "sweep", "x", "chunk", "method", "variant", "trial", "metric"]
+
+
+def jobs(study: str):
+    """The captured jobs of a study: ``(sweep, x, n_trials)`` (all chunk 0)."""
+    rows = EXPECTED[EXPECTED["study"] == study]
+    for (sweep, x), g in rows.groupby(["sweep", "x"], sort=True):
+        yield str(sweep), float(x), int(g["trial"].nunique())
 
 
 def legacy_config() -> dict:
@@ -47,13 +48,14 @@ def legacy_config() -> dict:
 def test_legacy_cameras_reproduce_the_old_rows(study):
     config = legacy_config()
     section = config[study]
+    seed = int(config["base_seed"])
     frames = [
-        run_job(s, sweep, x, 0, n, job_rng(int(config["base_seed"]), s, sweep, x, 0), section)
-        for s, sweep, x, n in jobs()
-        if s == study
+        run_job(study, sweep, x, 0, n, job_rng(seed, study, sweep, x, 0), section)
+        for sweep, x, n in jobs(study)
     ]
     got = pd.concat(frames, ignore_index=True)
-    added = got["metric"] == "covered_radius"
+    # new rows: how far the points reach, and the lens's share of the hand-eye budget
+    added = (got["metric"] == "covered_radius") | (got["variant"] == "lens")
     assert added.any()
     got = got[~added].sort_values(KEY).reset_index(drop=True)
     want = EXPECTED[EXPECTED["study"] == study].sort_values(KEY).reset_index(drop=True)

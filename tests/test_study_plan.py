@@ -95,8 +95,8 @@ def test_unknown_keys_list_the_allowed_keys():
     cfg["methods"] = ["paper"]
     assert plan.unknown_keys(cfg, SCHEMA) == [
         "config: unknown key 'methods'; allowed keys: " + ", ".join(sorted(SCHEMA["properties"])),
-        "config['dlt']: unknown key 'n_pointz'; allowed keys: chunks, headline, methods, n_test, "
-        "nominal, sweeps, trials",
+        "config['dlt']: unknown key 'n_pointz'; allowed keys: camera, chunks, cube_mm, depth_mm, "
+        "headline, image_fill, methods, n_test, nominal, sweeps, trials, volume",
         "config['locate']['sweeps']: unknown key 'sigma'; allowed keys: known_error_mm, sigma_px",
     ]
 

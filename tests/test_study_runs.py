@@ -49,7 +49,7 @@ def test_runner_writes_the_chunk_with_provenance(tmp_path):
     study = "triangulation"
     run_job_to_file(study, "sigma_px", 0.5, 0, 4, 123, CONFIG[study], CONFIG, str(out))
     df = read_tidy(out)
-    assert set(df["method"]) == {"paper", "opencv", "midpoint", "optimal", "crlb"}
+    assert set(df["method"]) == {"paper", "opencv", "midpoint", "optimal", "crlb", "scene"}
     # the hash of what determines the chunk: base_seed and the study's section
     assert read_provenance(out)["config_sha256"] == config_hash(config_scope(CONFIG, study))
 
@@ -60,8 +60,9 @@ def test_runner_rejects_unknown_sweep():
 
 
 def test_eye_in_hand_noise_free_is_exact_and_biases_show():
+    """A pinhole lens (dist_scale = 0) and no noise: the corrected ray and OpenCV are exact."""
     df = eye_in_hand.run_chunk(
-        _section("eye_in_hand"), "sigma_px", 0.0, 0, 4, np.random.default_rng(1)
+        _section("eye_in_hand", dist_scale=0.0), "sigma_px", 0.0, 0, 4, np.random.default_rng(1)
     )
     for metric in eye_in_hand.METRICS:
         assert _rmse(df, "paper", "corrected", metric) < 1e-9
@@ -70,8 +71,23 @@ def test_eye_in_hand_noise_free_is_exact_and_biases_show():
         assert _rmse(df, "paper", "corrected_psi0", metric) > 1e-3  # nominal psi = 5 deg
 
 
+def test_eye_in_hand_real_lens_biases_the_paper_but_not_opencv():
+    """The nominal real lens (kuka_hand), no noise: OpenCV undistorts and stays exact (the
+    undistortion iterates to 1e-9 of the ~0.5 m range, test_baselines_backprojection), the
+    paper's corrected ray takes the distorted pixels and is off by far more than rounding."""
+    df = eye_in_hand.run_chunk(
+        _section("eye_in_hand"), "sigma_px", 0.0, 0, 4, np.random.default_rng(1)
+    )
+    for metric in eye_in_hand.METRICS:
+        assert _rmse(df, "opencv", "", metric) < 1e-6
+        assert _rmse(df, "paper", "corrected", metric) > 0.1
+    reach = df[df["metric"] == "covered_radius"]
+    assert set(reach["method"]) == {"scene"} and len(reach) == 4
+    assert (reach["value"] > 0.3).all() and (reach["value"] <= 1.0).all()
+
+
 def test_eye_in_hand_printed_is_exact_with_the_lens_at_the_base_origin():
-    section = _section("eye_in_hand", sigma_px=0.0, psi_deg=0.0)
+    section = _section("eye_in_hand", sigma_px=0.0, psi_deg=0.0, dist_scale=0.0)
     df = eye_in_hand.run_chunk(section, "lens_distance_mm", 0.0, 0, 3, np.random.default_rng(2))
     assert _rmse(df, "paper", "printed") < 1e-9
     assert _rmse(df, "paper", "corrected_psi0") < 1e-9  # psi = 0: eq. (2-1) is the full chain
@@ -141,7 +157,8 @@ def test_the_schema_lists_exactly_the_methods_a_study_runs(study):
     enum = SCHEMA["properties"][study]["properties"]["methods"]["items"]["enum"]
     assert tuple(enum) == MODULES[study].METHOD_LABELS
     full = run_job(study, "sigma_px", 0.5, 0, 2, np.random.default_rng(5), CONFIG[study])
-    assert set(_labels(full)) == set(MODULES[study].METHOD_LABELS)
+    # and the scene's covered_radius rows, which are no method
+    assert set(_labels(full)) == {*MODULES[study].METHOD_LABELS, "scene"}
 
 
 # a subset of each study's methods
@@ -160,8 +177,8 @@ def test_a_method_subset_runs_only_those_and_changes_none_of_their_numbers(study
     full = run_job(study, sweep, 0.5, 0, 3, np.random.default_rng(6), section)
     section["methods"] = SUBSETS[study]
     part = run_job(study, sweep, 0.5, 0, 3, np.random.default_rng(6), section)
-    assert set(_labels(part)) == set(SUBSETS[study])
-    kept = full[_labels(full).isin(SUBSETS[study])].reset_index(drop=True)
+    assert set(_labels(part)) == {*SUBSETS[study], "scene"}
+    kept = full[_labels(full).isin([*SUBSETS[study], "scene"])].reset_index(drop=True)
     pd.testing.assert_frame_equal(part.reset_index(drop=True), kept, check_exact=True)
 
 
@@ -175,10 +192,12 @@ def test_a_bad_method_list_that_bypassed_the_schema_is_refused(methods):
 
 def test_failed_trials_get_the_reason_the_method_raises():
     """trial_reasons reruns a failed trial with errors="raise" and keeps the exception's text."""
-    from eyebench import paper
+    from eyebench import paper, scenes
     from eyebench.study._common import trial_reasons
 
-    cam1, cam2 = setups.converging_rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
+    cam1, cam2 = setups.converging_rig(
+        {"convergence_deg": 30.0, "distance_mm": 1000.0}, scenes.FIXED_INTRINSICS
+    )
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     X = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]])
 
@@ -210,9 +229,10 @@ def test_a_handeye_method_subset_changes_none_of_their_numbers(sweep, x):
     full = run_job("handeye", sweep, x, 0, 2, np.random.default_rng(8), section)
     section["methods"] = ["SHAH", "oracle"]
     part = run_job("handeye", sweep, x, 0, 2, np.random.default_rng(8), section)
-    assert set(part["method"]) == {"SHAH", "oracle", "calibration"}
-    assert set(full["method"]) == {*he_study.METHOD_LABELS, "calibration"}
-    kept = full[full["method"].isin(["SHAH", "oracle", "calibration"])].reset_index(drop=True)
+    assert set(part["method"]) == {"SHAH", "oracle", "calibration", "scene"}
+    assert set(full["method"]) == {*he_study.METHOD_LABELS, "calibration", "scene"}
+    kept = full[full["method"].isin(["SHAH", "oracle", "calibration", "scene"])]
+    kept = kept.reset_index(drop=True)
     pd.testing.assert_frame_equal(part.reset_index(drop=True), kept, check_exact=True)
 
 

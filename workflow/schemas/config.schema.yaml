@@ -56,6 +56,21 @@ properties:
     - sweeps
     - trials
     properties:
+      camera:
+        type: string
+        description: 'The hand camera: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: kuka_hand
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
+      seam_size:
+        type: array
+        description: Range (min, max) of a planar seam's size as a fraction of the smaller side of the field of view at the seam's distance (the seam is centred on the optical axis; 1.0-1.8 makes seams reach most of the image, the legacy scene used 0.3-0.6)
+        default: [1.0, 1.8]
+        items:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 5
+        minItems: 2
+        maxItems: 2
       methods:
         type: array
         description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
@@ -100,6 +115,7 @@ properties:
         default: {}
         additionalProperties: false
         required:
+        - dist_scale
         - joint_sigma_deg
         - k1
         - known_error_mm
@@ -139,11 +155,17 @@ properties:
             minimum: 0
             maximum: 5
           k1:
-            type: number
-            description: Unmodelled radial distortion coefficient k1 (OpenCV model, normalised coordinates)
-            default: 0.0
+            type: [number, "null"]
+            description: Radial distortion coefficient k1 of the lens the pixels are imaged through (OpenCV model, normalised coordinates; unmodelled by the paper's formulas, undistorted by the opencv route); null, the nominal, keeps the camera's own k1 (times dist_scale)
+            default: null
             minimum: -1
             maximum: 1
+          dist_scale:
+            type: number
+            description: Factor on the camera's real lens distortion (k1 k2 p1 p2 k3); 0 gives a pinhole camera, 1 the real lens
+            default: 1.0
+            minimum: 0
+            maximum: 3
       sweeps:
         type: object
         description: 'Swept parameters: name -> list of values (one sweep point each). A config file that lists a study''s sweeps runs exactly those: the other sweeps of configs/default.yaml are dropped'
@@ -241,19 +263,35 @@ properties:
             uniqueItems: true
           k1:
             type: array
-            description: Unmodelled radial distortion sweep
+            description: Sweep of the lens's k1 over the range of real lenses (the three real cameras have k1 from -0.27 to -0.11; the other coefficients stay the camera's)
             default:
-            - -1.0
-            - -0.5
+            - -0.3
             - -0.2
+            - -0.1
+            - -0.05
             - 0.0
-            - 0.2
-            - 0.5
-            - 1.0
+            - 0.05
+            - 0.1
             items:
               type: number
               minimum: -1
               maximum: 1
+            minItems: 1
+            maxItems: 50
+            uniqueItems: true
+          dist_scale:
+            type: array
+            description: Sweep of the factor on the camera's whole real distortion (k1 k2 p1 p2 k3)
+            default:
+            - 0.0
+            - 0.25
+            - 0.5
+            - 1.0
+            - 1.5
+            items:
+              type: number
+              minimum: 0
+              maximum: 3
             minItems: 1
             maxItems: 50
             uniqueItems: true
@@ -271,6 +309,7 @@ properties:
             description: Sweep of the headline condition
             default: sigma_px
             enum:
+            - dist_scale
             - joint_sigma_deg
             - k1
             - known_error_mm
@@ -344,6 +383,11 @@ properties:
     - grid_v
     - psi_deg
     properties:
+      camera:
+        type: string
+        description: 'The hand camera of the map: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: kuka_hand
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
       grid_u:
         type: integer
         description: Grid columns over the image width
@@ -383,6 +427,34 @@ properties:
     - sweeps
     - trials
     properties:
+      camera:
+        type: string
+        description: 'The fixed camera: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: heikkila_fixed
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
+      volume:
+        type: string
+        description: 'Where the points are drawn: frustum (over image_fill of each image side, in a slab depth_mm thick around the base origin: the points cover the image) or cube (uniform in a cube of side cube_mm around the base origin: the legacy scene)'
+        default: frustum
+        enum: [frustum, cube]
+      depth_mm:
+        type: number
+        description: Thickness along the optical axis of the frustum slab the points are drawn from (volume frustum), mm
+        default: 300.0
+        exclusiveMinimum: 0
+        maximum: 1999
+      image_fill:
+        type: number
+        description: Fraction of each image side the points span (volume frustum)
+        default: 0.9
+        exclusiveMinimum: 0
+        maximum: 1
+      cube_mm:
+        type: number
+        description: Side of the cube the points are drawn from (volume cube), mm
+        default: 300.0
+        exclusiveMinimum: 0
+        maximum: 10000
       methods:
         type: array
         description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
@@ -564,6 +636,34 @@ properties:
     - sweeps
     - trials
     properties:
+      camera:
+        type: string
+        description: 'The fixed camera: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: heikkila_fixed
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
+      volume:
+        type: string
+        description: 'Where the points are drawn: frustum (over image_fill of each image side, in a slab depth_mm thick around the base origin: the points cover the image) or cube (uniform in a cube of side cube_mm around the base origin: the legacy scene)'
+        default: frustum
+        enum: [frustum, cube]
+      depth_mm:
+        type: number
+        description: Thickness along the optical axis of the frustum slab the points are drawn from (volume frustum), mm
+        default: 300.0
+        exclusiveMinimum: 0
+        maximum: 1999
+      image_fill:
+        type: number
+        description: Fraction of each image side the points span (volume frustum)
+        default: 0.9
+        exclusiveMinimum: 0
+        maximum: 1
+      cube_mm:
+        type: number
+        description: Side of the cube the points are drawn from (volume cube), mm
+        default: 300.0
+        exclusiveMinimum: 0
+        maximum: 10000
       methods:
         type: array
         description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
@@ -698,6 +798,11 @@ properties:
     - sweeps
     - trials
     properties:
+      camera:
+        type: string
+        description: 'Both cameras of the stereo rig: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: stereo_left
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
       methods:
         type: array
         description: 'The methods to run (labels as in the tables: method or method/variant; crlb is the Cramer-Rao bound). Omitted: all of them. Dropping one changes no number of the others (their random draws do not depend on it)'
@@ -732,8 +837,8 @@ properties:
         maximum: 10000
       extent_mm:
         type: number
-        description: Side of the cube the points are drawn from, mm
-        default: 200.0
+        description: Side of the cube the points are drawn from, mm (400 is the largest cube in view of both stereo_left cameras at every default sweep point; the legacy scene used 200)
+        default: 400.0
         exclusiveMinimum: 0
         maximum: 10000
       nominal:
@@ -869,6 +974,21 @@ properties:
     - trials
     - view_distance_mm
     properties:
+      camera:
+        type: string
+        description: 'The hand camera: a preset of eyebench.scenes.presets (image size, focal length, principal point and lens distortion of a real camera; legacy_hand / legacy_fixed are the first synthetic cameras, without distortion, with which configs/legacy.yaml reproduces the old numbers)'
+        default: kuka_hand
+        enum: [kuka_hand, heikkila_fixed, stereo_left, legacy_hand, legacy_fixed]
+      seam_size:
+        type: array
+        description: Range (min, max) of a planar seam's size as a fraction of the smaller side of the field of view at the seam's distance (the seam is centred on the optical axis; 1.0-1.8 makes seams reach most of the image, the legacy scene used 0.3-0.6)
+        default: [1.0, 1.8]
+        items:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 5
+        minItems: 2
+        maxItems: 2
       methods:
         type: array
         description: 'The hand-eye methods to run (labels as in the tables; oracle: the true intrinsics and mount). Omitted: all of them. The intrinsic calibration always runs. Dropping one changes no number of the others (their random draws do not depend on it)'
@@ -912,8 +1032,8 @@ properties:
         maximum: 50
       square_mm:
         type: number
-        description: Chessboard square edge, mm
-        default: 8.0
+        description: Chessboard square edge, mm (20 mm makes the 8 x 11 board fill about two thirds of the kuka_hand image at 450 mm; the legacy scene used 8)
+        default: 20.0
         exclusiveMinimum: 0
         maximum: 200
       board_center_mm:
@@ -946,9 +1066,9 @@ properties:
         maximum: 10000
       distortion:
         type: string
-        description: Distortion terms estimated by the intrinsic calibration (the true lens has none)
-        default: k1k2
-        enum: [none, k1k2, k1k2p1p2k3]
+        description: Distortion terms estimated by the intrinsic calibration; auto is the full k1k2p1p2k3 for a camera with lens distortion and k1k2 for the distortion-free legacy camera
+        default: auto
+        enum: [auto, none, k1k2, k1k2p1p2k3]
       rms_factor:
         type: number
         description: A calibration is flagged when its RMS exceeds rms_factor * sqrt(2) * calib_sigma_px + 0.02 px

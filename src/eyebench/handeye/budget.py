@@ -6,14 +6,20 @@ mean squared seam error over the trials in which **every** configuration of that
 succeeded (paired trials, so the shares compare like with like), and the share of a source is
 its mean squared error over the sum of those of the sources of its budget:
 
-- ``paper`` budget: all seven sources (calibration pixel noise through the intrinsics, the
+- ``paper`` budget: all eight sources (calibration pixel noise through the intrinsics, the
   hand-eye error, measurement joint noise, measurement pixel noise, known-height error, the
-  psi = 0 simplification and the printed formula); its total is ``all`` (every error on, the
-  paper's printed psi = 0 recipe);
-- ``noise`` budget: the five noise sources only; its total is ``all_noise`` (every noise on,
-  corrected formula), the error a user of the corrected formulas gets;
-- ``psi0`` budget: the noise sources and the psi = 0 simplification; its total is
-  ``all_psi0`` (every noise on, corrected formula with the psi = 0 matrix of eq. 2-1).
+  lens distortion the paper's formulas do not model, the psi = 0 simplification and the
+  printed formula); its total is ``all`` (every error on, the paper's printed psi = 0
+  recipe);
+- ``noise`` budget: the five noise sources and the lens distortion; its total is
+  ``all_noise`` (every noise on, the real lens, corrected formula), the error a user of the
+  corrected formulas on the camera's raw pixels gets;
+- ``psi0`` budget: those and the psi = 0 simplification; its total is ``all_psi0`` (every
+  noise on, the real lens, corrected formula with the psi = 0 matrix of eq. 2-1).
+
+Every source but ``lens`` is measured on the pinhole image of the seam (the lens's distortion
+switched off), so that the distortion, which the paper's formulas leave in every pixel, is a
+source of its own (zero for a camera without distortion).
 
 Shares of mean squared errors add up for independent errors that are small enough to act
 linearly; the table gives the total measured with all sources on next to the root of the sum
@@ -37,11 +43,23 @@ __all__ = ["BUDGETS", "SOURCE_LABELS", "budget_table"]
 #: Budget name -> (its sources, the configuration measuring its total).
 BUDGETS = {
     "paper": (
-        ("calib_px", "handeye", "joint", "meas_px", "known_height", "psi_zero", "printed"),
+        (
+            "calib_px",
+            "handeye",
+            "joint",
+            "meas_px",
+            "known_height",
+            "lens",
+            "psi_zero",
+            "printed",
+        ),
         "all",
     ),
-    "noise": (("calib_px", "handeye", "joint", "meas_px", "known_height"), "all_noise"),
-    "psi0": (("calib_px", "handeye", "joint", "meas_px", "known_height", "psi_zero"), "all_psi0"),
+    "noise": (("calib_px", "handeye", "joint", "meas_px", "known_height", "lens"), "all_noise"),
+    "psi0": (
+        ("calib_px", "handeye", "joint", "meas_px", "known_height", "lens", "psi_zero"),
+        "all_psi0",
+    ),
 }
 SOURCE_LABELS = {
     "calib_px": "calibration pixel noise (intrinsics)",
@@ -49,6 +67,7 @@ SOURCE_LABELS = {
     "joint": "joint noise (measurement)",
     "meas_px": "measurement pixel noise",
     "known_height": "known-height error",
+    "lens": "lens distortion (not in the paper's model)",
     "psi_zero": "psi = 0 simplification",
     "printed": "printed formula",
 }

@@ -57,6 +57,7 @@ __all__ = [
     "fov_side",
     "free_camera",
     "free_seam",
+    "frustum_points",
     "robot_pose",
     "spatial_seam",
     "world_frame",
@@ -253,6 +254,59 @@ def cube_points(
     if not side > 0.0:
         raise ValueError(f"cube_mm: expected a positive cube side in mm, got {side!r}")
     return rng.uniform(-side / 2.0, side / 2.0, size=(n_trials, n, 3))
+
+
+def frustum_points(
+    rng: np.random.Generator,
+    cam: PaperCamera,
+    intr: Intrinsics,
+    n_trials: int,
+    n: int,
+    depth: float,
+    fill: float = 0.9,
+) -> np.ndarray:
+    """Points spread over the whole image of ``cam``, in a slab of its view frustum.
+
+    Each point's pixel is uniform in the central ``fill`` fraction of each image side, its
+    depth along the optical axis uniform within ``depth / 2`` of the base origin's depth; the
+    point is the pixel's ray at that depth. So the points fill the image (to its corners, for
+    ``fill`` near 1) at every depth, unlike a cube, whose image is a hexagon around the centre.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    cam : PaperCamera
+        Looking at the base origin (e.g. :func:`fixed_study_camera`).
+    intr : Intrinsics
+        Its intrinsics (image size).
+    n_trials, n : int
+    depth : float, mm
+        Thickness of the slab along the optical axis, > 0 and less than twice the origin's
+        depth.
+    fill : float
+        Fraction of each image side the pixels span, in (0, 1].
+
+    Returns
+    -------
+    ndarray, shape (n_trials, n, 3), mm
+    """
+    center = float((-cam.lens_array) @ optical_axis(cam))
+    depth, fill = float(depth), float(fill)
+    if not 0.0 < depth < 2.0 * center:
+        raise ValueError(
+            f"depth_mm: expected a slab depth in (0, {2.0 * center:g}) mm, got {depth!r}"
+        )
+    if not 0.0 < fill <= 1.0:
+        raise ValueError(f"image_fill: expected a fraction in (0, 1], got {fill!r}")
+    half_u, half_v = fill * intr.width / 2.0, fill * intr.height / 2.0
+    u = intr.width / 2.0 + rng.uniform(-half_u, half_u, size=(n_trials, n))
+    v = intr.height / 2.0 + rng.uniform(-half_v, half_v, size=(n_trials, n))
+    y = rng.uniform(center - depth / 2.0, center + depth / 2.0, size=(n_trials, n))
+    # the paper camera: x' = (u - u0) / Ku, z' = (v - v0) / Kv, point = (x', f, z') y / f
+    p_cam = np.stack(
+        [(u - intr.u0) / intr.Ku * y / intr.f, y, (v - intr.v0) / intr.Kv * y / intr.f], axis=-1
+    )
+    return p_cam @ np.asarray(cam.R, dtype=float).T + cam.lens_array
 
 
 def converging_rig(cond: Mapping, intr: Intrinsics) -> tuple[PaperCamera, PaperCamera]:

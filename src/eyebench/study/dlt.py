@@ -4,9 +4,10 @@ Scene: one fixed camera (:func:`eyebench.scenes.setups.fixed_study_camera`, the 
 ``camera`` of :mod:`eyebench.scenes.presets`: ``heikkila_fixed`` by default, the 768 x 576,
 41 degree camera of Heikkila's rig; ``legacy_fixed`` the first synthetic one) looking at the
 base origin, 1000 mm away. Each trial draws ``n_points`` calibration points and ``n_test``
-held-out points uniformly in a cube of side ``cube_mm`` around the base origin
-(:func:`eyebench.scenes.setups.cube_points`; the default cube fills most of the image: the
-``scene//covered_radius`` rows say how far its points reach, 1 = an image corner), images the
+held-out points (:func:`trial_points`: by default spread over 90 % of each image side, in a slab
+300 mm deep around the base origin; ``volume: cube``, the legacy scene: uniform in a cube of side
+``cube_mm``; the ``scene//covered_radius`` rows say how far the points reach, 1 = an image
+corner), images the
 calibration points with Gaussian pixel noise ``sigma_px`` and calibrates. The pixels are those
 of a pinhole camera (the paper's DLT has no distortion model; the real-data study measures what
 a real lens adds).
@@ -40,7 +41,13 @@ import numpy as np
 
 from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
 from eyebench.scenes.presets import camera_preset, covered_radius
-from eyebench.scenes.setups import CUBE_SIDE, cube_points, fixed_study_camera, world_frame
+from eyebench.scenes.setups import (
+    CUBE_SIDE,
+    cube_points,
+    fixed_study_camera,
+    frustum_points,
+    world_frame,
+)
 from eyebench.study._common import (
     Rows,
     condition,
@@ -68,11 +75,32 @@ def study_camera(section: Mapping) -> tuple[paper.PaperCamera, scenes.Intrinsics
 
 
 def trial_points(
-    section: Mapping, rng: np.random.Generator, n_trials: int, n_cal: int, n_test: int
+    section: Mapping,
+    rng: np.random.Generator,
+    cam: paper.PaperCamera,
+    intr: scenes.Intrinsics,
+    n_trials: int,
+    n_cal: int,
+    n_test: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Calibration and test points in the section's cube: ``(T, n_cal, 3)``, ``(T, n_test, 3)``."""
-    side = float(section.get("cube_mm", CUBE_SIDE))
-    return cube_points(rng, n_trials, n_cal, side), cube_points(rng, n_trials, n_test, side)
+    """Calibration and test points of a section: ``(T, n_cal, 3)``, ``(T, n_test, 3)``, mm.
+
+    ``volume: frustum`` (default): over the whole image (``image_fill`` of each side), in a
+    slab ``depth_mm`` thick around the base origin (:func:`eyebench.scenes.setups
+    .frustum_points`); ``volume: cube``: uniform in the cube of side ``cube_mm`` around the
+    base origin (:func:`eyebench.scenes.setups.cube_points`, the legacy scene).
+    """
+    volume = section.get("volume", "frustum")
+    if volume == "cube":
+        side = float(section.get("cube_mm", CUBE_SIDE))
+        return cube_points(rng, n_trials, n_cal, side), cube_points(rng, n_trials, n_test, side)
+    if volume != "frustum":
+        raise ValueError(f"volume: expected 'frustum' or 'cube', got {volume!r}")
+    depth, fill = float(section.get("depth_mm", 300.0)), float(section.get("image_fill", 0.9))
+    return (
+        frustum_points(rng, cam, intr, n_trials, n_cal, depth, fill),
+        frustum_points(rng, cam, intr, n_trials, n_test, depth, fill),
+    )
 
 
 def coverage(intr: scenes.Intrinsics, *uv: np.ndarray) -> np.ndarray:
@@ -193,7 +221,7 @@ def run_rows(
     cam, intr = study_camera(config)
     n_cal, n_test = int(round(cond["n_points"])), int(config["n_test"])
     sigma, scale = float(cond["sigma_px"]), float(cond["unit_scale"])
-    Xcal, Xtest = trial_points(config, rng, n_trials, n_cal, n_test)
+    Xcal, Xtest = trial_points(config, rng, cam, intr, n_trials, n_cal, n_test)
     uv_cal = pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = pixels(cam, Xtest)

@@ -70,6 +70,8 @@ METHOD_STYLE: dict[str, dict] = {
         "label": "exact P (measurement noise only)",
     },
     "crlb": {"color": "black", "marker": "", "linestyle": "--", "label": "Cramer-Rao bound"},
+    # rows describing the scene (covered_radius), not a method's error
+    "scene": {"color": "#bcbd22", "marker": ".", "linestyle": ":", "label": "scene"},
     # the hand-eye study's methods (OpenCV calibrateHandEye / calibrateRobotWorldHandEye)
     "TSAI": {"color": "#1f77b4", "marker": "o", "linestyle": "-", "label": "TSAI"},
     "PARK": {"color": "#ff7f0e", "marker": "s", "linestyle": "-", "label": "PARK"},
@@ -92,7 +94,8 @@ SWEEP_LABEL = {
     "lens_distance_mm": ("lens distance from the base origin", "mm"),
     "known_error_mm": ("error in the known coordinate (sigma)", "mm"),
     "joint_sigma_deg": ("joint-angle noise (sigma)", "deg"),
-    "k1": ("unmodelled radial distortion k1", "1"),
+    "k1": ("lens k1 (other terms the camera's), unmodelled by the paper", "1"),
+    "dist_scale": ("factor on the camera's real lens distortion", "1"),
     "n_points": ("calibration points", "count"),
     "origin_depth_mm": ("signed depth of the world origin", "mm"),
     "unit_scale": ("world units per mm (1: mm, 0.001: m)", "1/mm"),
@@ -104,6 +107,7 @@ METRIC_LABEL = {
     "err3d_mm": "RMS 3D error (mm)",
     "err3d_spatial_mm": "RMS 3D error, spatial seam (mm)",
     "reproj_px": "RMS reprojection error, held-out (px)",
+    "covered_radius": "reach of the points in the image (1 = a corner)",
 }
 
 #: values below this are exact up to rounding; on a log axis they are drawn at the floor
@@ -119,7 +123,7 @@ def style(method: str, variant: str) -> dict:
 
 def _x_scale(ax, x: np.ndarray, sweep: str) -> None:
     x = np.asarray(x, dtype=float)
-    if sweep in ("origin_depth_mm", "lens_distance_mm", "k1") and np.any(x <= 0):
+    if sweep in ("origin_depth_mm", "lens_distance_mm", "k1", "dist_scale") and np.any(x <= 0):
         positive = np.abs(x[x != 0])
         if positive.size and positive.max() / positive.min() > 30:
             ax.set_xscale("symlog", linthresh=float(positive.min()))
@@ -195,7 +199,8 @@ def sweep_figure(summary_csv: str | os.PathLike, sweep: str, out: str | os.PathL
         PNG file.
     """
     s = read_summary(summary_csv)
-    s = s[s["sweep"] == sweep]
+    # the scene rows (how far the points reach in the image) are no error: the findings quote them
+    s = s[(s["sweep"] == sweep) & (s["method"] != "scene")]
     if s.empty:
         raise ValueError(f"sweep_figure: no rows for sweep {sweep!r} in {summary_csv}")
     study = str(s["study"].iloc[0])
@@ -329,17 +334,27 @@ def psi_map_figure(map_parquet: str | os.PathLike, out: str | os.PathLike) -> No
     _save(fig, out)
 
 
-def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
-    """3D view of the scenes: PUMA 560 with its hand camera and a seam, fixed cameras, rig."""
+def scene_figure(
+    out: str | os.PathLike,
+    seed: int = 19900401,
+    cameras: tuple[str, str, str] = ("kuka_hand", "heikkila_fixed", "stereo_left"),
+) -> None:
+    """3D view of the scenes: PUMA 560 with its hand camera and a seam, fixed cameras, rig.
+
+    ``cameras``: the presets (:mod:`eyebench.scenes.presets`) of the hand camera, the fixed
+    camera and the stereo rig (the default config's).
+    """
     import pytransform3d.camera as pc
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
 
     from eyebench import paper, scenes
     from eyebench.scenes import setups
+    from eyebench.scenes.presets import camera_preset
 
+    hand_intr, fixed_intr, rig_intr = (camera_preset(c).intrinsics for c in cameras)
     rng = np.random.default_rng(seed)
     q = setups.robot_pose(rng, np.deg2rad(5.0))
-    scene = scenes.eye_in_hand_scene(rng, n=40, q=q)
+    scene = scenes.eye_in_hand_scene(rng, n=40, q=q, intr=hand_intr, seam_size=(1.0, 1.8))
     A = np.asarray(scenes.PUMA560.link_transforms(q))
     T = np.eye(4)
     joints = [T[:3, 3].copy()]
@@ -359,13 +374,16 @@ def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
     mount = np.array([joints[-1], hand.lens_array])
     ax.plot(*mount.T, color="#ff7f0e", linewidth=3, alpha=0.7)
     seam_dist = float(np.mean((seam - hand.lens_array) @ scenes.optical_axis(hand)))
-    cams = [("hand camera", hand, "#ff7f0e", seam_dist)]
-    c1, c2 = setups.converging_rig({"convergence_deg": 30.0, "distance_mm": 1000.0})
-    cams += [("fixed camera (DLT study)", setups.fixed_study_camera(), "#1f77b4", 250.0)]
-    cams += [("stereo pair (triangulation)", c1, "#2ca02c", 250.0), (None, c2, "#2ca02c", 250.0)]
-    for name, cam, color, dist in cams:
+    cams = [("hand camera", hand, "#ff7f0e", seam_dist, hand_intr)]
+    c1, c2 = setups.converging_rig({"convergence_deg": 30.0, "distance_mm": 1000.0}, rig_intr)
+    fixed = setups.fixed_study_camera(fixed_intr)
+    cams += [("fixed camera (DLT study)", fixed, "#1f77b4", 250.0, fixed_intr)]
+    cams += [
+        ("stereo pair (triangulation)", c1, "#2ca02c", 250.0, rig_intr),
+        (None, c2, "#2ca02c", 250.0, rig_intr),
+    ]
+    for name, cam, color, dist, intr in cams:
         K, cam2base_cv = paper.opencv_from_paper(cam)
-        intr = scenes.HAND_INTRINSICS if name == "hand camera" else scenes.FIXED_INTRINSICS
         pc.plot_camera(
             ax,
             M=K,
@@ -388,7 +406,7 @@ def scene_figure(out: str | os.PathLike, seed: int = 19900401) -> None:
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_zlabel("z (mm)")
-    pts = np.vstack([joints, seam, cube, *[c.lens_array[None] for _, c, _, _ in cams]])
+    pts = np.vstack([joints, seam, cube, *[c.lens_array[None] for _, c, _, _, _ in cams]])
     mid = (pts.max(axis=0) + pts.min(axis=0)) / 2
     span = (pts.max(axis=0) - pts.min(axis=0)).max() / 2 + 150
     ax.set_xlim(mid[0] - span, mid[0] + span)

@@ -100,25 +100,48 @@ STUDY = "handeye"
 SEAM_VARIANTS = SWEPT
 #: Error budget: source -> what is switched on. ``K``/``X``: estimated intrinsics / mount
 #: (else the truth), ``joints``/``pixels``/``height``: noisy measurement joints / seam pixels
-#: / known height, ``variant``: the formula (see :data:`eyebench.variants.VARIANTS`).
+#: / known height, ``lens``: seam pixels imaged through the lens distortion (else the pinhole
+#: image; the paper's formulas have no lens model), ``variant``: the formula (see
+#: :data:`eyebench.variants.VARIANTS`).
 BUDGET = {
     "calib_px": dict(
-        K=True, X=False, joints=False, pixels=False, height=False, variant="corrected"
+        K=True, X=False, joints=False, pixels=False, height=False, lens=False, variant="corrected"
     ),
-    "handeye": dict(K=False, X=True, joints=False, pixels=False, height=False, variant="corrected"),
-    "joint": dict(K=False, X=False, joints=True, pixels=False, height=False, variant="corrected"),
-    "meas_px": dict(K=False, X=False, joints=False, pixels=True, height=False, variant="corrected"),
+    "handeye": dict(
+        K=False, X=True, joints=False, pixels=False, height=False, lens=False, variant="corrected"
+    ),
+    "joint": dict(
+        K=False, X=False, joints=True, pixels=False, height=False, lens=False, variant="corrected"
+    ),
+    "meas_px": dict(
+        K=False, X=False, joints=False, pixels=True, height=False, lens=False, variant="corrected"
+    ),
     "known_height": dict(
-        K=False, X=False, joints=False, pixels=False, height=True, variant="corrected"
+        K=False, X=False, joints=False, pixels=False, height=True, lens=False, variant="corrected"
     ),
     "psi_zero": dict(
-        K=False, X=False, joints=False, pixels=False, height=False, variant="corrected_psi0"
+        K=False,
+        X=False,
+        joints=False,
+        pixels=False,
+        height=False,
+        lens=False,
+        variant="corrected_psi0",
     ),
-    "printed": dict(K=False, X=False, joints=False, pixels=False, height=False, variant="printed"),
-    "all": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="printed_psi0"),
-    "all_noise": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="corrected"),
+    "lens": dict(
+        K=False, X=False, joints=False, pixels=False, height=False, lens=True, variant="corrected"
+    ),
+    "printed": dict(
+        K=False, X=False, joints=False, pixels=False, height=False, lens=False, variant="printed"
+    ),
+    "all": dict(
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="printed_psi0"
+    ),
+    "all_noise": dict(
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected"
+    ),
     "all_psi0": dict(
-        K=True, X=True, joints=True, pixels=True, height=True, variant="corrected_psi0"
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected_psi0"
     ),
 }
 ORACLE = "oracle"
@@ -211,10 +234,12 @@ class Measurement:
     flange2base: np.ndarray  # (P, 4, 4) true
     flange2base_meas: np.ndarray  # (P, 4, 4) from the noisy joints
     points: np.ndarray  # (P, N, 3)
-    uv: np.ndarray  # (P, N, 2) noise-free
-    uv_meas: np.ndarray  # (P, N, 2) noisy
+    uv: np.ndarray  # (P, N, 2) noise-free, through the lens
+    uv_meas: np.ndarray  # (P, N, 2) noisy, through the lens
     height: np.ndarray  # (P,) true
     height_meas: np.ndarray  # (P,) with the known-height error
+    uv_pin: np.ndarray  # (P, N, 2) noise-free pinhole image (uv itself without distortion)
+    uv_pin_meas: np.ndarray  # (P, N, 2) the pinhole image with the same noise
 
 
 def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) -> Measurement:
@@ -222,7 +247,8 @@ def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) ->
     preset = study_camera(section)
     dist = preset.dist_array if np.any(preset.dist_array) else None
     seam_size = tuple(section.get("seam_size", SEAM_SIZE))
-    out = {k: [] for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")}
+    keys = ("G", "Gm", "X", "uv", "uvm", "h", "hm", "pin", "pinm")
+    out = {k: [] for k in keys}
     for _ in range(int(section["n_meas_poses"])):
         for attempt in range(MEASUREMENT_TRIES):
             q = measurement_pose(rng, rng.uniform(-cond.psi, cond.psi))
@@ -243,12 +269,15 @@ def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) ->
         out["Gm"].append(robot.fk(scenes.joint_noise(q, cond.joint_sigma, rng)))
         # the seam imaged through the lens (scene.uv is the pinhole image)
         uv = scene.uv if dist is None else scenes.true_pixels(scene.camera, scene.points, dist)
+        uvm = scenes.add_pixel_noise(uv, cond.meas_sigma_px, rng)
         out["X"].append(np.asarray(scene.points))
         out["uv"].append(np.asarray(uv))
-        out["uvm"].append(scenes.add_pixel_noise(uv, cond.meas_sigma_px, rng))
+        out["uvm"].append(uvm)
+        out["pin"].append(np.asarray(scene.uv))
+        out["pinm"].append(uvm if dist is None else scene.uv + (uvm - uv))
         out["h"].append(scene.height)
         out["hm"].append(scenes.perturb(scene.height, cond.known_error_mm, rng))
-    return Measurement(*(np.array(out[k]) for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")))
+    return Measurement(*(np.array(out[k]) for k in keys))
 
 
 def _seam_error(
@@ -263,7 +292,10 @@ def _seam_error(
     errs = []
     for p in range(meas.points.shape[0]):
         G = meas.flange2base_meas[p] if noisy["joints"] else meas.flange2base[p]
-        uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
+        if noisy.get("lens", True):
+            uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
+        else:
+            uv = meas.uv_pin_meas[p] if noisy["pixels"] else meas.uv_pin[p]
         h = meas.height_meas[p] if noisy["height"] else meas.height[p]
         key = (noisy["K"], noisy["X"], noisy["joints"], p)
         if key not in cameras:
@@ -451,7 +483,15 @@ def run_rows(
                 spec = (
                     BUDGET[name]
                     if budget
-                    else dict(K=True, X=True, joints=True, pixels=True, height=True, variant=name)
+                    else dict(
+                        K=True,
+                        X=True,
+                        joints=True,
+                        pixels=True,
+                        height=True,
+                        lens=True,
+                        variant=name,
+                    )
                 )
                 seam[m, name][t] = _seam_error(
                     K if spec["K"] else true_K,

@@ -1,6 +1,6 @@
 """Single-image location with one known coordinate (paper section 3.2), fixed camera.
 
-Scene: the camera (config ``camera``) and point cube (``cube_mm``) of :mod:`eyebench.study.dlt`
+Scene: the camera (config ``camera``) and points (``volume``) of :mod:`eyebench.study.dlt`
 (:mod:`eyebench.scenes.setups`); ``scene//covered_radius`` says how far the pixels reach.
 Each trial calibrates the camera from ``n_cal`` points with pixel noise ``sigma_px``, then
 locates ``n_test`` new points from their pixels (same noise) with their base z known
@@ -50,7 +50,7 @@ def run_rows(
     cam, intr = dlt.study_camera(config)
     n_cal, n_test = int(config["n_cal"]), int(config["n_test"])
     sigma = float(cond["sigma_px"])
-    Xcal, Xtest = dlt.trial_points(config, rng, n_trials, n_cal, n_test)
+    Xcal, Xtest = dlt.trial_points(config, rng, cam, intr, n_trials, n_cal, n_test)
     uv_cal = dlt.pixels(cam, Xcal)
     uv_cal = scenes.add_pixel_noise(uv_cal.reshape(-1, 2), sigma, rng).reshape(uv_cal.shape)
     uv_test = dlt.pixels(cam, Xtest)
