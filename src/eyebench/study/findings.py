@@ -36,6 +36,11 @@ PRINTED_RATIO = 2.0
 #: The missing skew "explains nearly all" of the OpenCV-minus-published difference when its
 #: shift is more than this share of every difference (fx, fy, u0, v0).
 SKEW_EXPLAINS = 0.8
+#: Unmodelled lens distortion "matters" where it makes the corrected back-projection's RMSE
+#: more than this many times the pinhole lens's, and "hardly matters" below
+#: :data:`DISTORTION_HARDLY`.
+DISTORTION_MATTERS = 1.5
+DISTORTION_HARDLY = 1.1
 
 
 class Table:
@@ -110,11 +115,33 @@ UNITS = {
     "known_error_mm": "mm",
     "joint_sigma_deg": "deg",
     "k1": "",
+    "dist_scale": "",
     "sigma_px": "px",
     "psi_deg": "deg",
     "n_points": "points",
     "convergence_deg": "deg",
 }
+
+
+def coverage_sentence(t: Table, sweep: str, x: float, camera: str, what: str) -> str:
+    """How far the points reach in the image (``scene//covered_radius``) at one condition."""
+    r = t.row(sweep, x, "scene", metric="covered_radius")
+    p = camera_preset(camera)
+    intr = p.intrinsics
+    return (
+        f"Camera {camera} ({intr.width} x {intr.height} px, {p.hfov_deg:.0f} deg horizontal "
+        f"field of view, k1 = {fx(p.dist[0])}): the {what} reach {fmt(r['median'])} of the way "
+        f"from the principal point to the farthest image corner in the median trial (covered "
+        f"radius; largest {fmt(r['max'])}, 1 = a corner)."
+    )
+
+
+def _has_coverage(t: Table, sweep: str, x: float) -> bool:
+    try:
+        t.row(sweep, x, "scene", metric="covered_radius")
+    except KeyError:
+        return False
+    return True
 
 
 def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
@@ -138,6 +165,9 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         f"the psi = 0 simplification (eq. 2-1) gives "
         f"{t.ci(sw, x, 'paper', 'corrected_psi0')} mm ({_ratio(z, c)} times)."
     )
+    camera = str(inp.section.get("camera", "kuka_hand"))
+    if _has_coverage(t, sw, x):
+        out.append(coverage_sentence(t, sw, x, camera, "seam pixels"))
     if t.has("lens_distance_mm"):
         sweep = "lens_distance_mm"
         xs = t.xs(sweep)
@@ -224,7 +254,6 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
     for sweep, what in (
         ("known_error_mm", "an error in the known height"),
         ("joint_sigma_deg", "joint-angle noise"),
-        ("k1", "unmodelled radial distortion"),
     ):
         if not t.has(sweep):
             continue
@@ -232,18 +261,58 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         xe = xs[np.argmax(np.abs(xs))]
         ref = xs[np.argmin(np.abs(xs))]
         unit = UNITS.get(sweep, "")
-        size = f"{fx(xe)} {unit} (sigma)" if sweep != "k1" else f"k1 = {fx(xe)}"
-        text = (
-            f"With {what} of {size} the corrected back-projection's RMS error is "
+        out.append(
+            f"With {what} of {fx(xe)} {unit} (sigma) the corrected back-projection's RMS error is "
             f"{t.ci(sweep, xe, 'paper', 'corrected')} mm, against "
-            f"{fmt(t.rmse(sweep, ref, 'paper', 'corrected'))} mm at {fx(ref)}"
+            f"{fmt(t.rmse(sweep, ref, 'paper', 'corrected'))} mm at {fx(ref)}."
         )
-        if sweep == "k1":
-            text += (
-                f"; the OpenCV route, which models the distortion, gives "
-                f"{fmt(t.rmse(sweep, xe, 'opencv'))} mm"
-            )
-        out.append(text + ".")
+    out += _distortion_findings(t, camera)
+    return out
+
+
+def _distortion_findings(t: Table, camera: str) -> list[str]:
+    """Unmodelled lens distortion: the dist_scale sweep (real lens vs pinhole) and the k1 sweep."""
+    out = []
+    k1_own = camera_preset(camera).dist[0]
+    if t.has("dist_scale") and 0.0 in t.xs("dist_scale"):
+        sweep, xs = "dist_scale", t.xs("dist_scale")
+        real = 1.0 if 1.0 in xs else xs[-1]
+        c0, c1 = (t.rmse(sweep, a, "paper", "corrected") for a in (0.0, real))
+        o1, cmax = t.rmse(sweep, real, "opencv"), t.rmse(sweep, xs[-1], "paper", "corrected")
+        ratio = c1 / c0 if c0 > 0 else np.inf
+        verdict = (
+            f"the paper's missing lens model matters (more than {DISTORTION_MATTERS:g} times "
+            "the pinhole error)"
+            if ratio > DISTORTION_MATTERS
+            else f"unmodelled distortion hardly matters (within {DISTORTION_HARDLY:g} times the "
+            "pinhole error)"
+            if ratio <= DISTORTION_HARDLY
+            else f"unmodelled distortion adds a little (between {DISTORTION_HARDLY:g} and "
+            f"{DISTORTION_MATTERS:g} times the pinhole error)"
+        )
+        out.append(
+            f"Lens distortion, which the paper's formulas do not model: through the {camera} "
+            f"camera's real lens ({fx(real)} times its k1 k2 p1 p2 k3, k1 = {fx(real * k1_own)}) "
+            f"the corrected back-projection's RMS error is "
+            f"{t.ci(sweep, real, 'paper', 'corrected')} mm, against "
+            f"{t.ci(sweep, 0.0, 'paper', 'corrected')} mm through a pinhole lens "
+            f"(dist_scale = 0), {_ratio(c1, c0)} times: {verdict}; the OpenCV route, which "
+            f"undistorts, gives {fmt(o1)} mm, and {fx(xs[-1])} times the real distortion "
+            f"gives the corrected formula {fmt(cmax)} mm."
+        )
+    if t.has("k1"):
+        xs = t.xs("k1")
+        errs = {a: t.rmse("k1", a, "paper", "corrected") for a in xs}
+        worst = max(errs, key=errs.get)
+        best = min(errs, key=errs.get)
+        out.append(
+            f"Over k1 = {fx(xs[0])} to {fx(xs[-1])} (the range of real lenses; the other "
+            f"coefficients the {camera} camera's) the corrected back-projection's RMS error runs "
+            f"from {fmt(errs[best])} mm at k1 = {fx(best)} to {fmt(errs[worst])} mm at k1 = "
+            f"{fx(worst)}; the OpenCV route stays between "
+            f"{fmt(min(t.rmse('k1', a, 'opencv') for a in xs))} and "
+            f"{fmt(max(t.rmse('k1', a, 'opencv') for a in xs))} mm."
+        )
     return out
 
 
@@ -299,6 +368,9 @@ def dlt_findings(inp: FindingsInput) -> list[str]:
         f"Fixed-camera calibration, nominal condition ({sw} = {fx(x)}): held-out reprojection "
         f"RMSE {parts}. The 11-parameter bound is {fmt(b)} px; RMSE / bound: {eff}.{note}"
     )
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "heikkila_fixed"))
+        out.append(coverage_sentence(t, sw, x, camera, "calibration and test points"))
     if t.has("n_points"):
         xs = t.xs("n_points")
         lo, hi = xs[0], xs[-1]
@@ -378,6 +450,9 @@ def locate_findings(inp: FindingsInput) -> list[str]:
         f"including the calibration error is {fmt(b)} mm (paper {_ratio(p, b)}, gold "
         f"{_ratio(g, b)} times it)."
     ]
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "heikkila_fixed"))
+        out.append(coverage_sentence(t, sw, x, camera, "calibration and test points"))
     if t.has("known_error_mm"):
         xe = t.xs("known_error_mm")[-1]
         out.append(
@@ -404,6 +479,11 @@ def triangulation_findings(inp: FindingsInput) -> list[str]:
         for m, n in names.items()
     )
     out = [f"Triangulation, nominal ({sw} = {fx(x)}): {parts}; the bound is {fmt(b)} mm."]
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "stereo_left"))
+        out.append(
+            coverage_sentence(t, sw, x, camera, "points (in the image where they reach farther)")
+        )
     if t.has("convergence_deg"):
         sweep = "convergence_deg"
         a = t.xs(sweep)[0]
@@ -774,8 +854,38 @@ def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
 
 
 def handeye_findings(inp: FindingsInput) -> list[str]:
-    """The handeye study's findings (:func:`handeye_lines`)."""
-    return handeye_lines(inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget"))
+    """The handeye study's findings (:func:`handeye_lines`), after its camera and lens."""
+    out = _handeye_camera_lines(inp)
+    return out + handeye_lines(
+        inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget")
+    )
+
+
+def _handeye_camera_lines(inp: FindingsInput) -> list[str]:
+    """The hand camera, how far board and seams reach, and the lens's effect on the oracle."""
+    t, head = inp.table, inp.section["headline"]
+    sw, x = head["sweep"], float(head["x"])
+    if not _has_coverage(t, sw, x):
+        return []
+    camera = str(inp.section.get("camera", "kuka_hand"))
+    board = t.row(sw, x, "calibration", metric="covered_radius")
+    text = coverage_sentence(t, sw, x, camera, "measured seam pixels")
+    text = text[:-1] + (
+        f"; the chessboard corners of the calibration views reach {fmt(board['median'])} "
+        f"(largest {fmt(board['max'])})."
+    )
+    out = [text]
+    try:
+        c, o = (t.row(sw, x, "oracle", v, metric="seam_mm") for v in ("corrected", "opencv"))
+    except KeyError:
+        return out
+    out.append(
+        f"With the true calibration (oracle) at the nominal condition ({sw} = {fx(x)}) the "
+        f"paper's corrected formula on the raw, distorted pixels has a median seam error of "
+        f"{fmt(c['median'])} mm, the OpenCV route, which undistorts, {fmt(o['median'])} mm "
+        f"({_ratio(c['median'], o['median'])} times less than the corrected formula's)."
+    )
+    return out
 
 
 def real_eye_in_hand_findings(inp: FindingsInput) -> list[str]:
