@@ -41,8 +41,13 @@ HEADLINE_STATS = [
     "efficiency",
 ]
 KEY = ["study", "sweep", "x", "method", "variant", "metric"]
-# biased by construction even without noise: the printed line through the base origin, psi = 0
+# biased by construction even without noise: the printed line through the base origin, psi = 0,
+# and, through the eye-in-hand camera's real lens (kuka_hand), the corrected formula, which has no
+# lens model (the OpenCV route undistorts and stays exact)
 NOT_EXACT = {("paper", "printed"), ("paper", "corrected_psi0")}
+NOT_EXACT_WITH_LENS = {"eye_in_hand": {("paper", "corrected")}}
+# rows that describe the scene (how far the points reach in the image), not an error
+SCENE = "scene"
 # the studies with the generic sweep figures: every metric at every sweep point
 GENERIC = [s.name for s in registry.monte_carlo_studies() if s.figures == registry.SWEEP_FIGURES]
 
@@ -93,7 +98,10 @@ def test_noise_free_rows_are_exact(smoke):
         s["variant"] = s["variant"].astype("string").fillna("").astype(str)
         zero = s[(s["sweep"] == "sigma_px") & (s["x"] == 0.0)]
         for _, r in zero.iterrows():
-            if (r["method"], r["variant"]) in NOT_EXACT:
+            if r["method"] == SCENE:
+                assert 0.0 < r["max"] <= 1.0, r.to_dict()
+                continue
+            if (r["method"], r["variant"]) in NOT_EXACT | NOT_EXACT_WITH_LENS.get(study, set()):
                 assert r["rmse"] > 1e-3, r.to_dict()  # the biased variants really are biased
                 continue
             assert r["failure_rate"] == 0.0, r.to_dict()

@@ -237,19 +237,28 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
     if psi_map is not None and len(psi_map):
         out.append(_psi_map_finding(psi_map))
     if t.has("sigma_px") and 0.0 in t.xs("sigma_px"):
-        exact = max(
-            t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
+        c0, o0 = t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
+        lens = bool(np.any(camera_preset(camera).dist_array)) and (
+            inp.section["nominal"].get("dist_scale", 1.0) != 0.0
+            or inp.section["nominal"].get("k1") not in (None, 0.0)
         )
-        if exact < EXACT_MM:
+        if max(c0, o0) < EXACT_MM:
             out.append(
                 f"Without noise the corrected back-projection and the OpenCV route are exact "
-                f"(largest RMS error {fmt(exact)} mm, below {EXACT_MM:g} mm), so every error "
-                "above comes from the perturbation swept."
+                f"(largest RMS error {fmt(max(c0, o0))} mm, below {EXACT_MM:g} mm), so every "
+                "error above comes from the perturbation swept."
+            )
+        elif o0 < EXACT_MM and lens:
+            out.append(
+                f"Without noise the OpenCV route, which undistorts, is exact (RMS error "
+                f"{fmt(o0)} mm, below {EXACT_MM:g} mm), and the corrected back-projection is "
+                f"not: {fmt(c0)} mm, all of it the {camera} lens's distortion, which the "
+                "paper's formulas leave in the pixels."
             )
         else:
             out.append(
-                f"Without noise the corrected back-projection or the OpenCV route still has an "
-                f"RMS error of {fmt(exact)} mm (not exact: above {EXACT_MM:g} mm)."
+                f"Without noise the corrected back-projection has an RMS error of {fmt(c0)} mm "
+                f"and the OpenCV route {fmt(o0)} mm (exact means below {EXACT_MM:g} mm)."
             )
     for sweep, what in (
         ("known_error_mm", "an error in the known height"),
