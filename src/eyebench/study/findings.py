@@ -491,7 +491,9 @@ def triangulation_findings(inp: FindingsInput) -> list[str]:
     if _has_coverage(t, sw, x):
         camera = str(inp.section.get("camera", "stereo_left"))
         out.append(
-            coverage_sentence(t, sw, x, camera, "points (in the image where they reach farther)")
+            coverage_sentence(
+                t, sw, x, camera, "points (in the image of the two where they reach farther)"
+            )
         )
     if t.has("convergence_deg"):
         sweep = "convergence_deg"
@@ -892,7 +894,8 @@ def _handeye_camera_lines(inp: FindingsInput) -> list[str]:
         f"With the true calibration (oracle) at the nominal condition ({sw} = {fx(x)}) the "
         f"paper's corrected formula on the raw, distorted pixels has a median seam error of "
         f"{fmt(c['median'])} mm, the OpenCV route, which undistorts, {fmt(o['median'])} mm "
-        f"({_ratio(c['median'], o['median'])} times less than the corrected formula's)."
+        f"(the corrected formula's error is {_ratio(c['median'], o['median'])} times the "
+        "OpenCV route's)."
     )
     return out
 
