@@ -539,7 +539,8 @@ def test_study_failure_is_a_counted_row(sweep, x, sigma, failing):
     df = dlt_study.run_chunk(section, sweep, x, 0, 6, np.random.default_rng(6))
     # every (method, metric) has a row for every trial: nothing dropped
     counts = df.groupby(["method", "metric"]).size()
-    assert set(counts) == {6} and len(counts) == 2 * (len(dlt_study.METHODS) + 1)
+    # two metrics per method and the bound, and the scene's covered_radius
+    assert set(counts) == {6} and len(counts) == 2 * (len(dlt_study.METHODS) + 1) + 1
     bad = df[df["method"].isin(failing)]
     assert bad["failed"].all() and bad["value"].isna().all() and (bad["reason"] != "").all()
     good = df[~df["method"].isin(failing)]
