@@ -129,10 +129,10 @@ def coverage_sentence(t: Table, sweep: str, x: float, camera: str, what: str) ->
     p = camera_preset(camera)
     intr = p.intrinsics
     return (
-        f"Camera {camera} ({intr.width} x {intr.height} px, {p.hfov_deg:.0f} deg horizontal "
-        f"field of view, k1 = {fx(p.dist[0])}): the {what} reach {fmt(r['median'])} of the way "
-        f"from the principal point to the farthest image corner in the median trial (covered "
-        f"radius; largest {fmt(r['max'])}, 1 = a corner)."
+        f"Camera {camera} ({intr.width} x {intr.height} pixels, a {p.hfov_deg:.0f}-degree "
+        f"horizontal field of view, k1 = {fx(p.dist[0])}): the {what} reach "
+        f"{fmt(r['median'])} of the way from the principal point to the farthest image corner "
+        f"in the median trial (covered radius; largest {fmt(r['max'])}, 1 = a corner)."
     )
 
 
@@ -301,13 +301,13 @@ def _distortion_findings(t: Table, camera: str) -> list[str]:
         )
         out.append(
             f"Lens distortion, which the paper's formulas do not model: through the {camera} "
-            f"camera's real lens ({fx(real)} times its k1 k2 p1 p2 k3, k1 = {fx(real * k1_own)}) "
-            f"the corrected back-projection's RMS error is "
+            f"camera's real lens (dist_scale = {fx(real)} on its k1 k2 p1 p2 k3, k1 = "
+            f"{fx(real * k1_own)}) the corrected back-projection's RMS error is "
             f"{t.ci(sweep, real, 'paper', 'corrected')} mm, against "
             f"{t.ci(sweep, 0.0, 'paper', 'corrected')} mm through a pinhole lens "
             f"(dist_scale = 0), {_ratio(c1, c0)} times: {verdict}; the OpenCV route, which "
-            f"undistorts, gives {fmt(o1)} mm, and {fx(xs[-1])} times the real distortion "
-            f"gives the corrected formula {fmt(cmax)} mm."
+            f"undistorts, gives {fmt(o1)} mm, and at dist_scale = {fx(xs[-1])} the corrected "
+            f"formula gives {fmt(cmax)} mm."
         )
     if t.has("k1"):
         xs = t.xs("k1")
