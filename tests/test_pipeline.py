@@ -234,7 +234,9 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
         listed = re.search(r"RMSE / bound: (.*?) \(", body)
         ratios += re.findall(NUM, listed.group(1)) if listed else []
         pairs = set(named)  # two rows of one condition, or a row's values at two sweep points
-        for _, g in [*t.groupby(["sweep", "x"]), *t.groupby(["sweep", "method", "variant"])]:
+        # dropna=False: the empty variant reads back as NaN, which groupby would drop
+        by_row = t.groupby(["sweep", "method", "variant"], dropna=False)
+        for _, g in [*t.groupby(["sweep", "x"]), *by_row]:
             v = g["rmse"].dropna().to_numpy()
             pairs |= {_ratio(a, b) for a in v for b in v}
         assert not [r for r in ratios if r not in pairs], f"{title}: ratios of no two RMSEs"
