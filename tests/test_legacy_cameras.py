@@ -4,12 +4,12 @@ the camera presets.
 ``tests/expected/legacy_rows.parquet`` holds chunk 0 of one job per sweep point of the smoke
 config of that time for every Monte-Carlo study, computed by ``tests/expected/legacy_rows.py``
 from main's code before the presets existed (commit f41c902). The same jobs (same seeds) rerun
-here on
-configs/default.yaml with configs/legacy.yaml merged over it. The new ``covered_radius`` rows
-and the hand-eye budget's ``lens`` source are the only rows added. Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far
-below any difference a change of scene or camera makes, and above the last-bit differences of
-projecting through distortion with ``cv2.projectPoints`` instead of the old separate radial
-distortion of the undistorted pixels.
+here on configs/default.yaml with configs/legacy.yaml merged over it. The new
+``covered_radius`` rows and the hand-eye budget's ``lens`` source are the only rows added.
+Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far below any difference a
+change of scene or camera makes, and above the last-bit differences of projecting through
+distortion with ``cv2.projectPoints`` instead of the old separate radial distortion of the
+undistorted pixels.
 """
 
 from pathlib import Path
