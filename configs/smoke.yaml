@@ -17,8 +17,8 @@ eye_in_hand:
     dist_scale: [0.0, 1.0]
 
 real_data:  # the shipped sets, as in the default (both fixed-camera studies take seconds)
-  rig: [src/eyebench/data/heikkila1997]
-  stereo: [src/eyebench/data/opencv_stereo]
+  rig: ["eyebench:heikkila1997"]
+  stereo: ["eyebench:opencv_stereo"]
 
 real_eye_in_hand:
   folds: 4  # of the KUKA set's 30 views (all 30: about 20 s)
@@ -64,4 +64,24 @@ handeye:
     meas_sigma_px: [0.0, 0.5, 1.0]
     known_error_mm: [0.0, 0.2, 1.0]
     psi_deg: [0.0, 5.0, 20.0]
+    axis_cone_deg: [0.0, 180.0]
     budget: [0.0]
+
+uncertainty:
+  trials: 20
+  chunks: 1
+  handeye_trials: 2
+  sweeps:
+    eye_in_hand__joint_sigma_deg: [0.0, 0.01]
+    eye_in_hand__k1: [1.0]
+    eye_in_hand__psi_deg: [20.0]
+    dlt__n_points: [8.0, 20.0]
+    dlt__origin_depth_mm: [10.0]
+    locate__known_error_mm: [0.0, 1.0]
+    triangulation__convergence_deg: [5.0, 30.0]
+    triangulation__sigma_px: [0.5]
+    handeye__rot_spread_deg: [30.0]
+    handeye__n_poses: [10.0]
+  headline:
+    sweep: triangulation__sigma_px
+    x: 0.5

@@ -12,6 +12,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from eyebench import DegenerateGeometryError, baselines, bounds, handeye, paper, scenes
 from eyebench.study import dlt as dlt_study
@@ -442,6 +443,30 @@ def test_crlb_dlt_too_few_points():
         bounds.crlb_dlt(P1, rig(5), 0.5)
 
 
+def test_leecivera_cheirality():
+    X = rig(3, seed=3)
+    uv1, uv2 = pixels(P1, X), pixels(P2, X)
+    # row 1: the pixels of a point behind both cameras (mirrored through the centres' midpoint)
+    C1, C2 = (np.linalg.solve(P[:, :3], -P[:, 3]) for P in (P1, P2))
+    behind = np.append(C1 + C2 - X[1], 1.0)
+    uv1[1] = (P1 @ behind)[:2] / (P1 @ behind)[2]
+    uv2[1] = (P2 @ behind)[:2] / (P2 @ behind)[2]
+    for method in (baselines.triangulate_mid2, baselines.triangulate_wmid2):
+        with pytest.raises(DegenerateGeometryError, match="Lee & Civera's cheirality test"):
+            method(P1, P2, uv1, uv2)
+        assert_masked(method(P1, P2, uv1, uv2, errors="mask"), [False, True, False])
+
+
+def test_lindstrom_no_real_root():
+    X = rig(3, seed=4)
+    uv1, uv2 = pixels(P1, X), pixels(P2, X)
+    uv1[2] = [1e200, -1e200]
+    with pytest.raises(DegenerateGeometryError, match="no real solution"):
+        baselines.triangulate_lindstrom(P1, P2, uv1, uv2)
+    out = baselines.triangulate_lindstrom(P1, P2, uv1, uv2, errors="mask")
+    assert_masked(out, [False, False, True])
+
+
 # ---- hand-eye ----------------------------------------------------------------------------------
 
 
@@ -450,6 +475,13 @@ def _hand_eye_motions(spread_rad: float, n: int = 6):
     rng = np.random.default_rng(4)
     q = scenes.PUMA560_Q_DOWN + rng.uniform(-spread_rad, spread_rad, (n, 6))
     G = scenes.PUMA560.fk(q)
+    board2base = handeye.board_pose([450.0, -150.0, -200.0])
+    cam2base_cv = handeye.cv_from_paper_pose(G @ scenes.CAM2FLANGE_DEFAULT)
+    return G, np.linalg.inv(cam2base_cv) @ board2base
+
+
+def _hand_eye_views(G: np.ndarray):
+    """Exact board views (OpenCV camera frame) seen from flange poses G."""
     board2base = handeye.board_pose([450.0, -150.0, -200.0])
     cam2base_cv = handeye.cv_from_paper_pose(G @ scenes.CAM2FLANGE_DEFAULT)
     return G, np.linalg.inv(cam2base_cv) @ board2base
@@ -484,6 +516,32 @@ def test_handeye_degenerate_motions():
     T[:, :3, 3] += np.arange(4)[:, None] * [10.0, 0.0, 5.0]
     with pytest.raises(DegenerateGeometryError, match="motions with a rotation"):
         handeye.check_motion_set(T)
+
+
+def test_handeye_parallel_within_noise():
+    rng = np.random.default_rng(6)
+    q = np.tile(scenes.PUMA560_Q_DOWN, (10, 1))
+    q[:, 5] += rng.uniform(-0.5, 0.5, 10)  # only the last joint turns
+    G_true = scenes.PUMA560.fk(q)
+    _, B = _hand_eye_views(G_true)
+    B[:, :3, 3] += rng.normal(0.0, 0.1, (10, 3))
+    B[:, :3, :3] = (
+        Rotation.from_rotvec(rng.normal(0.0, np.deg2rad(0.1), (10, 3))).as_matrix() @ B[:, :3, :3]
+    )
+    G = scenes.PUMA560.fk(scenes.joint_noise(q, np.deg2rad(0.03), rng))
+    handeye.check_motion_set(G)  # the fixed tolerance alone passes
+    with pytest.raises(DegenerateGeometryError, match="parallel within the measurement noise"):
+        handeye.calibrate_hand_eye(G, B, "PARK")
+
+
+def test_handeye_result_contradicts_data():
+    G = scenes.PUMA560.fk(np.array([[0.0] * 6, [0.0] * 6, [1.0] * 6, [1, 0, 0, 0, 0, 0]]))
+    _, B = _hand_eye_views(G)
+    with pytest.raises(RuntimeError, match="TSAI: the result contradicts the data.*#24871"):
+        handeye.calibrate_hand_eye(G, B, "TSAI")
+    est = handeye.calibrate_hand_eye(G, B, "PARK")
+    rot, trans = handeye.pose_error(est.cam2flange, scenes.CAM2FLANGE_DEFAULT)
+    assert rot < 1e-8 and trans < 1e-6
 
 
 def test_handeye_calibration_flagged():

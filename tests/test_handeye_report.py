@@ -84,7 +84,7 @@ def findings_lines(tidy, summary, nominal):
 
 def test_method_summary_counts_failures_and_takes_medians(tidy, summary):
     s = handeye_method_summary(summary)
-    assert set(s["method"]) == set(METHODS)
+    assert set(s["method"]) == {*METHODS, *he_study.REFINED}
     assert (s["n"] == SECTION["trials"]).all()
     tsai = s[(s["sweep"] == "rot_spread_deg") & (s["method"] == "TSAI")].set_index("x")
     # 5 degrees of rotation spread: TSAI's identity in every trial, detected
@@ -204,7 +204,7 @@ def test_report_files(tidy, summary, tmp_path, saved_figures):
         "n_poses.png",
         "rot_spread_deg.png",
     ]
-    labels = {f"{style(m, '')['label']}": m for m in [*METHODS, "oracle"]}
+    labels = {f"{style(m, '')['label']}": m for m in [*METHODS, *he_study.REFINED, "oracle"]}
     for file in sorted((tmp_path / "figs").iterdir()):
         # lines and markers; a sweep of one point draws one marker per method, and where all
         # methods agree (e.g. no failure) the markers overlap: one marker is ~80 pixels
