@@ -1,6 +1,6 @@
 """Write ``legacy_rows.parquet``: tidy rows of every Monte-Carlo study with the legacy cameras.
 
-Run once, from main's code at commit f41c902 (before the camera presets existed), as
+Run once, from main's code before the camera presets (commit 0e72d54; first f41c902), as
 ``python tests/expected/legacy_rows.py``. For every study and every sweep point of
 ``configs/smoke.yaml`` (plus the old k1 = -1 of the eye-in-hand k1 sweep) it runs chunk 0 of the
 job with that job's seed and a few trials, on the study's section of ``configs/default.yaml``
