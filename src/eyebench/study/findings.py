@@ -24,6 +24,7 @@ import pandas as pd
 
 from eyebench.handeye import METHODS
 from eyebench.handeye.budget import SOURCE_LABELS
+from eyebench.scenes.presets import camera_preset
 from eyebench.study import registry
 from eyebench.study.aggregate import read_summary
 from eyebench.study.figures import SWEEP_LABEL
@@ -50,6 +51,11 @@ PRINTED_RATIO = 2.0
 #: The missing skew "explains nearly all" of the OpenCV-minus-published difference when its
 #: shift is more than this share of every difference (fx, fy, u0, v0).
 SKEW_EXPLAINS = 0.8
+#: Unmodelled lens distortion "matters" where it makes the corrected back-projection's RMSE
+#: more than this many times the pinhole lens's, and "hardly matters" below
+#: :data:`DISTORTION_HARDLY`.
+DISTORTION_MATTERS = 1.5
+DISTORTION_HARDLY = 1.1
 
 
 class Table:
@@ -132,6 +138,25 @@ def cond(sweep: str, x: float) -> str:
     return f"{SWEEP_LABEL.get(sweep, (sweep, ''))[0]} = {at(sweep, x)}"
 
 
+def coverage_sentence(t: Table, sweep: str, x: float, camera: str, what: str) -> str:
+    """How far the points reach in the image (``scene//covered_radius``) at one condition."""
+    r = t.row(sweep, x, "scene", metric="covered_radius")
+    p = camera_preset(camera)
+    return (
+        f"With the {camera} camera ({fmt_quantity(p.hfov_deg, 'deg')} horizontal field of view) "
+        f"the {what} reach {fmt_number(r['median'])} of the way from the principal point to the "
+        "farthest image corner in the median trial (covered radius; 1 = a corner)."
+    )
+
+
+def _has_coverage(t: Table, sweep: str, x: float) -> bool:
+    try:
+        t.row(sweep, x, "scene", metric="covered_radius")
+    except KeyError:
+        return False
+    return True
+
+
 def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
     """Eye-in-hand: nominal errors, printed vs corrected, psi = 0 (with the psi map), noise."""
     t, head, psi_map = inp.table, inp.section["headline"], inp.tables.get("psi_map")
@@ -157,6 +182,9 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         f"nominal condition, {_ratio(t.rmse(sw, x, 'paper', 'corrected_psi0'), c)} the "
         "corrected error."
     )
+    camera = str(inp.section.get("camera", "kuka_hand"))
+    if _has_coverage(t, sw, x):
+        out.append(coverage_sentence(t, sw, x, camera, "seam pixels"))
     if t.has("lens_distance_mm"):
         sweep = "lens_distance_mm"
         xs = t.xs(sweep)
@@ -218,43 +246,85 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
     if psi_map is not None and len(psi_map):
         out += _psi_map_findings(psi_map)
     if t.has("sigma_px") and 0.0 in t.xs("sigma_px"):
-        exact = max(
-            t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
+        c0, o0 = t.rmse("sigma_px", 0.0, "paper", "corrected"), t.rmse("sigma_px", 0.0, "opencv")
+        lens = bool(np.any(camera_preset(camera).dist_array)) and (
+            inp.section["nominal"].get("dist_scale", 1.0) != 0.0
+            or inp.section["nominal"].get("k1") not in (None, 0.0)
         )
-        if exact < EXACT_MM:
+        if max(c0, o0) < EXACT_MM:
             out.append(
                 f"Without noise the corrected back-projection and the OpenCV route are exact "
-                f"(largest RMS error {fmt_quantity(exact, 'mm')}, below "
+                f"(largest RMS error {fmt_quantity(max(c0, o0), 'mm')}, below "
                 f"{fmt_quantity(EXACT_MM, 'mm')}), so every error above comes from the "
                 "perturbation swept."
             )
+        elif o0 < EXACT_MM and lens:
+            out.append(
+                f"Without noise the OpenCV route, which undistorts, is exact "
+                f"({fmt_quantity(o0, 'mm')}); the corrected back-projection is not: "
+                f"{fmt_quantity(c0, 'mm')}, all of it the {camera} lens's distortion, which the "
+                "paper's formulas leave in the pixels."
+            )
         else:
             out.append(
-                f"Without noise the corrected back-projection or the OpenCV route still has an "
-                f"RMS error of {fmt_quantity(exact, 'mm')} (not exact: above "
-                f"{fmt_quantity(EXACT_MM, 'mm')})."
+                f"Without noise the corrected back-projection has an RMS error of "
+                f"{fmt_quantity(c0, 'mm')} and the OpenCV route {fmt_quantity(o0, 'mm')} "
+                f"(exact means below {fmt_quantity(EXACT_MM, 'mm')})."
             )
     for sweep, what in (
         ("known_error_mm", "an error in the known height of"),
         ("joint_sigma_deg", "joint-angle noise of"),
-        ("k1", "unmodelled radial distortion k1 ="),
     ):
         if not t.has(sweep):
             continue
         xs = t.xs(sweep)
         xe = xs[np.argmax(np.abs(xs))]
         ref = xs[np.argmin(np.abs(xs))]
-        size = at(sweep, xe) + (" (sigma)" if sweep != "k1" else "")
+        size = at(sweep, xe) + " (sigma)"
         out.append(
             f"With {what} {size} the corrected back-projection's RMS error is "
             f"{t.ci(sweep, xe, 'paper', 'corrected')}, against "
             f"{t.q(sweep, ref, 'paper', 'corrected')} without it."
         )
-        if sweep == "k1":
-            out.append(
-                f"The OpenCV route, which models the distortion, gives "
-                f"{t.q(sweep, xe, 'opencv')} at the same k1."
-            )
+    out += _distortion_findings(t, camera)
+    return out
+
+
+def _distortion_findings(t: Table, camera: str) -> list[str]:
+    """Unmodelled lens distortion: the dist_scale sweep (real lens vs pinhole) and the k1 sweep."""
+    out = []
+    if t.has("dist_scale") and 0.0 in t.xs("dist_scale"):
+        sweep, xs = "dist_scale", t.xs("dist_scale")
+        real = 1.0 if 1.0 in xs else xs[-1]
+        c0, c1 = (t.rmse(sweep, a, "paper", "corrected") for a in (0.0, real))
+        ratio = c1 / c0 if c0 > 0 else np.inf
+        verdict = (
+            f"the paper's missing lens model matters (above {fmt_ratio(DISTORTION_MATTERS)} the "
+            "pinhole error)"
+            if ratio > DISTORTION_MATTERS
+            else f"unmodelled distortion hardly matters (within {fmt_ratio(DISTORTION_HARDLY)} "
+            "the pinhole error)"
+            if ratio <= DISTORTION_HARDLY
+            else "unmodelled distortion adds a little"
+        )
+        out.append(
+            f"Through the {camera} camera's real lens the corrected back-projection's RMS error is "
+            f"{t.ci(sweep, real, 'paper', 'corrected')}, {_ratio(c1, c0)} its error through a "
+            f"pinhole lens: {verdict}."
+        )
+        out.append(
+            f"The OpenCV route, which undistorts, gives {t.q(sweep, real, 'opencv')} through the "
+            "same lens."
+        )
+    if t.has("k1"):
+        xs = t.xs("k1")
+        errs = {a: t.rmse("k1", a, "paper", "corrected") for a in xs}
+        worst = max(errs, key=errs.get)
+        out.append(
+            f"Over the k1 range of real lenses the corrected back-projection's RMS error peaks at "
+            f"{t.q('k1', worst, 'paper', 'corrected')} (k1 = {fmt_number(worst)}), where the "
+            f"OpenCV route gives {t.q('k1', worst, 'opencv')}."
+        )
     return out
 
 
@@ -310,6 +380,9 @@ def dlt_findings(inp: FindingsInput) -> list[str]:
         "The normalised DLT, the gold standard and OpenCV calibrateCamera differ from it by at "
         f"most {fmt_percent(dev)} there{note}."
     )
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "heikkila_fixed"))
+        out.append(coverage_sentence(t, sw, x, camera, "calibration and test points"))
     if t.has("n_points"):
         xs = t.xs("n_points")
         lo, hi = xs[0], xs[-1]
@@ -388,6 +461,9 @@ def locate_findings(inp: FindingsInput) -> list[str]:
         f"With a gold-standard P it is {t.ci(sw, x, 'gold')}, with the exact P "
         f"{t.ci(sw, x, 'true')}.",
     ]
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "heikkila_fixed"))
+        out.append(coverage_sentence(t, sw, x, camera, "calibration and test points"))
     if t.has("known_error_mm"):
         xe = t.xs("known_error_mm")[-1]
         out.append(
@@ -413,6 +489,9 @@ def triangulation_findings(inp: FindingsInput) -> list[str]:
         "cv2.triangulatePoints, the midpoint and the optimal method differ from it by at most "
         f"{fmt_percent(dev)} there."
     )
+    if _has_coverage(t, sw, x):
+        camera = str(inp.section.get("camera", "stereo_left"))
+        out.append(coverage_sentence(t, sw, x, camera, "points"))
     if t.has("convergence_deg"):
         sweep = "convergence_deg"
         a = t.xs(sweep)[0]
@@ -876,8 +955,37 @@ def _which_method_lines(nom: pd.DataFrame, s: pd.DataFrame) -> list[str]:
 
 
 def handeye_findings(inp: FindingsInput) -> list[str]:
-    """The handeye study's findings (:func:`handeye_lines`)."""
-    return handeye_lines(inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget"))
+    """The handeye study's findings (:func:`handeye_lines`), after its camera and lens."""
+    out = _handeye_camera_lines(inp)
+    return out + handeye_lines(
+        inp.table.s, inp.section["nominal"], inp.tables.get("handeye_budget")
+    )
+
+
+def _handeye_camera_lines(inp: FindingsInput) -> list[str]:
+    """The hand camera, how far board and seams reach, and the lens's effect on the oracle."""
+    t, head = inp.table, inp.section["headline"]
+    sw, x = head["sweep"], float(head["x"])
+    if not _has_coverage(t, sw, x):
+        return []
+    camera = str(inp.section.get("camera", "kuka_hand"))
+    board = t.row(sw, x, "calibration", metric="covered_radius")
+    out = [
+        coverage_sentence(t, sw, x, camera, "measured seam pixels"),
+        f"The chessboard corners of the calibration views reach {fmt_number(board['median'])} "
+        "of the way to the farthest corner in the median trial.",
+    ]
+    try:
+        c, o = (t.row(sw, x, "oracle", v, metric="seam_mm") for v in ("corrected", "opencv"))
+    except KeyError:
+        return out
+    out.append(
+        f"With the true calibration (oracle) at the nominal condition the paper's corrected "
+        f"formula on the raw, distorted pixels has a median seam error of "
+        f"{fmt_quantity(c['median'], 'mm')}, {_ratio(c['median'], o['median'])} the OpenCV "
+        "route's, which undistorts."
+    )
+    return out
 
 
 def real_eye_in_hand_findings(inp: FindingsInput) -> list[str]:

@@ -3,14 +3,18 @@
 One trial (:func:`run_trial`):
 
 1. The PUMA 560 puts the hand camera (true mount :data:`eyebench.scenes.CAM2FLANGE_DEFAULT`,
-   true intrinsics :data:`eyebench.scenes.HAND_INTRINSICS`, no lens distortion) at
+   true intrinsics and lens distortion of the preset ``camera`` of
+   :mod:`eyebench.scenes.presets`: ``kuka_hand`` by default, the real KUKA camera with its
+   k1 k2 p1 p2 k3; ``legacy_hand`` the first synthetic camera, no distortion) at
    ``n_poses`` poses over a chessboard lying on the table
    (:func:`eyebench.handeye.poses.calibration_poses`: rotations of up to ``rot_spread_deg``
-   about the board centre, IK for the joints). The board corners are imaged with Gaussian
-   noise ``calib_sigma_px``; the robot reports its joints with Gaussian noise
-   ``joint_sigma_deg`` per joint.
+   about the board centre, IK for the joints). The board corners are imaged through the
+   lens distortion with Gaussian noise ``calib_sigma_px``; the robot reports its joints with
+   Gaussian noise ``joint_sigma_deg`` per joint.
 2. Intrinsics from :func:`eyebench.baselines.calibrate_opencv` on those views (model
-   ``distortion``); a calibration whose RMS is far above the injected noise, or whose focal
+   ``distortion``; ``auto``: the full ``k1k2p1p2k3`` for a camera with distortion, ``k1k2``
+   for the distortion-free legacy one); a calibration whose RMS is far above the injected
+   noise, or whose focal
    lengths are more than ``max_f_deviation`` from the datasheet values, is flagged and the
    trial fails for every method.
 3. The mount from each of OpenCV's hand-eye methods (:data:`eyebench.handeye.METHODS`), fed
@@ -23,12 +27,16 @@ One trial (:func:`run_trial`):
    :data:`eyebench.handeye.poses.CONE_AXIS` (180: uniform on the sphere, the other sweeps).
 4. ``n_meas_poses`` measurement poses (:func:`eyebench.handeye.poses.measurement_pose`, the
    camera 350-500 mm above a planar seam of ``n_points`` points, tilted 10-30 degrees, paper
-   angle psi uniform in +-``psi_deg``). The seam pixels carry noise ``meas_sigma_px``, the joints
+   angle psi uniform in +-``psi_deg``; seam size ``seam_size`` times the smaller side of the
+   field of view). The seam pixels are imaged through the lens distortion and carry noise
+   ``meas_sigma_px``, the joints
    ``joint_sigma_deg``, and the known height a per-trial error ``known_error_mm``
    (a systematic error, e.g. a wrong table height). Each method's estimated mount and the
    estimated intrinsics give the seam points by each variant of
    :data:`eyebench.variants.SWEPT` (``printed``, ``corrected``, ``corrected_psi0``,
-   ``opencv``). Method ``oracle`` uses the true intrinsics and mount (measurement errors only).
+   ``opencv``): the paper's formulas take the distorted pixels as they are (they have no lens
+   model), ``opencv`` undistorts them with the estimated distortion. Method ``oracle`` uses the
+   true intrinsics, distortion and mount (measurement errors only).
 
 The section's optional ``methods`` (:data:`METHOD_LABELS`) restricts steps 3-4 to those
 methods; the hand-eye methods draw nothing from the generator, so the others' numbers do not
@@ -38,6 +46,9 @@ Tidy rows (the study contract of :mod:`eyebench.study`), per trial:
 
 - ``calibration//calib_rms_px``: reprojection RMS of the intrinsic calibration, px;
   ``calibration//rot_spread_deg``: RMS rotation between the calibration poses, degrees;
+  ``calibration//covered_radius``: how far the board corners reach in the calibration views
+  (:func:`eyebench.scenes.presets.covered_radius`, 1 = an image corner);
+- ``scene//covered_radius``: the same for the measured seam pixels of the trial;
 - ``<method>//he_rot_deg``, ``he_trans_mm``: error of the estimated mount (rotation angle,
   degrees; translation, mm);
 - ``SHAH|LI|REPROJ(PARK)//board_rot_deg``, ``board_trans_mm``: error of the board pose they
@@ -76,6 +87,8 @@ from eyebench.handeye.calibrate import (
 from eyebench.handeye.chain import estimated_camera, locate_seam_with
 from eyebench.handeye.poses import board_pose, calibration_poses, measurement_pose, rotation_spread
 from eyebench.handeye.refine import refine_hand_eye, refined_label
+from eyebench.scenes.presets import CameraPreset, camera_preset, covered_radius
+from eyebench.scenes.setups import SEAM_SIZE
 from eyebench.study import _common
 from eyebench.study._common import (
     Rows,
@@ -95,25 +108,48 @@ STUDY = "handeye"
 SEAM_VARIANTS = SWEPT
 #: Error budget: source -> what is switched on. ``K``/``X``: estimated intrinsics / mount
 #: (else the truth), ``joints``/``pixels``/``height``: noisy measurement joints / seam pixels
-#: / known height, ``variant``: the formula (see :data:`eyebench.variants.VARIANTS`).
+#: / known height, ``lens``: seam pixels imaged through the lens distortion (else the pinhole
+#: image; the paper's formulas have no lens model), ``variant``: the formula (see
+#: :data:`eyebench.variants.VARIANTS`).
 BUDGET = {
     "calib_px": dict(
-        K=True, X=False, joints=False, pixels=False, height=False, variant="corrected"
+        K=True, X=False, joints=False, pixels=False, height=False, lens=False, variant="corrected"
     ),
-    "handeye": dict(K=False, X=True, joints=False, pixels=False, height=False, variant="corrected"),
-    "joint": dict(K=False, X=False, joints=True, pixels=False, height=False, variant="corrected"),
-    "meas_px": dict(K=False, X=False, joints=False, pixels=True, height=False, variant="corrected"),
+    "handeye": dict(
+        K=False, X=True, joints=False, pixels=False, height=False, lens=False, variant="corrected"
+    ),
+    "joint": dict(
+        K=False, X=False, joints=True, pixels=False, height=False, lens=False, variant="corrected"
+    ),
+    "meas_px": dict(
+        K=False, X=False, joints=False, pixels=True, height=False, lens=False, variant="corrected"
+    ),
     "known_height": dict(
-        K=False, X=False, joints=False, pixels=False, height=True, variant="corrected"
+        K=False, X=False, joints=False, pixels=False, height=True, lens=False, variant="corrected"
     ),
     "psi_zero": dict(
-        K=False, X=False, joints=False, pixels=False, height=False, variant="corrected_psi0"
+        K=False,
+        X=False,
+        joints=False,
+        pixels=False,
+        height=False,
+        lens=False,
+        variant="corrected_psi0",
     ),
-    "printed": dict(K=False, X=False, joints=False, pixels=False, height=False, variant="printed"),
-    "all": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="printed_psi0"),
-    "all_noise": dict(K=True, X=True, joints=True, pixels=True, height=True, variant="corrected"),
+    "lens": dict(
+        K=False, X=False, joints=False, pixels=False, height=False, lens=True, variant="corrected"
+    ),
+    "printed": dict(
+        K=False, X=False, joints=False, pixels=False, height=False, lens=False, variant="printed"
+    ),
+    "all": dict(
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="printed_psi0"
+    ),
+    "all_noise": dict(
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected"
+    ),
     "all_psi0": dict(
-        K=True, X=True, joints=True, pixels=True, height=True, variant="corrected_psi0"
+        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected_psi0"
     ),
 }
 ORACLE = "oracle"
@@ -131,10 +167,29 @@ METRICS = (
     "board_trans_mm",
     "seam_mm",
     "budget_mm",
+    "covered_radius",
 )
 #: Measurement poses drawn before giving up on finding one with a seam fully in view.
 MEASUREMENT_TRIES = 10
 BUDGET_SWEEP = "budget"
+#: Pseudo-method of the rows that describe the scene (``covered_radius`` of the seams).
+SCENE = "scene"
+
+
+def study_camera(section: Mapping) -> CameraPreset:
+    """The hand camera of a section: the preset its ``camera`` names (default ``kuka_hand``)."""
+    return camera_preset(section.get("camera", "kuka_hand"))
+
+
+def distortion_model(section: Mapping, preset: CameraPreset) -> str:
+    """The calibration's distortion model: ``distortion``, with ``auto`` resolved.
+
+    ``auto`` (the default): ``k1k2p1p2k3`` when the camera has lens distortion, else ``k1k2``.
+    """
+    model = str(section.get("distortion", "auto"))
+    if model == "auto":
+        return "k1k2p1p2k3" if np.any(preset.dist_array) else "k1k2"
+    return model
 
 
 @dataclass(frozen=True)
@@ -196,20 +251,32 @@ class Measurement:
     flange2base: np.ndarray  # (P, 4, 4) true
     flange2base_meas: np.ndarray  # (P, 4, 4) from the noisy joints
     points: np.ndarray  # (P, N, 3)
-    uv: np.ndarray  # (P, N, 2) noise-free
-    uv_meas: np.ndarray  # (P, N, 2) noisy
+    uv: np.ndarray  # (P, N, 2) noise-free, through the lens
+    uv_meas: np.ndarray  # (P, N, 2) noisy, through the lens
     height: np.ndarray  # (P,) true
     height_meas: np.ndarray  # (P,) with the known-height error
+    uv_pin: np.ndarray  # (P, N, 2) noise-free pinhole image (uv itself without distortion)
+    uv_pin_meas: np.ndarray  # (P, N, 2) the pinhole image with the same noise
 
 
 def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) -> Measurement:
     robot = scenes.PUMA560
-    out = {k: [] for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")}
+    preset = study_camera(section)
+    dist = preset.dist_array if np.any(preset.dist_array) else None
+    seam_size = tuple(section.get("seam_size", SEAM_SIZE))
+    keys = ("G", "Gm", "X", "uv", "uvm", "h", "hm", "pin", "pinm")
+    out = {k: [] for k in keys}
     for _ in range(int(section["n_meas_poses"])):
         for attempt in range(MEASUREMENT_TRIES):
             q = measurement_pose(rng, rng.uniform(-cond.psi, cond.psi))
             try:
-                scene = scenes.eye_in_hand_scene(rng, n=int(section["n_points"]), q=q)
+                scene = scenes.eye_in_hand_scene(
+                    rng,
+                    n=int(section["n_points"]),
+                    q=q,
+                    intr=preset.intrinsics,
+                    seam_size=seam_size,
+                )
                 break
             except DegenerateGeometryError:
                 # no seam fully in view from this pose: draw another pose
@@ -217,32 +284,39 @@ def _measurement(section: Mapping, cond: Condition, rng: np.random.Generator) ->
                     raise
         out["G"].append(robot.fk(q))
         out["Gm"].append(robot.fk(scenes.joint_noise(q, cond.joint_sigma, rng)))
+        # the seam imaged through the lens (scene.uv is the pinhole image)
+        uv = scene.uv if dist is None else scenes.true_pixels(scene.camera, scene.points, dist)
+        uvm = scenes.add_pixel_noise(uv, cond.meas_sigma_px, rng)
         out["X"].append(np.asarray(scene.points))
-        out["uv"].append(np.asarray(scene.uv))
-        out["uvm"].append(scenes.add_pixel_noise(scene.uv, cond.meas_sigma_px, rng))
+        out["uv"].append(np.asarray(uv))
+        out["uvm"].append(uvm)
+        out["pin"].append(np.asarray(scene.uv))
+        out["pinm"].append(uvm if dist is None else scene.uv + (uvm - uv))
         out["h"].append(scene.height)
         out["hm"].append(scenes.perturb(scene.height, cond.known_error_mm, rng))
-    return Measurement(*(np.array(out[k]) for k in ("G", "Gm", "X", "uv", "uvm", "h", "hm")))
+    return Measurement(*(np.array(out[k]) for k in keys))
 
 
 def _seam_error(
-    K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping, cameras=None
+    K, dist, cam2flange, meas: Measurement, variant: str, noisy: Mapping, f: float, cameras=None
 ) -> np.ndarray:
-    """Per-point 3D error (P * N,), mm, NaN where a point failed.
+    """Per-point 3D error (P * N,), mm, NaN where a point failed (``f``: image distance, mm).
 
     ``cameras`` (a dict kept per trial and method) holds the estimated camera of each
     (intrinsics, mount, joints) choice and pose, shared by the variants that measure with it.
     """
-    intr = scenes.HAND_INTRINSICS
     cameras = {} if cameras is None else cameras
     errs = []
     for p in range(meas.points.shape[0]):
         G = meas.flange2base_meas[p] if noisy["joints"] else meas.flange2base[p]
-        uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
+        if noisy.get("lens", True):
+            uv = meas.uv_meas[p] if noisy["pixels"] else meas.uv[p]
+        else:
+            uv = meas.uv_pin_meas[p] if noisy["pixels"] else meas.uv_pin[p]
         h = meas.height_meas[p] if noisy["height"] else meas.height[p]
         key = (noisy["K"], noisy["X"], noisy["joints"], p)
         if key not in cameras:
-            cameras[key] = estimated_camera(K, cam2flange, G, intr.f)
+            cameras[key] = estimated_camera(K, cam2flange, G, f)
         X, _ = locate_seam_with(cameras[key], K, dist, uv, h, variant)
         errs.append(np.linalg.norm(X - meas.points[p], axis=1))
     return np.concatenate(errs)
@@ -255,6 +329,8 @@ class Trial:
     Attributes
     ----------
     calibration : CameraCalibration or None
+    calib_uv : ndarray, shape (V, M, 2), px
+        The noisy corner pixels the intrinsics were calibrated from.
     calib_failure : str
         "" when the intrinsic calibration succeeded.
     spread : float, rad
@@ -265,6 +341,7 @@ class Trial:
     """
 
     calibration: CameraCalibration | None
+    calib_uv: np.ndarray
     calib_failure: str
     spread: float
     estimates: dict
@@ -302,7 +379,8 @@ def run_trial(
         int(section["board_rows"]), int(section["board_cols"]), float(section["square_mm"])
     )
     board2base = _board2base(section)
-    intr = scenes.HAND_INTRINSICS
+    preset = study_camera(section)
+    intr = preset.intrinsics
     poses = calibration_poses(
         rng,
         cond.n_poses,
@@ -311,6 +389,8 @@ def run_trial(
         corners=corners,
         distance=float(section["view_distance_mm"]),
         jitter=cond.jitter_mm,
+        intr=intr,
+        dist=preset.dist_array if np.any(preset.dist_array) else None,
         axis_cone=cond.axis_cone,
     )
     uv = scenes.add_pixel_noise(poses.uv, cond.calib_sigma_px, rng)
@@ -322,13 +402,13 @@ def run_trial(
             uv,
             (intr.width, intr.height),
             cond.calib_sigma_px,
-            str(section["distortion"]),
+            distortion_model(section, preset),
             float(section["rms_factor"]),
             K_nominal=intr.K,
             max_f_deviation=float(section["max_f_deviation"]),
         )
     except (RuntimeError, DegenerateGeometryError) as exc:
-        return Trial(None, failure_reason(exc), rotation_spread(G), {}, meas)
+        return Trial(None, uv, failure_reason(exc), rotation_spread(G), {}, meas)
     estimates = {}
     starts = {REFINED[m] for m in methods if m in REFINED}
     for method in (m for m in METHODS if m in methods or m in starts):
@@ -350,12 +430,12 @@ def run_trial(
                 calib.dist,
                 start,
                 calib.board2cam_cv,
-                distortion=str(section["distortion"]),
+                distortion=distortion_model(section, preset),
             )
         except (RuntimeError, DegenerateGeometryError) as exc:
             estimates[label] = failure_reason(exc)
     estimates = {m: estimates[m] for m in methods}
-    return Trial(calib, "", rotation_spread(G), estimates, meas)
+    return Trial(calib, uv, "", rotation_spread(G), estimates, meas)
 
 
 def run_rows(
@@ -383,7 +463,9 @@ def run_rows(
     cond = condition(config, sweep, x)
     budget = sweep == BUDGET_SWEEP
     true_X = scenes.CAM2FLANGE_DEFAULT
-    true_K = scenes.HAND_INTRINSICS.K
+    preset = study_camera(config)
+    intr = preset.intrinsics
+    true_K, true_dist = intr.K, preset.dist_array
     board_true = _board2base(config)
     run = selected_methods(config, METHOD_LABELS)
     methods = tuple(m for m in METHOD_LABELS if m in run)
@@ -392,6 +474,7 @@ def run_rows(
     n_seam = int(config["n_meas_poses"]) * int(config["n_points"])
     nan = np.full(n_trials, np.nan)
     calib_rms, spread = nan.copy(), nan.copy()
+    board_reach, seam_reach = nan.copy(), nan.copy()
     he = {(m, k): nan.copy() for m in solvers for k in ("he_rot_deg", "he_trans_mm")}
     board = {
         (m, k): nan.copy()
@@ -406,6 +489,8 @@ def run_rows(
     for t in range(n_trials):
         trial = run_trial(config, cond, rng, solvers)
         spread[t] = np.rad2deg(trial.spread)
+        board_reach[t] = covered_radius(intr, trial.calib_uv)
+        seam_reach[t] = covered_radius(intr, trial.measurement.uv_meas)
         if trial.calibration is None:
             calib_reason[t] = trial.calib_failure
             for m in solvers:
@@ -414,7 +499,7 @@ def run_rows(
             calib_rms[t] = trial.calibration.result.rms
         for m in methods:
             if m == ORACLE:
-                K, dist, X_est = true_K, np.zeros(5), true_X
+                K, dist, X_est = true_K, true_dist, true_X
             elif trial.calibration is None:
                 continue
             else:
@@ -436,21 +521,32 @@ def run_rows(
                 spec = (
                     BUDGET[name]
                     if budget
-                    else dict(K=True, X=True, joints=True, pixels=True, height=True, variant=name)
+                    else dict(
+                        K=True,
+                        X=True,
+                        joints=True,
+                        pixels=True,
+                        height=True,
+                        lens=True,
+                        variant=name,
+                    )
                 )
                 seam[m, name][t] = _seam_error(
                     K if spec["K"] else true_K,
-                    dist if spec["K"] else np.zeros(5),
+                    dist if spec["K"] else true_dist,
                     X_est if spec["X"] else true_X,
                     trial.measurement,
                     spec["variant"],
                     spec,
+                    intr.f,
                     cameras,
                 )
 
     rows = Rows(STUDY, sweep, x, chunk, first_trial(config, chunk))
     rows.add("calibration", "", "calib_rms_px", calib_rms, calib_reason != "", calib_reason)
     rows.add("calibration", "", "rot_spread_deg", spread)
+    rows.add("calibration", "", "covered_radius", board_reach)
+    rows.add(SCENE, "", "covered_radius", seam_reach)
     for (m, metric), value in {**he, **board}.items():
         rows.add(m, "", metric, value, reasons[m] != "", reasons[m])
     metric = "budget_mm" if budget else "seam_mm"

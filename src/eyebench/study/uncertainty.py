@@ -188,6 +188,11 @@ class _Recorder:
         return rows
 
 
+#: The uncertainty study's scenes keep the first synthetic (pinhole, distortion-free) cameras:
+#: every error bar it checks models pixel noise through a pinhole camera, so a lens would only
+#: add a known, unmodelled bias (the eye-in-hand study measures that bias).
+LEGACY_FIXED = scenes.FIXED_INTRINSICS
+
 # ---------------------------------------------------------------------------- targets
 
 
@@ -197,7 +202,7 @@ def _noisy(uv: np.ndarray, sigma: float, T: int, rng: np.random.Generator) -> np
 
 
 def _triangulation(section, cond, T, rng, rec: _Recorder) -> None:
-    cam1, cam2 = setups.converging_rig(cond)
+    cam1, cam2 = setups.converging_rig(cond, LEGACY_FIXED)
     P1, P2 = paper.projection_matrix(cam1), paper.projection_matrix(cam2)
     half = float(cond["extent_mm"]) / 2.0
     X = scene_rng(section, "triangulation").uniform(-half, half, size=(int(section["n_points"]), 3))
@@ -249,7 +254,7 @@ def _stack(items: list, shape: tuple) -> np.ndarray:
 
 
 def _dlt(section, cond, T, rng, rec: _Recorder) -> None:
-    cam = setups.fixed_study_camera()
+    cam = setups.fixed_study_camera(LEGACY_FIXED)
     srng = scene_rng(section, "dlt")
     n_cal, n_test = int(round(cond["n_points"])), int(section["n_points"])
     half = setups.CUBE_SIDE / 2.0
@@ -356,7 +361,7 @@ LABELS_DLT = {"paper": ("propagated", "sigma_hat", "crlb"), "gold": ("propagated
 
 
 def _locate(section, cond, T, rng, rec: _Recorder) -> None:
-    cam = setups.fixed_study_camera()
+    cam = setups.fixed_study_camera(LEGACY_FIXED)
     P_true = paper.projection_matrix(cam)
     srng = scene_rng(section, "locate")
     half = setups.CUBE_SIDE / 2.0
@@ -525,7 +530,7 @@ def _handeye(section, cond, T, rng, rec: _Recorder) -> None:
 
     he = _handeye_module()
     refined = refined_label(HANDEYE_METHOD)
-    he_section = {**section["handeye_setup"], "nominal": {}}
+    he_section = {"camera": "legacy_hand", **section["handeye_setup"], "nominal": {}}
     he_cond = he.Condition(
         calib_sigma_px=float(cond["calib_sigma_px"]),
         meas_sigma_px=float(cond["meas_sigma_px"]),
