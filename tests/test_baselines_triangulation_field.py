@@ -13,17 +13,19 @@ import eyebench
 import eyebench.baselines as bl
 from eyebench import paper, scenes
 from eyebench.baselines import mrcal_triangulation as mt
+from eyebench.scenes.presets import camera_preset
 from eyebench.scenes.setups import converging_rig as rig
 
 OURS = [bl.triangulate_mid2, bl.triangulate_wmid2, bl.triangulate_lindstrom]
 MRCAL = [mt.triangulate_mrcal_mid2, mt.triangulate_mrcal_wmid2, mt.triangulate_mrcal_lindstrom]
-# the sweeps of configs/default.yaml (triangulation)
+# the triangulation study's camera and the sweeps of configs/default.yaml
+INTR = camera_preset("stereo_left").intrinsics
 CONVERGENCES = [2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 90.0, 120.0]
 DISTANCES = [750.0, 1000.0, 1500.0, 2000.0, 3000.0, 4000.0]
 
 
-def scene(convergence, distance, sigma, n, rng):
-    cam1, cam2 = rig({"convergence_deg": convergence, "distance_mm": distance})
+def scene(convergence, distance, sigma, n, rng, intr=INTR):
+    cam1, cam2 = rig({"convergence_deg": convergence, "distance_mm": distance}, intr)
     X = rng.uniform(-100.0, 100.0, (n, 3))
     uv1 = scenes.add_pixel_noise(scenes.true_pixels(cam1, X), sigma, rng)
     uv2 = scenes.add_pixel_noise(scenes.true_pixels(cam2, X), sigma, rng)
@@ -109,8 +111,14 @@ def test_lee_civera_cheirality_refusals_agree_with_mrcal():
 def test_lindstrom_agrees_with_mrcal(convergence):
     # mrcal works in normalised coordinates; the study's cameras have square pixels and equal
     # intrinsics, where that is the same problem. mrcal's second niter2 step rescales lam by
-    # (n.n + n'.n') / (2 d), ours by 2 d / (n.n + n'.n'); both leave an error of second order.
-    P1, P2, uv1, uv2, _ = scene(convergence, 1000.0, 2.0, 400, np.random.default_rng(11))
+    # (n.n + n'.n') / (2 d), ours by 2 d / (n.n + n'.n'); both leave an error of second order
+    # in the normalised noise. The 1 um bound holds for the narrow legacy camera (fx 2308 px,
+    # 1.2e-4 mm measured); the study's stereo_left camera (fx 536 px) has 4.3 times the
+    # normalised noise and the two variants part by 6.8e-3 mm at 120 deg, 2 px: the second
+    # assertion below (ours is the closer to the optimal method) is what holds on both.
+    P1, P2, uv1, uv2, _ = scene(
+        convergence, 1000.0, 2.0, 400, np.random.default_rng(11), scenes.FIXED_INTRINSICS
+    )
     ours = bl.triangulate_lindstrom(P1, P2, uv1, uv2)
     theirs = mt.triangulate_mrcal_lindstrom(P1, P2, uv1, uv2)
     opt = bl.triangulate_optimal(P1, P2, uv1, uv2)

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from eyebench import paper
+from eyebench import paper, scenes
 from eyebench.study.eye_in_hand import free_camera
 from eyebench.study.zero_cases import LENS_DISTANCE, zero_case_map, zero_case_summary
 
 
 def test_each_pixel_error_is_the_image_point_against_the_ray_cut_computed_by_hand():
     m = zero_case_map(4, 3)
-    cam = free_camera(LENS_DISTANCE, 0.0)
+    cam = free_camera(LENS_DISTANCE, 0.0, scenes.HAND_INTRINSICS)
     uv = m[["u", "v"]].to_numpy()
     p0 = paper.image_point_in_base(cam, uv, False)  # (u, f, v) in base
     lens = cam.lens_array

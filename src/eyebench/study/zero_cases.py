@@ -45,7 +45,7 @@ def zero_case_map(grid_u: int = GRID[0], grid_v: int = GRID[1]) -> pd.DataFrame:
     if int(grid_u) < 2 or int(grid_v) < 2:
         raise ValueError(f"grid: expected at least 2 x 2 pixels, got {grid_u} x {grid_v}")
     intr = scenes.HAND_INTRINSICS
-    cam = free_camera(LENS_DISTANCE, 0.0)
+    cam = free_camera(LENS_DISTANCE, 0.0, intr)
     u = np.linspace(0.0, intr.width - 1.0, int(grid_u))
     v = np.linspace(0.0, intr.height - 1.0, int(grid_v))
     uu, vv = np.meshgrid(u, v)
