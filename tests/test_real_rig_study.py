@@ -13,6 +13,7 @@ from test_real_rig import DIST, synthetic
 
 from eyebench.real.rig import RIG_METHODS, RIG_METRICS
 from eyebench.study import registry
+from eyebench.study.numbers import MAX_NUMBERS, count_numbers, fmt_quantity
 from eyebench.study.real_fixed import data_dirs, real_rig_findings, run_rig_table
 from eyebench.study.tidy import read_provenance, verify_checksum
 
@@ -67,13 +68,27 @@ def test_job_writes_every_output_with_checksums_and_provenance(written):
 def test_findings_say_what_the_lens_model_adds(written):
     table = pd.read_csv(written["csv"])
     text = real_rig_findings(SimpleNamespace(tables={"real_rig": table}))
-    assert len(text) == 2 and "synthetic_rig" in text[0]
+    assert len(text) == 3 and "synthetic_rig" in text[0]
     # the synthetic lens is exactly OpenCV's k1 k2: undistorted, the paper's DLT is exact, so
     # the lens model is all of its error and the findings say so
     assert "the missing lens model is most of the paper's real error" in text[1]
-    assert "as accurate as OpenCV's" in text[1]
+    assert "as accurate as OpenCV's" in text[2]
     raw = table.query("method == 'paper_dlt' and variant == 'raw' and metric == 'loc_err_mm'")
-    assert f"{raw['rmse'].iloc[0]:.3g} mm" in text[1]
+    r = raw.iloc[0]
+    assert fmt_quantity(r["rmse"], "mm", r["rmse_lo"], r["rmse_hi"]) in text[1]
+
+
+def test_rig_findings_carry_at_most_three_numbers_in_the_one_format(written):
+    """Issue 15: one claim, at most three numbers, each by numbers.py's rule with its unit."""
+    table = pd.read_csv(written["csv"])
+    text = real_rig_findings(SimpleNamespace(tables={"real_rig": table}))
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in text), text
+    stated = "method == 'paper_dlt' and variant == 'raw' and metric in ('reproj_px', 'loc_err_mm')"
+    for row in table.query(stated).itertuples():
+        unit = "squares" if row.unit == "square" else row.unit
+        q = fmt_quantity(row.rmse, unit, row.rmse_lo, row.rmse_hi)
+        assert q in "".join(text), (row.metric, q)
+    assert not any("e+" in f or "e-0" in f for f in text)  # no other number format
 
 
 def test_bad_data_stops_the_job_before_anything_is_written(tmp_path):

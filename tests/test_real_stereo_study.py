@@ -10,6 +10,7 @@ import pytest
 from test_real_stereo import DIST, synthetic_pairs, write_corners
 
 from eyebench.real.stereo import STEREO_CAMERAS, STEREO_METRICS, STEREO_TRIANGULATORS
+from eyebench.study.numbers import MAX_NUMBERS, count_numbers, fmt_quantity, fmt_ratio
 from eyebench.study.real_fixed import real_stereo_findings, run_stereo_table
 from eyebench.study.tidy import verify_checksum
 
@@ -56,13 +57,26 @@ def test_job_writes_every_output_with_checksums(written):
 def test_findings_compare_the_paper_pipeline_with_opencv(written):
     table = pd.read_csv(written["csv"])
     text = real_stereo_findings(SimpleNamespace(tables={"real_stereo": table}))
-    assert len(text) == 2 and "synthetic_stereo" in text[0]
+    assert len(text) == 3 and "synthetic_stereo" in text[0]
     # distorted exact corners: OpenCV's pipeline and the paper's on undistorted pixels are
     # exact (rounding), the paper's on raw pixels is not
     assert "the paper's triangulation is as accurate as the optimal one" in text[0]
-    assert "as accurate as OpenCV's pipeline" in text[1]
+    assert "as accurate as OpenCV's pipeline" in text[2]
     paper = table.query("method == 'paper_3_2' and variant == 'paper_dlt' and metric == 'grid_fit'")
-    assert f"{paper['rmse'].iloc[0]:.3g} mm" in text[1]
+    r = paper.iloc[0]
+    unit = "squares" if r["unit"] == "square" else r["unit"]
+    assert fmt_quantity(r["rmse"], unit, r["rmse_lo"], r["rmse_hi"]) in text[1]
+
+
+def test_stereo_findings_carry_at_most_three_numbers_in_the_one_format(written):
+    """Issue 15: one claim, at most three numbers, each by numbers.py's rule with its unit."""
+    table = pd.read_csv(written["csv"])
+    text = real_stereo_findings(SimpleNamespace(tables={"real_stereo": table}))
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in text), text
+    cv = table.query("method == 'optimal' and variant == 'stereo_calibrate' and metric == 'grid_fit'")
+    paper = table.query("method == 'paper_3_2' and variant == 'paper_dlt' and metric == 'grid_fit'")
+    assert fmt_ratio(paper["rmse"].iloc[0] / cv["rmse"].iloc[0]) in text[1]
+    assert not any("e+" in f or "e-0" in f for f in text)  # no other number format
 
 
 def test_bad_data_stops_the_job_before_anything_is_written(tmp_path):

@@ -37,6 +37,7 @@ from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from eyebench.real import rig, stereo  # noqa: E402
 from eyebench.study.aggregate import fmt, to_html  # noqa: E402
+from eyebench.study.numbers import fmt_percent, fmt_quantity, fmt_ratio  # noqa: E402
 from eyebench.study.real_fixed_inputs import (  # noqa: E402
     data_dirs,
     input_files,
@@ -359,9 +360,10 @@ def _row(t: pd.DataFrame, dataset, method, variant, metric) -> pd.Series:
 
 
 def _ci(r: pd.Series, unit: str | None = None) -> str:
+    """An RMS with its bootstrap interval and unit, by the one number format (numbers.py)."""
     unit = r["unit"] if unit is None else unit
     unit = "squares" if unit == "square" else unit
-    return f"{fmt(r['rmse'])} {unit} [{fmt(r['rmse_lo'])}, {fmt(r['rmse_hi'])}]"
+    return fmt_quantity(r["rmse"], unit, r["rmse_lo"], r["rmse_hi"])
 
 
 def _same(a: pd.Series, b: pd.Series) -> bool:
@@ -373,7 +375,12 @@ def _same(a: pd.Series, b: pd.Series) -> bool:
 
 def real_rig_findings(inp) -> list[str]:
     """Findings of ``real_rig`` (the table ``inp.tables["real_rig"]``): the paper's DLT against
-    the baselines on held-out points, and the share of its error that a lens model removes."""
+    the baselines on held-out points, and the share of its error that a lens model removes.
+
+    Each sentence is one claim with at most three numbers (:mod:`eyebench.study.numbers`); the
+    other methods' numbers are in the table. "As accurate as" is :func:`_same` (overlapping
+    intervals or within :data:`SAME_TOL`); "most of" is a share above :data:`LENS_MOST`.
+    """
     t = inp.tables["real_rig"]
     out = []
     for name in dict.fromkeys(t["dataset"]):
@@ -383,24 +390,19 @@ def real_rig_findings(inp) -> list[str]:
         }
         loc_raw = _row(t, name, "paper_dlt", "raw", "loc_err_mm")
         loc_und = _row(t, name, "paper_dlt", "undistorted", "loc_err_mm")
-        rep_und = _row(t, name, "paper_dlt", "undistorted", "reproj_px")
         cv_none = _row(t, name, "opencv", "none", "reproj_px")
-        cv_lens = _row(t, name, "opencv", "k1k2", "reproj_px")
         cv_loc = _row(t, name, "opencv", "k1k2", "loc_err_mm")
-        n_folds = int(loc_raw["n_folds"])
         linear_same = all(_same(raw["paper_dlt"], r) for r in raw.values()) and _same(
             raw["paper_dlt"], cv_none
         )
         out.append(
-            f"On the real rig {name} ({n_folds}-fold cross-validation over "
-            f"{int(loc_raw['n'])} points, RMS [bootstrap interval over folds]) the paper's DLT "
-            f"(a34 = 1) reprojects held-out points to {_ci(raw['paper_dlt'])}, the normalised "
-            f"DLT to {_ci(raw['dlt_normalized'])}, the gold standard to "
-            f"{_ci(raw['dlt_gold_standard'])} and OpenCV without distortion to {_ci(cv_none)}: "
+            f"On the real rig {name} (held-out points, cross-validation), the paper's DLT "
+            f"(a34 = 1) reprojects to an RMS of {_ci(raw['paper_dlt'])} against "
+            f"{_ci(raw['dlt_gold_standard'])} for the gold standard: "
             + (
-                "the paper's DLT is as accurate as the textbook linear and non-linear methods."
+                "it is as accurate as the textbook linear and non-linear methods."
                 if linear_same
-                else "the paper's DLT is not as accurate as the baselines."
+                else "it is not as accurate as the baselines."
             )
         )
         share = 1.0 - loc_und["rmse"] / loc_raw["rmse"]
@@ -410,16 +412,17 @@ def real_rig_findings(inp) -> list[str]:
             else "the missing lens model is not the larger part of the paper's real error"
         )
         out.append(
-            f"With a lens model (OpenCV k1 k2) the held-out reprojection falls to {_ci(cv_lens)}; "
-            f"the paper's DLT on pixels undistorted by the training fold's calibration gives "
-            f"{_ci(rep_und)}. Locating the held-out points from the one image with their known "
-            f"coordinate, the paper's DLT errs by {_ci(loc_raw)} on raw pixels and {_ci(loc_und)} "
-            f"on undistorted ones ({100 * share:.0f} % less; OpenCV k1 k2: {_ci(cv_loc)}): "
-            f"{verdict}"
+            f"Locating {name}'s held-out points from one image, the paper's DLT errs by "
+            f"{_ci(loc_raw)} on raw pixels and {_ci(loc_und)} on undistorted ones "
+            f"({fmt_percent(share)} less): {verdict}."
+        )
+        out.append(
+            f"Once the lens model is removed on {name}, the paper's DLT locates to {_ci(loc_und)} "
+            f"against OpenCV k1 k2's {_ci(cv_loc)}: "
             + (
-                ", and once it is removed the paper's method is as accurate as OpenCV's."
+                "the paper's method is as accurate as OpenCV's."
                 if _same(loc_und, cv_loc)
-                else "."
+                else "the paper's method is not as accurate as OpenCV's."
             )
         )
     return out
@@ -427,27 +430,23 @@ def real_rig_findings(inp) -> list[str]:
 
 def real_stereo_findings(inp) -> list[str]:
     """Findings of ``real_stereo`` (``inp.tables["real_stereo"]``): the paper's whole section
-    3 (its DLT, then eq. 3-2) against OpenCV's stereo pipeline on held-out pairs."""
+    3 (its DLT, then eq. 3-2) against OpenCV's stereo pipeline on held-out pairs.
+
+    Each sentence is one claim with at most three numbers (:mod:`eyebench.study.numbers`);
+    spacing, planarity and training residuals are in the table. "As accurate as" is
+    :func:`_same`.
+    """
     t = inp.tables["real_stereo"]
     out = []
     for name in dict.fromkeys(t["dataset"]):
         cv = _row(t, name, "optimal", "stereo_calibrate", "grid_fit")
-        lin = _row(t, name, "opencv", "stereo_calibrate", "grid_fit")
         eq = _row(t, name, "paper_3_2", "stereo_calibrate", "grid_fit")
         paper = _row(t, name, "paper_3_2", "paper_dlt", "grid_fit")
         und = _row(t, name, "paper_3_2", "paper_dlt_undistorted", "grid_fit")
-        sp_cv = _row(t, name, "optimal", "stereo_calibrate", "spacing_err")
-        sp_p = _row(t, name, "paper_3_2", "paper_dlt", "spacing_err")
-        fl_cv = _row(t, name, "optimal", "stereo_calibrate", "planarity")
-        fl_p = _row(t, name, "paper_3_2", "paper_dlt", "planarity")
-        tr_cv = _row(t, name, "optimal", "stereo_calibrate", "train_rms_px")
-        tr_p = _row(t, name, "paper_3_2", "paper_dlt", "train_rms_px")
         out.append(
-            f"On the real stereo pairs {name} (leave one of {int(cv['n_pairs'])} pairs out; "
-            "RMS over the held-out corners [bootstrap interval over pairs]) OpenCV's pipeline "
-            "(calibrateCamera, stereoCalibrate, undistorted corners) triangulates the board to "
-            f"a rigid-fit RMS of {_ci(cv)} with the optimal method, {_ci(lin)} with "
-            f"cv2.triangulatePoints and {_ci(eq)} with the paper's eq. (3-2): "
+            f"On the real stereo pairs {name} (held-out pairs, OpenCV's stereo calibration), the "
+            f"paper's eq. (3-2) triangulates the board to a rigid-fit RMS of {_ci(eq)} against "
+            f"{_ci(cv)} for the optimal method: "
             + (
                 "with good cameras the paper's triangulation is as accurate as the optimal one."
                 if _same(eq, cv)
@@ -456,12 +455,12 @@ def real_stereo_findings(inp) -> list[str]:
         )
         ratio = paper["rmse"] / cv["rmse"]
         out.append(
-            "The paper's section 3 as written (each camera's P by its DLT from the other pairs' "
-            f"corners, then eq. 3-2, on raw pixels) gives {_ci(paper)}, {ratio:.1f} times "
-            f"OpenCV's; spacing error {_ci(sp_p)} against {_ci(sp_cv)}, planarity {_ci(fl_p)} "
-            f"against {_ci(fl_cv)}; its DLTs leave {fmt(tr_p['rmse'])} px on the training "
-            f"corners against {fmt(tr_cv['rmse'])} px. On pixels undistorted by the training "
-            f"calibrations the same method gives {_ci(und)}"
+            f"The paper's section 3 as written on {name} (its DLT per camera, then eq. 3-2, raw "
+            f"pixels) gives {_ci(paper)}, {fmt_ratio(ratio)} OpenCV's pipeline."
+        )
+        out.append(
+            f"On pixels undistorted by the training calibrations, the same method on {name} "
+            f"gives {_ci(und)}"
             + (
                 ", as accurate as OpenCV's pipeline: what the paper's method lacks on real "
                 "images is a lens model, not a better DLT or triangulation."
