@@ -37,6 +37,13 @@ from eyebench.real.eye_in_hand import (
 )
 from eyebench.real.eye_in_hand import HANDEYE_LABELS as METHODS
 from eyebench.real.eye_in_hand_data import load_eye_in_hand, write_eye_in_hand
+from eyebench.study.numbers import (
+    MAX_NUMBERS,
+    count_numbers,
+    fmt_number,
+    fmt_quantity,
+    fmt_ratio,
+)
 from eyebench.study.real_eye_in_hand import (
     SUMMARY_COLUMNS,
     findings_lines,
@@ -300,9 +307,14 @@ def test_summary_table_findings_and_figure(tmp_path, kuka):
     # same seed, same intervals
     pd.testing.assert_frame_equal(s, summary_table(df, n_boot=200, base_seed=3))
     lines = findings_lines(s)
-    assert len(lines) == 3
+    failed = loo[(loo["variant"] == "opencv") & (loo["n_failed"] > 0)]
+    assert len(lines) == 6 + (not failed.empty)  # a sentence naming the failing methods
     best = loo[loo["variant"] == "opencv"].sort_values("median").iloc[0]
-    assert f"{best['median']:.2f} mm by the OpenCV route with {best['handeye']}" in lines[0]
+    ci = fmt_quantity(best["median"], "mm", best["median_lo"], best["median_hi"])
+    assert f"route with {best['handeye']}" in lines[0] and f"error of {ci}" in lines[0]
+    # issue 15: one claim, at most three numbers, each by numbers.py's rule with its unit
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in lines), lines
+    assert not any("n/a" in f or "e+" in f for f in lines)
     png = tmp_path / "views.png"
     per_view_figure(df, png)
     assert png.stat().st_size > 10_000
@@ -425,16 +437,17 @@ def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):
          "handeye_summary": read_table(tmp_path / "handeye.csv")},
     )  # fmt: skip
     lines = real_eye_in_hand_findings(inp)
-    assert len(lines) == 4
+    alone = real_eye_in_hand_findings(FindingsInput(None, {}, {
+        "real_eye_in_hand": read_table(tmp_path / "real.csv")}))  # fmt: skip
+    # without the hand-eye summary, no comparison: two sentences fewer
+    assert len(lines) == len(alone) + 2
     cv = summary[(summary["variant"] == "opencv") & (summary["metric"] == MAIN_METRIC)]
     lo, hi = cv["median"].min(), cv["median"].max()
     # calibration RMS 0.117 px is 0.083 px per coordinate: the nearest sweep point is 0.1 px
-    assert "calib_sigma_px = 0.1 px" in lines[3]
-    assert "predicts a median OpenCV seam error of 0.50-0.50 mm" in lines[3]
-    assert f"{lo / 0.5:.1f}-{hi / 0.5:.1f} times as much" in lines[3]
-    # without the hand-eye summary, no comparison
-    assert len(real_eye_in_hand_findings(FindingsInput(None, {}, {
-        "real_eye_in_hand": read_table(tmp_path / "real.csv")}))) == 3  # fmt: skip
+    assert "calib_sigma_px = 0.1 px" in lines[-2]
+    assert "predicts a median OpenCV seam error of at most 0.5 mm" in lines[-1]
+    assert f"{fmt_number(lo / 0.5)} to {fmt_ratio(hi / 0.5)} as much" in lines[-1]
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in lines), lines
 
 
 # ---------------------------------------------------------------- the workflow

@@ -73,7 +73,8 @@ def test_stereo_findings_carry_at_most_three_numbers_in_the_one_format(written):
     table = pd.read_csv(written["csv"])
     text = real_stereo_findings(SimpleNamespace(tables={"real_stereo": table}))
     assert all(count_numbers(f) <= MAX_NUMBERS for f in text), text
-    cv = table.query("method == 'optimal' and variant == 'stereo_calibrate' and metric == 'grid_fit'")
+    opt = "method == 'optimal' and variant == 'stereo_calibrate' and metric == 'grid_fit'"
+    cv = table.query(opt)
     paper = table.query("method == 'paper_3_2' and variant == 'paper_dlt' and metric == 'grid_fit'")
     assert fmt_ratio(paper["rmse"].iloc[0] / cv["rmse"].iloc[0]) in text[1]
     assert not any("e+" in f or "e-0" in f for f in text)  # no other number format

@@ -38,6 +38,7 @@ from eyebench.real.eye_in_hand import (
 )
 from eyebench.real.eye_in_hand import HANDEYE_LABELS as METHODS
 from eyebench.real.eye_in_hand_data import EyeInHandData, load_eye_in_hand
+from eyebench.study.numbers import fmt_number, fmt_quantity, fmt_ratio
 from eyebench.study.seeds import group_seed
 from eyebench.study.stats import STATISTICS, summarize
 
@@ -340,19 +341,13 @@ def _get(s: pd.DataFrame, dataset: str, handeye: str, variant: str, metric: str,
     return float(row[stat].iloc[0])
 
 
-def _f(x: float, digits: int = 2) -> str:
-    if not np.isfinite(x):
-        return "n/a"
-    return f"{x:.{digits}f}" if abs(x) < 100 else f"{x:.0f}"
-
-
 def _synthetic_line(
     s_real: pd.DataFrame,
     dataset: str,
     methods: Sequence[str],
     handeye_summary: pd.DataFrame,
     sigma: float,
-) -> str | None:
+) -> list[str] | None:
     h = handeye_summary
     h = h[
         (h["sweep"] == "calib_sigma_px")
@@ -371,16 +366,15 @@ def _synthetic_line(
     ratio = (real / pred).replace([np.inf, -np.inf], np.nan).dropna()
     if ratio.empty:
         return None
-    return (
-        f"Against the synthetic hand-eye study at the nearest matched corner noise "
-        f"(calib_sigma_px = {x:g} px against {sigma:.3f} px per coordinate here; its other "
-        f"conditions at their nominal values, its own camera, board and PUMA 560 poses): it "
-        f"predicts a median OpenCV seam error of {_f(pred.min())}-{_f(pred.max())} mm over "
-        f"the methods, the real robot gives {_f(real.min())}-{_f(real.max())} mm, "
-        f"{_f(ratio.min(), 1)}-{_f(ratio.max(), 1)} times as much. The synthetic robot's "
-        f"only pose error is its joint-angle noise; the real one's is measured by the chain's "
-        f"reprojection error above."
-    )
+    return [
+        f"The synthetic hand-eye study's nearest matched corner noise is calib_sigma_px = "
+        f"{fmt_quantity(x, 'px')} against {fmt_quantity(sigma, 'px')} per coordinate here (its "
+        f"other conditions nominal; its own camera, board and robot poses).",
+        f"There it predicts a median OpenCV seam error of at most "
+        f"{fmt_quantity(pred.max(), 'mm')} over the methods; the real robot's is "
+        f"{fmt_number(ratio.min())} to {fmt_ratio(ratio.max())} as much: the synthetic robot's "
+        f"only pose error is its joint-angle noise.",
+    ]
 
 
 def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None = None) -> list[str]:
@@ -419,57 +413,57 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
         lo, hi = (
             _get(sd, dataset, best, "opencv", MAIN_METRIC, st) for st in ("median_lo", "median_hi")
         )
-        failed = {m: int(_get(sd, dataset, m, "opencv", MAIN_METRIC, "n_failed")) for m in methods}
-        fail_txt = (
-            "; failed folds: " + ", ".join(f"{m} {k}" for m, k in failed.items() if k)
-            if any(failed.values())
-            else ""
-        )
+        failed = [
+            m for m in methods if _get(sd, dataset, m, "opencv", MAIN_METRIC, "n_failed") > 0
+        ]
         lines.append(
-            f"{dataset}: leaving each of the {n} views out in turn, the intrinsics (RMS "
-            f"{_f(rms, 3)} px, median over folds), the mount and the board's pose in base from "
-            f"the others locate the held-out view's corners on the board plane with a median "
-            f"RMS error of {_f(cv[best])} mm by the OpenCV route with {best}, "
-            f"{_f(cv.min())}-{_f(cv.max())} mm over the {len(methods)} hand-eye methods "
-            f"(95 % interval of the best: {_f(lo)}-{_f(hi)} mm){fail_txt}."
+            f"{dataset}: leaving each of the {fmt_quantity(n, 'views')} out in turn, the OpenCV "
+            f"route with {best}, the best hand-eye method, locates the held-out view's corners "
+            f"on the board plane with a median RMS error of {fmt_quantity(cv[best], 'mm', lo, hi)}."
         )
+        if failed:
+            lines.append(
+                f"On {dataset}, {', '.join(failed)} fail on some folds (column n_failed)."
+            )
         corr, und = med("paper/corrected"), med("paper/corrected_undistorted")
         psi0u = med("paper/corrected_psi0_undistorted")
-        psi_med, psi_max = med("", "abs_psi_deg"), med("", "abs_psi_deg", "max")
-        psi0_max = med("paper/corrected_psi0_undistorted", stat="max")
+        psi_med = med("", "abs_psi_deg")
         printed = med("paper/printed")
         printed_base = med("paper/printed_robot_base")
         lines.append(
-            f"What the paper's simplifications cost on real data ({best}, medians over the "
-            f"held-out views): without a lens model (the corrected formula on raw pixels) "
-            f"{_f(corr[best])} mm against {_f(und[best])} mm on undistorted pixels "
-            f"(+{_f(corr[best] - und[best])} mm; OpenCV's route gives {_f(cv[best])} mm); "
-            f"psi = 0 (eq. 2-1) {_f(psi0u[best])} mm on undistorted pixels "
-            f"(+{_f(psi0u[best] - und[best])} mm), the camera being rolled by a median "
-            f"{_f(psi_med[best])} degrees against the board's rows (up to "
-            f"{_f(psi_max[best], 1)} degrees; the largest error is {_f(psi0_max[best])} mm); "
-            f"the printed formula (erratum E8) {_f(printed[best])} mm with the board frame as "
-            f"the paper's base and {_f(printed_base[best])} mm with the robot's base: its line "
-            f"passes through the chosen frame's origin, so its error depends on that choice."
+            f"Without a lens model, the paper's corrected formula on {dataset}'s raw pixels errs "
+            f"by a median {fmt_quantity(corr[best], 'mm')} ({best}) against "
+            f"{fmt_quantity(und[best], 'mm')} on undistorted pixels."
+        )
+        lines.append(
+            f"psi = 0 (eq. 2-1) costs {fmt_quantity(psi0u[best] - und[best], 'mm')} on "
+            f"{dataset}'s undistorted pixels ({best}), the camera being rolled by a median "
+            f"{fmt_quantity(psi_med[best], 'deg')} against the board's rows."
+        )
+        lines.append(
+            f"The printed formula (erratum E8) errs on {dataset} by "
+            f"{fmt_quantity(printed[best], 'mm')} with the board frame as the paper's base and "
+            f"{fmt_quantity(printed_base[best], 'mm')} with the robot's base: its line passes "
+            f"through the chosen frame's origin, so its error depends on that choice."
         )
         chain = med("", "chain_reproj_px")
         scatter_mm = med("", "board_scatter_mm")
         scatter_deg = med("", "board_scatter_deg")
         lines.append(
-            f"The robot's own pose error: through the chain (robot pose, mount, board pose in "
-            f"base) the held-out view's corners reproject with a median RMS of "
-            f"{_f(chain.min())}-{_f(chain.max())} px over the methods, "
-            f"{_f(chain.min() / rms, 0)}-{_f(chain.max() / rms, 0)} times the calibration's "
-            f"{_f(rms, 3)} px (which fits each view's board pose to its own pixels); the "
-            f"board's pose in base, one per training view, scatters by "
-            f"{_f(scatter_mm.min())}-{_f(scatter_mm.max())} mm and "
-            f"{_f(scatter_deg.min(), 3)}-{_f(scatter_deg.max(), 3)} degrees (RMS about the "
-            f"mean, median over folds). Synthetic data has neither."
+            f"The robot's own pose error on {dataset}: through the chain (robot pose, mount, "
+            f"board pose in base) the held-out corners reproject with a median RMS of up to "
+            f"{fmt_quantity(chain.max(), 'px')}, {fmt_ratio(chain.max() / rms)} the "
+            f"calibration's {fmt_quantity(rms, 'px')}."
+        )
+        lines.append(
+            f"The board's pose in base, one per training view of {dataset}, scatters by up to "
+            f"{fmt_quantity(scatter_mm.max(), 'mm')} and {fmt_quantity(scatter_deg.max(), 'deg')} "
+            f"(RMS about the mean, median over folds); synthetic data has neither."
         )
         if handeye_summary is not None:
-            line = _synthetic_line(sd, dataset, methods, handeye_summary, rms / np.sqrt(2.0))
-            if line:
-                lines.append(line)
+            more = _synthetic_line(sd, dataset, methods, handeye_summary, rms / np.sqrt(2.0))
+            if more:
+                lines += more
     return lines
 
 
