@@ -12,6 +12,13 @@ from scipy import stats
 
 from eyebench.study import uncertainty as S
 from eyebench.study._common import Rows
+from eyebench.study.numbers import (
+    MAX_NUMBERS,
+    count_numbers,
+    fmt_percent,
+    fmt_quantity,
+    fmt_ratio,
+)
 from eyebench.study.tidy import check_frame
 
 NOMINAL = {
@@ -165,12 +172,31 @@ def test_findings_are_read_from_the_table():
     exact = S.summarize(synthetic_rows(1.0), 200, 0.95, 7)
     text = S.findings_from_summary(exact)
     assert "trusted at every point: paper/propagated (point)" in text[0]
-    assert f"{exact['coverage_95'].iloc[0]:.2f}" in text[0]
+    assert fmt_percent(exact["coverage_95"].iloc[0]) in text[0]
     assert text[-1].startswith("Overall 1 of 1")
     low = S.summarize(synthetic_rows(0.5), 200, 0.95, 7)
     text = S.findings_from_summary(low)
-    assert "Not trusted: paper/propagated (point) overconfident at 0.5" in text[0]
-    assert f"coverage {low['coverage_95'].iloc[0]:.2f}" in text[0]
+    line = next(x for x in text if "Not trusted" in x)
+    assert "Not trusted: paper/propagated (point) overconfident at 0.5" in line
+    assert f"coverage {_coverage(low.iloc[0])}" in line
+
+
+def test_findings_carry_at_most_three_numbers_in_the_one_format():
+    """Issue 15: each finding one claim with at most three numbers, by numbers.py's rule."""
+    s = pd.concat(
+        [
+            S.summarize(synthetic_rows(1.0), 200, 0.95, 7),
+            S.summarize(synthetic_rows(0.5), 200, 0.95, 7).assign(x=2.0),
+            S.summarize(synthetic_rows(0.5, seed=1), 200, 0.95, 7).assign(x=3.0),
+        ],
+        ignore_index=True,
+    )
+    text = S.findings_from_summary(s)
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in text), text
+    # two failing points of one error bar: the count and the worst point, not every point
+    line = next(x for x in text if "Not trusted" in x)
+    assert "at 2 points of the sweep, worst at" in line
+    assert fmt_percent(S.COVERAGE_MIN) in " ".join(text)
 
 
 def test_coverage_figure_is_written(tmp_path):
@@ -258,14 +284,25 @@ def test_real_table_on_the_shipped_rig(tmp_path):
         t["coverage_95"] <= t["coverage_hi"]
     ).all()
     text = S.real_findings(FindingsInput(None, {}, {"uncertainty_real": t}))
+    # issue 15: one claim, at most three numbers, each by numbers.py's rule with its unit
+    assert all(count_numbers(f) <= MAX_NUMBERS for f in text), text
     r = rigs.iloc[0]
-    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
-    assert f"covers {ci}" in text[1]
+    rig_lines = [x for x in text if x.startswith("Real rig ")]
+    assert any(f"covers {_coverage(r)}" in x for x in rig_lines)
     r = pairs.iloc[0]
-    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
-    assert f"holds {ci}" in text[0]
+    assert f"holds {_coverage(r)}" in text[0]
+    assert f"{fmt_ratio(r['excess'])} the predicted size" in text[1]
     r = hands.iloc[1]
-    ci = f"{r['coverage_95']:.2f} [{r['coverage_lo']:.2f}, {r['coverage_hi']:.2f}]"
     line = next(x for x in text if x.startswith("Real eye-in-hand set ali2019_kuka1"))
-    assert f"covers {ci}" in line and "do not hold" in line
-    assert f"{r['excess']:.2f}x its size ({hands.iloc[0]['excess']:.2f}x" in line
+    assert f"covering {_coverage(r)}" in line and "do not hold" in line
+    line = next(x for x in text if x.startswith("On ali2019_kuka1 the errors"))
+    assert f"{fmt_ratio(r['excess'])} that region's size ({fmt_ratio(hands.iloc[0]['excess'])}" in (
+        line
+    )
+
+
+def _coverage(r) -> str:
+    """A coverage row's numbers as the findings write them (percent with interval)."""
+    return fmt_quantity(
+        100.0 * r["coverage_95"], "%", 100.0 * r["coverage_lo"], 100.0 * r["coverage_hi"]
+    )

@@ -64,6 +64,14 @@ from eyebench import DegenerateGeometryError, baselines, bounds, paper, scenes
 from eyebench import uncertainty as unc
 from eyebench.scenes import setups
 from eyebench.study._common import Rows, deg, first_trial, selected_methods
+from eyebench.study.numbers import (
+    SWEEP_UNITS,
+    fmt_number,
+    fmt_percent,
+    fmt_quantity,
+    fmt_ratio,
+    fmt_x,
+)
 
 if TYPE_CHECKING:  # a chunk job does not import pandas (the summary and figures do)
     import pandas as pd
@@ -988,27 +996,26 @@ def figures(summary_csv, sweeps, out_dir) -> None:
 # ------------------------------------------------------------------------------ findings
 
 
-def _f(v: float) -> str:
-    return "-" if not np.isfinite(v) else f"{v:.2f}" if abs(v) < 100 else f"{v:.3g}"
-
-
-def _worst(bad: pd.DataFrame) -> str:
-    """Where an error bar fails: the failing x and its worst case (lowest coverage)."""
-    r = bad.loc[(bad["coverage_95"] - REGION_LEVEL).abs().idxmax()]
-    xs = ", ".join(f"{x:g}" for x in np.sort(bad["x"].unique()))
-    return (
-        f"{'/'.join(sorted(set(bad['verdict'])))} at {xs} (worst at {r['x']:g}: coverage "
-        f"{_f(r['coverage_95'])} [{_f(r['coverage_lo'])}, {_f(r['coverage_hi'])}], spread "
-        f"{_f(r['ratio'])}x the prediction)"
+def _cov(r) -> str:
+    """A coverage (a fraction in the tables) in percent with its interval: ``93 [91, 95] %``."""
+    return fmt_quantity(
+        100.0 * r["coverage_95"], "%", 100.0 * r["coverage_lo"], 100.0 * r["coverage_hi"]
     )
+
+
+def _x(value: float, unit: str) -> str:
+    """A sweep value by the one number format, with its unit where the sweep has one."""
+    return fmt_x(value, unit) if unit in SWEEP_UNITS else fmt_number(value)
 
 
 def findings_from_summary(summary: pd.DataFrame) -> list[str]:
     """Sentences saying which error bars can be trusted and where they fail.
 
     Every number is read from the summary; every judgement is :func:`verdict` against
-    COVERAGE_MIN, COVERAGE_MAX and RATIO_TOL. One sentence per (target, swept parameter), then
-    the overall count.
+    COVERAGE_MIN, COVERAGE_MAX and RATIO_TOL. Each sentence is one claim with at most three
+    numbers (:mod:`eyebench.study.numbers`): one per (target, swept parameter) for the error
+    bars trusted at every point, one per error bar that fails somewhere (its worst point), the
+    thresholds, then the overall count.
     """
     out = []
     s = summary.copy()
@@ -1016,33 +1023,42 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
     for (target, param), g in s.groupby(["target", "parameter"], sort=False):
         name, unit = SWEEP_TITLE.get(param, (param, ""))
         xs = np.sort(g["x"].unique())
+        what = f"{TARGET_TITLE.get(target, target)}, {name}"
+        where = f"{what} from {_x(xs.min(), unit)} to {_x(xs.max(), unit)}"
         trusted, failing = [], []
         for label, h in g.groupby("label", sort=True):
             bad = h[h["verdict"] != "trusted"]
-            if bad.empty:
-                trusted.append(label)
-            else:
-                failing.append(f"{label} {_worst(bad)}")
-        good = g[g["label"].isin(trusted)]
-        span = f"{xs.min():g} to {xs.max():g}" + (f" {unit}" if unit else "")
-        text = f"{TARGET_TITLE.get(target, target)}, {name} {span}: "
+            (failing if len(bad) else trusted).append((label, bad))
         if trusted:
-            text += (
-                f"trusted at every point: {', '.join(trusted)} (coverage of the 95 % region "
-                f"{_f(good['coverage_95'].min())}-{_f(good['coverage_95'].max())})"
+            good = g[g["label"].isin([lab for lab, _ in trusted])]
+            out.append(
+                f"{where}: trusted at every point: {', '.join(lab for lab, _ in trusted)} "
+                f"(lowest coverage of the 95 % region "
+                f"{fmt_percent(good['coverage_95'].min())})."
             )
         else:
-            text += "no error bar is trusted at every point"
-        if failing:
-            text += ". Not trusted: " + "; ".join(failing)
-        out.append(text + ".")
-    n, ok = len(s), int((s["verdict"] == "trusted").sum())
+            out.append(f"{where}: no error bar is trusted at every point.")
+        for label, bad in failing:
+            r = bad.loc[(bad["coverage_95"] - REGION_LEVEL).abs().idxmax()]
+            verdicts = "/".join(sorted(set(bad["verdict"])))
+            at = (
+                f"at {_x(r['x'], unit)}"
+                if len(bad) == 1
+                else f"at {fmt_quantity(len(bad), 'points')} of the sweep, worst at "
+                f"{_x(r['x'], unit)}"
+            )
+            out.append(f"{what}: Not trusted: {label} {verdicts} {at}: coverage {_cov(r)}.")
     out.append(
-        f"Overall {ok} of {n} (error bar, sweep point) pairs are trusted: coverage of the 95 % "
-        f"region within [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}] and the major sqrt-eigenvalue "
-        f"within {RATIO_TOL:.0%} (plus two Monte-Carlo standard errors) of the Monte-Carlo "
-        "spread."
+        f"An error bar is trusted where its 95 % region covers between "
+        f"{fmt_percent(COVERAGE_MIN)} and {fmt_percent(COVERAGE_MAX)} of the trials (COVERAGE_MIN, "
+        f"COVERAGE_MAX) ..."
     )
+    out.append(
+        f"... and its major sqrt-eigenvalue matches the Monte-Carlo spread within "
+        f"{fmt_percent(RATIO_TOL)} (RATIO_TOL) plus two Monte-Carlo standard errors."
+    )
+    n, ok = len(s), int((s["verdict"] == "trusted").sum())
+    out.append(f"Overall {ok} of {n} (error bar, sweep point) pairs are trusted.")
     return out
 
 
@@ -1530,16 +1546,23 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
 
 
 def real_findings(inputs) -> list[str]:
-    """Findings of ``uncertainty_real`` (the table ``inputs.tables["uncertainty_real"]``)."""
+    """Findings of ``uncertainty_real`` (the table ``inputs.tables["uncertainty_real"]``).
+
+    Each sentence is one claim with at most three numbers (:mod:`eyebench.study.numbers`); the
+    corner counts, folds and sigmas are in the table. Verdicts are the table's (against
+    COVERAGE_MIN and COVERAGE_MAX).
+    """
     t = inputs.tables["uncertainty_real"]
     out = []
-    for r in t[t["kind"] == "stereo"].itertuples():
+    for r in t[t["kind"] == "stereo"].to_dict("records"):
         out.append(
-            f"Real stereo pairs {r.dataset}, {int(r.n)} corners of {int(r.folds)} held-out pairs: "
-            f"the optimal triangulation's Gauss-Newton 95 % region (pixel noise only, sigma "
-            f"{_f(r.sigma_hat)} px from the stereo calibration) holds {_f(r.coverage_95)} "
-            f"[{_f(r.coverage_lo)}, {_f(r.coverage_hi)}] of the corners' offsets from the known "
-            f"board ({r.verdict}); they are {_f(r.excess)}x the predicted size, the part the "
+            f"Real stereo pairs {r['dataset']}, held-out pairs: the optimal triangulation's "
+            f"Gauss-Newton 95 % region (pixel noise only) holds {_cov(r)} of the corners' "
+            f"offsets from the known board ({r['verdict']})."
+        )
+        out.append(
+            f"The offsets on {r['dataset']} are {fmt_ratio(r['excess'])} the predicted size (sigma "
+            f"{fmt_quantity(r['sigma_hat'], 'px')} from the stereo calibration): the part the "
             "pixel noise model leaves out (the calibration's own error, the board's flatness)."
         )
     hands = []  # after the rigs' lines
@@ -1550,30 +1573,30 @@ def real_findings(inputs) -> list[str]:
         pix, full = rows.loc[EIH_METHODS[0]], rows.loc[EIH_METHODS[1]]
         held = "hold" if full["coverage_95"] >= COVERAGE_MIN else "do not hold"
         hands.append(
-            f"Real eye-in-hand set {name}, {int(full['n'])} corners of {int(full['folds'])} "
-            "held-out views located through the robot's pose (REPROJ(PARK)): the error bars "
-            f"{held} on the real robot. The 95 % region of the pixel noise plus the refined "
-            f"mount and board pose's covariance covers {_f(full['coverage_95'])} "
-            f"[{_f(full['coverage_lo'])}, {_f(full['coverage_hi'])}] of the corners "
-            f"({full['verdict']} against [{COVERAGE_MIN:g}, {COVERAGE_MAX:g}]); the errors are "
-            f"{_f(full['excess'])}x its size ({_f(pix['excess'])}x that of the pixel noise "
-            "alone), the part the noise model leaves out: the robot's own pose error of the "
-            "held-out view (and the intrinsics' error)."
+            f"Real eye-in-hand set {name}, held-out views located through the robot's pose "
+            f"(REPROJ(PARK)): the error bars {held} on the real robot, the 95 % region of the "
+            f"pixel noise plus the refined mount and board pose's covariance covering "
+            f"{_cov(full)} of the corners ({full['verdict']}, COVERAGE_MIN "
+            f"{fmt_percent(COVERAGE_MIN)})."
+        )
+        hands.append(
+            f"On {name} the errors are {fmt_ratio(full['excess'])} that region's size "
+            f"({fmt_ratio(pix['excess'])} that of the pixel noise alone): the part the noise "
+            "model leaves out is the robot's own pose error of the held-out view (and the "
+            "intrinsics' error)."
         )
     t = t[t["kind"] == "rig"]
     for name, g in t.groupby("dataset", sort=False):
-        parts = [
-            f"{r.method}'s DLT covers {_f(r.coverage_95)} [{_f(r.coverage_lo)}, "
-            f"{_f(r.coverage_hi)}] of them ({r.verdict}; residuals {_f(r.excess)}x the "
-            f"predicted size, sigma from the training residuals {_f(r.sigma_hat)} px)"
-            for r in g.itertuples()
-        ]
+        for r in g.to_dict("records"):
+            out.append(
+                f"Real rig {name}, held-out points: the predicted 95 % region of a held-out "
+                f"residual (calibration propagated plus its own noise) of {r['method']}'s DLT "
+                f"covers {_cov(r)} of them ({r['verdict']}; residuals {fmt_ratio(r['excess'])} "
+                "the predicted size)."
+            )
         out.append(
-            f"Real rig {name}, {int(g['n'].iloc[0])} held-out points ({int(g['folds'].iloc[0])} "
-            "folds): the "
-            f"predicted 95 % region of a held-out point's residual (calibration propagated plus "
-            f"its own noise): " + "; ".join(parts) + ". Verdicts against "
-            f"[{COVERAGE_MIN:g}, {COVERAGE_MAX:g}]; sigma is estimated from the same residuals "
-            "that carry the unmodelled lens distortion, so the error bar absorbs it."
+            f"On rig {name}, sigma is estimated from the same residuals that carry the "
+            "unmodelled lens distortion, so the error bar absorbs it (verdicts against "
+            "COVERAGE_MIN and COVERAGE_MAX)."
         )
     return out + hands
