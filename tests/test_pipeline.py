@@ -318,6 +318,21 @@ def test_the_findings_numbers_are_the_tables_numbers(smoke):
     assert checked >= 90, checked
 
 
+def test_every_finding_carries_at_most_three_numbers(smoke):
+    """Issue 15, strict for every section of the smoke run's findings (the Monte-Carlo, the
+    real-data and the uncertainty studies', and the glance lists): each bullet is one claim
+    with at most :data:`eyebench.study.numbers.MAX_NUMBERS` numbers (a normal run only warns)."""
+    from eyebench.study.numbers import MAX_NUMBERS, count_numbers
+
+    text = (smoke / "results" / "findings.rst").read_text()
+    bullets = [ln[2:] for ln in text.splitlines() if ln.startswith("- ")]
+    sections = _findings_sections(smoke / "results")
+    assert len(bullets) >= 30 and len(sections) >= 8, list(sections)
+    long = [(count_numbers(b), b) for b in bullets if count_numbers(b) > MAX_NUMBERS]
+    assert not long, long
+    assert not re.search(r"\d[eE][+-]\d", text), "a number not in numbers.py's format"
+
+
 def test_report_builds(smoke, source_snapshot):
     cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "--report", "results/report.html", "-q"]
     run = subprocess.run(
