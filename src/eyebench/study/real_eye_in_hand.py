@@ -413,9 +413,7 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
         lo, hi = (
             _get(sd, dataset, best, "opencv", MAIN_METRIC, st) for st in ("median_lo", "median_hi")
         )
-        failed = [
-            m for m in methods if _get(sd, dataset, m, "opencv", MAIN_METRIC, "n_failed") > 0
-        ]
+        failed = [m for m in methods if _get(sd, dataset, m, "opencv", MAIN_METRIC, "n_failed") > 0]
         lines.append(
             f"{dataset}: leaving each of the {fmt_quantity(n, 'views')} out in turn, the OpenCV "
             f"route with {best}, the best hand-eye method, locates the held-out view's corners "
@@ -423,7 +421,8 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
         )
         if failed:
             lines.append(
-                f"On {dataset}, {', '.join(failed)} fail on some folds (column n_failed)."
+                f"On {dataset}, {', '.join(failed)} "
+                f"{'fails' if len(failed) == 1 else 'fail'} on some folds (column n_failed)."
             )
         corr, und = med("paper/corrected"), med("paper/corrected_undistorted")
         psi0u = med("paper/corrected_psi0_undistorted")
