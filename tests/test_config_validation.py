@@ -38,6 +38,16 @@ def _load(name: str) -> dict:
     return copy.deepcopy(_yaml(PROJECT_ROOT / "configs" / name) or {})
 
 
+def allowed_keys(study: str) -> str:
+    """The keys the schema allows in a study's section, as the message lists them."""
+    return "allowed keys: " + ", ".join(sorted(_yaml(SCHEMA)["properties"][study]["properties"]))
+
+
+def allowed_methods(study: str) -> str:
+    """The schema's enum of a study's ``methods``, as jsonschema prints it."""
+    return str(_yaml(SCHEMA)["properties"][study]["properties"]["methods"]["items"]["enum"])
+
+
 @pytest.fixture(scope="module")
 def schema(tmp_path_factory) -> str:
     """The schema converted to a JSON file: the same content (``validate`` reads either), but
@@ -83,7 +93,7 @@ BAD_CONFIGS = [
         [
             "['dlt']",
             "'n_pointz' was unexpected",
-            "allowed keys: chunks, headline, methods, n_test, nominal, sweeps, trials",
+            allowed_keys("dlt"),
         ],
     ),
     (
@@ -91,7 +101,7 @@ BAD_CONFIGS = [
         {"triangulation": {"methods": ["paper", "bogus"]}},
         [
             "['triangulation']['methods'][1]",
-            "'bogus' is not one of ['paper', 'opencv', 'midpoint', 'optimal', 'crlb']",
+            "'bogus' is not one of " + allowed_methods("triangulation"),
         ],
     ),
     (
@@ -99,22 +109,20 @@ BAD_CONFIGS = [
         {"eye_in_hand": {"methods": ["paper/printed", "paper/literal"]}},
         [
             "['eye_in_hand']['methods'][1]",
-            "'paper/literal' is not one of ['paper/printed', 'paper/corrected', "
-            "'paper/corrected_psi0', 'opencv', 'crlb']",
+            "'paper/literal' is not one of " + allowed_methods("eye_in_hand"),
         ],
     ),
     (
         "method-of-another-study",
         {"locate": {"methods": ["midpoint"]}},
-        ["['locate']['methods'][0]", "'midpoint' is not one of ['paper', 'gold', 'true', 'crlb']"],
+        ["['locate']['methods'][0]", "'midpoint' is not one of " + allowed_methods("locate")],
     ),
     (
         "unknown-handeye-method",
         {"handeye": {"methods": ["PARK", "park"]}},
         [
             "['handeye']['methods'][1]",
-            "'park' is not one of ['TSAI', 'PARK', 'HORAUD', 'ANDREFF', 'DANIILIDIS', 'SHAH', "
-            "'LI', 'oracle']",
+            "'park' is not one of " + allowed_methods("handeye"),
         ],
     ),
     (

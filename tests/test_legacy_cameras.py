@@ -3,7 +3,9 @@ the camera presets.
 
 ``tests/expected/legacy_rows.parquet`` holds chunk 0 of one job per sweep point of the smoke
 config of that time for every Monte-Carlo study, computed by ``tests/expected/legacy_rows.py``
-from main's code before the presets existed (commit 0e72d54, after the hand-eye refinement, its consistency checks and the new triangulators; first captured at f41c902). The same jobs (same seeds) rerun
+from main's code before the presets existed (commit 0e72d54, after the hand-eye refinement,
+its consistency checks and the new triangulators; first captured at f41c902). The same jobs
+(same seeds) rerun
 here on configs/default.yaml with configs/legacy.yaml merged over it. The new
 ``covered_radius`` rows and the hand-eye budget's ``lens`` source are the only rows added.
 Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far below any difference a

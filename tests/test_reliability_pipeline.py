@@ -210,8 +210,10 @@ def test_a_method_subset_keeps_the_numbers_of_the_methods_it_runs(baseline, tmp_
     ]:
         new = pd.read_parquet(work / name)
         old = pd.read_parquet(baseline[0] / name)
-        assert set(new["method"]) == set(keep)
-        old = old[old["method"].isin(keep)].sort_values(key, kind="stable").reset_index(drop=True)
+        # the "scene" rows describe the trial's scene (covered radius), not a method: always kept
+        assert set(new["method"]) == {*keep, "scene"}
+        old = old[old["method"].isin([*keep, "scene"])]
+        old = old.sort_values(key, kind="stable").reset_index(drop=True)
         new = new.sort_values(key, kind="stable").reset_index(drop=True)
         pd.testing.assert_frame_equal(new, old, check_exact=True)
 

@@ -108,7 +108,9 @@ def test_group_seed_depends_on_parts():
 
 
 def test_default_config_has_1000_trials_per_sweep_point():
-    # handeye is the documented exception (configs/default.yaml: a trial is a full calibration,
-    # 0.1-0.2 s, so 40 trials per sweep point keep the study near 2 minutes on 2 cores)
+    # the documented exceptions (configs/default.yaml): handeye, a trial is a full calibration
+    # (0.1-0.2 s), 40 trials per sweep point keep the study near 2 minutes on 2 cores; the
+    # uncertainty study, 200 trials per point give coverage within about +-3 % (docs/uncertainty.md)
+    fewer = {"handeye": 40, "uncertainty": 200}
     for name in plan.MC_STUDIES:
-        assert CONFIG[name]["trials"] >= (40 if name == "handeye" else 1000), name
+        assert CONFIG[name]["trials"] >= fewer.get(name, 1000), name
