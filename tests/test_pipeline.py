@@ -142,7 +142,9 @@ def test_every_table_carries_a_provenance_record(smoke):
         assert len(prov["code_sha256"]) == 64 and prov["eyebench_version"], csv.name
         assert prov["dependencies"]["opencv-python-headless"], csv.name
     headline = json.loads((smoke / "results" / "tables" / "headline.provenance.json").read_text())
-    assert headline["config_keys"] == ["base_seed", "bootstrap", *sorted(plan.MC_STUDIES)]
+    # the studies of the headline (the uncertainty study has no headline row)
+    heads = sorted(st.name for st in registry.monte_carlo_studies() if st.in_headline)
+    assert headline["config_keys"] == ["base_seed", "bootstrap", *heads]
 
 
 def test_figures_and_report_inputs_exist(smoke):

@@ -141,11 +141,11 @@ def cond(sweep: str, x: float) -> str:
 def coverage_sentence(t: Table, sweep: str, x: float, camera: str, what: str) -> str:
     """How far the points reach in the image (``scene//covered_radius``) at one condition."""
     r = t.row(sweep, x, "scene", metric="covered_radius")
-    p = camera_preset(camera)
+    # the camera's field of view is in docs/conventions.md; findings quote only the tables
     return (
-        f"With the {camera} camera ({fmt_quantity(p.hfov_deg, 'deg')} horizontal field of view) "
-        f"the {what} reach {fmt_number(r['median'])} of the way from the principal point to the "
-        "farthest image corner in the median trial (covered radius; 1 = a corner)."
+        f"With the {camera} camera the {what} reach {fmt_number(r['median'])} of the way from "
+        "the principal point to the farthest image corner in the median trial (covered radius; "
+        "1 = a corner)."
     )
 
 

@@ -1033,7 +1033,7 @@ def findings_from_summary(summary: pd.DataFrame) -> list[str]:
             good = g[g["label"].isin([lab for lab, _ in trusted])]
             out.append(
                 f"{where}: trusted at every point: {', '.join(lab for lab, _ in trusted)} "
-                f"(lowest coverage of the 95 % region "
+                f"(lowest coverage of the predicted region "
                 f"{fmt_percent(good['coverage_95'].min())})."
             )
         else:
