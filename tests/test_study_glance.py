@@ -66,3 +66,24 @@ def test_a_summary_of_another_shape_is_skipped(tmp_path):
     assert len(glance.read_summaries([other, tri])) == 1
     r = glance.write_ranking([other, tri], tmp_path / "r.csv", tmp_path / "r.html")
     assert set(r["task"]) == {"triangulation"}
+
+
+def test_a_condition_naming_many_sweep_points_keeps_the_sentence_within_the_budget():
+    """The default study's DLT verdict holds except at seven origin depths: the sentence names
+    the ratio and points to the verdict table's list, which it keeps whole."""
+    depths = ", ".join(f"{d} mm" for d in (-100, -10, -1, 0, 1, 10, 100))
+    row = {
+        "title": "The DLT with a34 = 1, eq. (3-1)",
+        "where": "at signed depth of the world origin = 1 mm",
+        "verdict": "holds with a condition",
+        "number": "held-out reprojection RMSE, paper's DLT / normalised DLT",
+        "synthetic": "20200 [922, 35700] times",
+        "condition": f"except at origin depth = {depths}",
+    }
+    short = {**row, "condition": "only at origin depth = 1000 mm"}
+    table = pd.DataFrame([row, short])
+    long_f, short_f = glance.verdict_findings(table)
+    assert count_numbers(long_f.text) <= MAX_NUMBERS
+    assert glance.PART_OF_THE_SWEEP in long_f.text and "20200 [922, 35700]" in long_f.text
+    assert short_f.text.endswith("it holds only at origin depth = 1000 mm.")
+    assert table.loc[0, "condition"].endswith("100 mm")  # the table keeps the list

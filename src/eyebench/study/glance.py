@@ -23,7 +23,14 @@ from collections.abc import Mapping, Sequence
 import pandas as pd
 
 from eyebench.study import ranking, verdicts
-from eyebench.study.numbers import Finding, fmt_number, fmt_percent, fmt_rank
+from eyebench.study.numbers import (
+    MAX_NUMBERS,
+    Finding,
+    count_numbers,
+    fmt_number,
+    fmt_percent,
+    fmt_rank,
+)
 from eyebench.study.tidy import provenance, sidecar_path, write_csv, write_json, write_text
 
 #: The tables besides the summaries that the verdicts and the ranking read, by their registry
@@ -319,15 +326,26 @@ def advice_for(task, table: pd.DataFrame, summaries, real) -> Finding:
     return Finding(ranking.advice(task, table, long).text)
 
 
+#: The condition of a verdict sentence whose sweep points would exceed the number budget.
+PART_OF_THE_SWEEP = "on part of its sweep only (the points are in the verdict table)"
+
+
 def verdict_findings(table: pd.DataFrame) -> list[Finding]:
-    """One sentence per claim of a verdict table (at most three numbers each)."""
+    """One sentence per claim of a verdict table (at most three numbers each).
+
+    A condition that names more sweep points than the sentence has numbers left (``except at
+    origin depth = -100 mm, -10 mm, ...``) is replaced by :data:`PART_OF_THE_SWEEP`: the
+    verdict table's ``condition`` column keeps the whole list.
+    """
     out = []
     for _, r in table.iterrows():
         text = f"{r['title']}, {r['where']}: **{r['verdict']}**"
         if r["synthetic"] != verdicts.MISSING:
             text += f" ({r['number']}: {r['synthetic']})"
         if r["condition"]:
-            text += f"; it holds {r['condition']}"
+            full = f"{text}; it holds {r['condition']}"
+            short = f"{text}; it holds {PART_OF_THE_SWEEP}"
+            text = full if count_numbers(full) <= MAX_NUMBERS else short
         out.append(Finding(text + "."))
     return out
 
