@@ -213,6 +213,11 @@ def test_bad_arguments(tmp_path):
 # ---------------------------------------------------------------- the shipped KUKA set
 
 
+#: The tests that read :func:`kuka` run on one xdist worker (``--dist loadgroup``), so that the
+#: module's 30 folds are computed once, not once per worker.
+KUKA_GROUP = pytest.mark.xdist_group("kuka")
+
+
 @pytest.fixture(scope="module")
 def kuka():
     """All 30 folds of the shipped set (about 20 s of one core)."""
@@ -259,6 +264,7 @@ def test_kuka_all_view_calibration_rms():
     assert res.K[1, 1] == pytest.approx(2059.50, abs=0.5)
 
 
+@KUKA_GROUP
 def test_kuka_pinned_numbers(kuka):
     _, df = kuka
     failed = df[df["failed"]]
@@ -276,6 +282,7 @@ def test_kuka_pinned_numbers(kuka):
     assert med[("TSAI", "", "psi_deg")] == pytest.approx(-0.857, abs=0.01)
 
 
+@KUKA_GROUP
 def test_kuka_paper_ray_on_undistorted_pixels_equals_opencv(kuka):
     # two independent routes to the same ray: the paper's chain in the renamed board frame on
     # undistorted pixels, and OpenCV's undistortPoints and ray cut; they must agree on real
@@ -289,6 +296,7 @@ def test_kuka_paper_ray_on_undistorted_pixels_equals_opencv(kuka):
 # ---------------------------------------------------------------- table, findings, figure
 
 
+@KUKA_GROUP
 def test_summary_table_findings_and_figure(tmp_path, kuka):
     data, df = kuka
     s = summary_table(df, n_boot=200, base_seed=3)
@@ -414,6 +422,7 @@ def test_data_dirs_default_and_relative_paths(tmp_path):
         data_dirs({"real_data": {"eye_in_hand": ["eyebench:../x"]}})
 
 
+@KUKA_GROUP
 def test_findings_read_the_tables_as_the_workflow_writes_them(tmp_path, kuka):
     from eyebench.study.findings import FindingsInput, read_table, real_eye_in_hand_findings
     from eyebench.study.tidy import write_csv

@@ -43,7 +43,7 @@ from snakemake.utils import update_config, validate
 
 import eyebench
 from eyebench._workspace import copy_package, copy_workflow, source_env
-from eyebench.study import tidy
+from eyebench.study import plan, tidy
 from eyebench.study.aggregate import merge_chunks
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.xdist_group("pipeline")]
@@ -54,10 +54,11 @@ TINY = {
     "triangulation": {
         "trials": 8,
         "chunks": 2,
-        "sweeps": {"sigma_px": [0.0, 0.5], "convergence_deg": [30.0], "distance_mm": [1000.0]},
+        # one sweep: the config's sweeps replace the default's, so the other two do not run
+        "sweeps": {"sigma_px": [0.0, 0.5]},
     }
 }
-N_CHUNKS = 8  # (2 + 1 + 1) sweep points x 2 chunks
+N_CHUNKS = 4  # 2 sweep points x 2 chunks
 TARGETS = ["results/tables/triangulation.csv"]
 TABLES = [
     "results/tidy/triangulation.parquet",
@@ -87,9 +88,13 @@ def write_tiny(work: Path, extra: dict | None = None) -> None:
 def tiny_config() -> dict:
     """The config the TINY runs see: default + smoke + TINY merged, schema defaults set."""
     cfg = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
-    update_config(cfg, yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()))
-    update_config(cfg, yaml.safe_load(yaml.safe_dump(TINY)))
+    users = [yaml.safe_load((ROOT / "configs" / "smoke.yaml").read_text()), TINY]
+    for user in users:
+        update_config(cfg, yaml.safe_load(yaml.safe_dump(user)))
+    # as the Snakefile does: the sweeps a config file lists replace the default's
+    plan.replace_sweeps(cfg, users)
     validate(cfg, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))
+    plan.replace_sweeps(cfg, users)
     return cfg
 
 
