@@ -18,7 +18,7 @@ export MKL_NUM_THREADS ?= 1
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml constraints.txt
+$(STAMP): pyproject.toml constraints.txt setup.py src/eyebench/paper/_small.c
 	@if [ -x $(BIN)/python ] && ! $(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null; then \
 	  echo "$(VENV) is not a Python 3.12 venv (eyebench moved to 3.12 for mrcal): recreating it"; rm -rf $(VENV); fi
 	@if [ ! -x $(BIN)/python ]; then \

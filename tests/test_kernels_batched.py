@@ -36,9 +36,18 @@ REL = 1e-9
 
 @contextlib.contextmanager
 def on_path(which: str):
-    """Force the public functions of eyebench.paper onto one path: "readable" or "fast"."""
+    """Force the public functions of eyebench.paper onto one path: "readable", "fast" or "c".
+
+    "readable" and "fast" are the numpy paths (the C kernel off): the readable forms of the
+    equations, or the numpy kernels of :mod:`eyebench.paper._kernels`; "c" is the C kernel of
+    :mod:`eyebench.paper._small` at every size.
+    """
     readable = which == "readable"
+    c = which == "c"
     with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(fixed, "C_TRIALS", 10**12 if c else -1)
+        mp.setattr(fixed, "C_POINTS", 10**12 if c else -1)
+        mp.setattr(eye_in_hand, "C_PIXELS", 10**12 if c else -1)
         mp.setattr(fixed, "SMALL_TRIALS", 10**12 if readable else 0)
         mp.setattr(fixed, "SMALL_POINTS", 10**12 if readable else -1)
         mp.setattr(eye_in_hand, "SMALL_PIXELS", 10**12 if readable else -1)

@@ -48,6 +48,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from eyebench._checks import (
+    AXES,
     check_array,
     check_axis,
     check_choice,
@@ -58,15 +59,19 @@ from eyebench._checks import (
     check_values,
 )
 from eyebench._failures import ERRORS, finish, finish_lazy, quiet_numerics
-from eyebench.paper import _kernels
+from eyebench.paper import _kernels, _small
 
 VARIANTS = ("printed", "corrected")
 
 # A ray is "parallel" to the known plane when its direction component along the plane normal
 # is below this fraction of its length: the cut would then lie ~1e12 ray lengths away.
 PARALLEL_TOL = 1e-12
-#: Largest number of pixels that :func:`backproject` ("corrected") cuts with the readable form
-#: :func:`corrected_ray_cut`; above it, the kernels (docs/performance.md).
+#: Largest number of pixels that :func:`backproject` ("corrected") cuts with the C kernel
+#: :mod:`eyebench.paper._small` (float64 C-ordered pixels, a float or float64 (N,) value);
+#: above it, the numpy paths below (docs/performance.md).
+C_PIXELS = 1 << 14
+#: Largest number of pixels that the numpy path of :func:`backproject` ("corrected") cuts with
+#: the readable form :func:`corrected_ray_cut`; above it, the kernels (docs/performance.md).
 SMALL_PIXELS = 512
 
 
@@ -449,7 +454,6 @@ def backproject(
     psi_zero: bool,
     errors: Literal["mask"],
 ) -> tuple[np.ndarray, np.ndarray]: ...
-@quiet_numerics
 def backproject(
     cam: PaperCamera,
     uv,
@@ -484,7 +488,45 @@ def backproject(
     Returns
     -------
     ndarray, shape (N, 3), mm
+
+    Notes
+    -----
+    "corrected" is :func:`pixel_to_base_matrix` and :func:`corrected_ray_cut`. Up to
+    :data:`C_PIXELS` pixels (float64 C-ordered, a float or float64 (N,) ``value``) the C kernel
+    :mod:`eyebench.paper._small` computes both, the camera chain from the camera's angles on
+    every call (a robot has a new pose in every image). Other inputs are checked and cut by
+    :func:`corrected_ray_cut` up to :data:`SMALL_PIXELS` pixels, by the kernels of
+    :mod:`eyebench.paper._kernels` above (docs/performance.md).
     """
+    if (
+        type(variant) is str
+        and variant == "corrected"
+        and type(errors) is str
+        and errors in ERRORS
+        and type(cam) is PaperCamera
+        and type(axis) is str
+        and (k := AXES.get(axis.lower())) is not None
+        and type(uv) is np.ndarray
+        and uv.ndim == 2
+        and uv.shape[0] <= C_PIXELS
+        and isinstance(value, float | np.ndarray)
+    ):
+        n = uv.shape[0]
+        out = np.empty((n, 3))
+        code = np.empty(n, np.uint8)
+        status = _small.backproject(cam, psi_zero, uv, k, value, out, code, PARALLEL_TOL)
+        if status == _small.ALL_OK:
+            return out if errors == "raise" else (out, np.ones(n, bool))
+        if status == _small.SOME_FAILED:
+            return _corrected_finish(
+                out, code == _small.CODE_PARALLEL, code == _small.CODE_BEHIND, axis, errors
+            )
+    return _backproject_checked(cam, uv, axis, value, variant, psi_zero, errors)
+
+
+@quiet_numerics
+def _backproject_checked(cam, uv, axis, value, variant, psi_zero, errors):
+    """:func:`backproject` with the checks of its input, by the numpy forms."""
     k = check_axis(axis)
     check_choice(variant, "variant", VARIANTS)
     check_choice(errors, "errors", ERRORS)
@@ -555,15 +597,20 @@ def _backproject_corrected(cam, uv, k: int, axis: str, value, psi_zero: bool, er
             full = np.full(n, scalar) if values is None else values
             cut = _kernels.cut_rays(A, lens, uv, k, full, PARALLEL_TOL)
         out, failed, masks = cut
-    return finish_lazy(
-        out,
-        errors,
-        failed,
-        lambda: [
-            (masks()[0], f"ray parallel to the known plane {axis} = value"),
-            (masks()[1], f"the plane {axis} = value lies behind the camera along the ray"),
-        ],
-    )
+    return finish_lazy(out, errors, failed, lambda: _corrected_checks(*masks(), axis))
+
+
+def _corrected_checks(parallel: np.ndarray, behind: np.ndarray, axis: str) -> list:
+    """The failure checks of the corrected back-projection: (mask, message) pairs."""
+    return [
+        (parallel, f"ray parallel to the known plane {axis} = value"),
+        (behind, f"the plane {axis} = value lies behind the camera along the ray"),
+    ]
+
+
+def _corrected_finish(out, parallel, behind, axis: str, errors: str):
+    """The failure policy of the corrected back-projection: raise, or mask the failed rows."""
+    return finish(out, errors, _corrected_checks(parallel, behind, axis))
 
 
 def _scalar_value(value, n: int) -> float | None:

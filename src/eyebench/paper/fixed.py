@@ -41,7 +41,7 @@ from eyebench._checks import (
 )
 from eyebench._errors import DegenerateGeometryError
 from eyebench._failures import ERRORS, finish, quiet_numerics
-from eyebench.paper import _kernels
+from eyebench.paper import _kernels, _small
 
 #: The 11 unknowns of eq. (3-1) with a34 = 1 need at least 6 points (two equations each).
 MIN_DLT_POINTS = 6
@@ -57,12 +57,27 @@ PARALLEL_DET_TOL = 1e-14
 # Smallest over largest |diagonal| of the R of the DLT's system below which it is rank deficient.
 RANK_TOL = 1e-13
 
-#: Largest number of points that :func:`triangulate` solves with the readable form
-#: :func:`triangulation_equations`; above it, the kernel (docs/performance.md).
+#: Largest number of points that :func:`triangulate` solves with the C kernel
+#: :mod:`eyebench.paper._small` (for float64 C-ordered arrays); above it, the numpy paths
+#: below (docs/performance.md).
+C_POINTS = 1 << 14
+#: Largest number of calibrations that :func:`dlt_calibrate` solves with the C kernel.
+C_TRIALS = 64
+#: Largest number of points that the numpy path of :func:`triangulate` solves with the
+#: readable form :func:`triangulation_equations`; above it, the kernel (docs/performance.md).
 SMALL_POINTS = 1024
-#: Largest number of trials that :func:`dlt_calibrate` solves with the readable form
-#: :func:`dlt_equations`; above it, the blocked kernel (docs/performance.md).
+#: Largest number of trials that the numpy path of :func:`dlt_calibrate` solves with the
+#: readable form :func:`dlt_equations`; above it, the blocked kernel (docs/performance.md).
 SMALL_TRIALS = 6
+# |det| of a 3x3 below which :func:`_orientation` rescales the matrix (the products underflow)
+_RESCALE_BELOW = 1e-200
+# the failure bits of the C kernel's DLT, in the order of dlt_equations' failures
+_DLT_BITS = (
+    _small.DLT_COPLANAR,
+    _small.DLT_RANK_DEFICIENT,
+    _small.DLT_ORIGIN_ON_PLANE,
+    _small.DLT_OVERFLOW,
+)
 
 # ---------------------------------------------------------------------------------------------
 # 3.1: calibration, eq. (3-1)
@@ -157,7 +172,6 @@ _DLT_FAILURES = (
 def dlt_calibrate(points, uv, errors: Literal["raise"] = ...) -> np.ndarray: ...
 @overload
 def dlt_calibrate(points, uv, errors: Literal["mask"]) -> tuple[np.ndarray, np.ndarray]: ...
-@quiet_numerics
 def dlt_calibrate(points, uv, errors: str = "raise"):
     """Calibrate a fixed camera by the paper's DLT, eq. (3-1), with a34 = 1.
 
@@ -183,14 +197,39 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
 
     Notes
     -----
-    The equations and the failure tests are :func:`dlt_equations`, which solves up to
-    :data:`SMALL_TRIALS` trials. Larger batches go to :func:`eyebench.paper._kernels.dlt_blocks`:
-    one LAPACK QR per trial of the N x 12 matrix ``[1, X | u X, u | v X, v]``, which reduces the
-    u rows and the v rows alike, then a Householder QR of the remaining 12 x 3 problem in a3,
-    vectorised across the trials, closed-form back substitutions and a closed-form coplanarity
-    test. It is the OLS solution to the accuracy of a QR of the whole system, with the same
-    failure masks (docs/performance.md).
+    The equations and the failure tests are :func:`dlt_equations`. Up to :data:`C_TRIALS`
+    calibrations of float64 C-ordered arrays are solved by the C kernel
+    :mod:`eyebench.paper._small`, the same equations and tests (the four reflections of the
+    columns 1, x, y, z shared by the u and v rows computed once). Other inputs are checked and
+    solved by :func:`dlt_equations` up to :data:`SMALL_TRIALS` trials; larger batches go to
+    :func:`eyebench.paper._kernels.dlt_blocks`: one LAPACK QR per trial of the N x 12 matrix
+    ``[1, X | u X, u | v X, v]``, which reduces the u rows and the v rows alike, then a
+    Householder QR of the remaining 12 x 3 problem in a3, vectorised across the trials,
+    closed-form back substitutions and a closed-form coplanarity test. It is the OLS solution
+    to the accuracy of a QR of the whole system, with the same failure masks
+    (docs/performance.md).
     """
+    if (
+        type(errors) is str
+        and errors in ERRORS
+        and type(points) is np.ndarray
+        and points.ndim >= 2
+        and math.prod(batch := points.shape[:-2]) <= C_TRIALS
+    ):
+        P = np.empty((*batch, 3, 4))
+        code = np.empty(math.prod(batch), np.uint8)
+        status = _small.dlt(points, uv, P, code, COPLANAR_TOL, ORIGIN_DEPTH_TOL, RANK_TOL)
+        if status == _small.ALL_OK:
+            return P if errors == "raise" else (P, np.ones(batch, bool))
+        if status == _small.SOME_FAILED:
+            masks = [(code & bit).astype(bool).reshape(batch) for bit in _DLT_BITS]
+            return _dlt_finish(P, masks, errors)
+    return _dlt_checked(points, uv, errors)
+
+
+@quiet_numerics
+def _dlt_checked(points, uv, errors: str):
+    """:func:`dlt_calibrate` with the checks of its input, by the numpy forms."""
     check_choice(errors, "errors", ERRORS)
     points = check_points(points, batch=True)
     uv = check_uv(uv, batch=True)
@@ -213,7 +252,11 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
             flat_points, flat_uv, COPLANAR_TOL, ORIGIN_DEPTH_TOL, RANK_TOL
         )
     P = P.reshape(*batch, 3, 4)
-    masks = [mask.reshape(batch) for mask in masks]
+    return _dlt_finish(P, [mask.reshape(batch) for mask in masks], errors)
+
+
+def _dlt_finish(P: np.ndarray, masks: list[np.ndarray], errors: str):
+    """The failure policy of :func:`dlt_calibrate` given the four masks of the batch shape."""
     failed = masks[0] | masks[1] | masks[2] | masks[3]
     if errors == "raise":
         if not failed.any():
@@ -368,7 +411,7 @@ def _orientation(P: np.ndarray) -> float:
     """The sign of ``det P[:, :3]`` (+1, -1 or 0), from the scaled 3x3 expansion."""
     (a, b, c, _), (d, e, f, _), (g, h, i, _) = P.tolist()
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    if not math.isfinite(det) or abs(det) < 1e-200:  # scaled when the products over/underflow
+    if not math.isfinite(det) or abs(det) < _RESCALE_BELOW:  # scaled: the products over/underflow
         m = max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f), abs(g), abs(h), abs(i)) or 1.0
         a, b, c, d, e, f, g, h, i = (x / m for x in (a, b, c, d, e, f, g, h, i))
         det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
@@ -379,7 +422,6 @@ def _orientation(P: np.ndarray) -> float:
 def triangulate(P1, P2, uv1, uv2, errors: Literal["raise"] = ...) -> np.ndarray: ...
 @overload
 def triangulate(P1, P2, uv1, uv2, errors: Literal["mask"]) -> tuple[np.ndarray, np.ndarray]: ...
-@quiet_numerics
 def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     """Two-image triangulation by the paper's 4x3 linear least squares, eq. (3-2).
 
@@ -403,12 +445,37 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
 
     Notes
     -----
-    The system and its solution are :func:`triangulation_equations`, which solves up to
-    :data:`SMALL_POINTS` points. More points go to
+    The system and its solution are :func:`triangulation_equations`. Up to :data:`C_POINTS`
+    points in float64 C-ordered arrays are solved by the C kernel :mod:`eyebench.paper._small`,
+    the same equations, tests and order of operations. Other inputs are checked and solved by
+    :func:`triangulation_equations` up to :data:`SMALL_POINTS` points; more points go to
     :func:`eyebench.paper._kernels.triangulate_normal`: the same normal equations, whose
     matrices are a quadratic polynomial in the pixels, so all N of them are one (N, 7) x (7, 9)
     matrix product (docs/performance.md).
     """
+    if (
+        type(errors) is str
+        and errors in ERRORS
+        and type(uv1) is np.ndarray
+        and uv1.ndim == 2
+        and uv1.shape[0] <= C_POINTS
+    ):
+        n = uv1.shape[0]
+        out = np.empty((n, 3))
+        code = np.empty(n, np.uint8)
+        status = _small.triangulate(P1, P2, uv1, uv2, out, code, PARALLEL_DET_TOL, _RESCALE_BELOW)
+        if status == _small.ALL_OK:
+            return out if errors == "raise" else (out, np.ones(n, bool))
+        if status == _small.SOME_FAILED:
+            return _triangulate_finish(
+                out, code == _small.CODE_PARALLEL, code == _small.CODE_BEHIND, errors
+            )
+    return _triangulate_checked(P1, P2, uv1, uv2, errors)
+
+
+@quiet_numerics
+def _triangulate_checked(P1, P2, uv1, uv2, errors: str):
+    """:func:`triangulate` with the checks of its input, by the numpy forms."""
     check_choice(errors, "errors", ERRORS)
     P1 = check_matrix(P1, "P1", (3, 4))
     P2 = check_matrix(P2, "P2", (3, 4))
@@ -424,7 +491,11 @@ def triangulate(P1, P2, uv1, uv2, errors: str = "raise"):
     w = out @ depth[:, :3].T
     w += depth[:, 3]
     front = np.logical_and.reduce(w > 0, axis=1)
-    behind = ~parallel & ~front
+    return _triangulate_finish(out, parallel, ~parallel & ~front, errors)
+
+
+def _triangulate_finish(out: np.ndarray, parallel: np.ndarray, behind: np.ndarray, errors: str):
+    """The failure policy of :func:`triangulate`: raise, or mask the failed rows."""
     return finish(
         out,
         errors,
