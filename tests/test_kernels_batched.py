@@ -7,7 +7,8 @@
 - the fast kernels of eyebench.paper._kernels against the readable forms of the equations that
   the public functions hold (eyebench.paper.fixed.dlt_equations, triangulation_equations,
   eye_in_hand.corrected_ray_cut), including their failure masks and messages: each public
-  function is run twice on the same input, once forced onto each path (:func:`on_path`);
+  function is run twice on the same input, once forced onto each path (``_paths.on_path``);
+  the C kernels of eyebench.paper._small are tested in tests/test_kernels_small.py;
 - the paths that the fast kernels take for some items only, against the readable form and
   against the general path: the closed-form coplanarity test near its tolerance, the
   median-depth test of the DLT, fewer than 12 DLT points, batches mixing well- and
@@ -19,51 +20,18 @@
 
 from __future__ import annotations
 
-import contextlib
-
 import numpy as np
 import pandas as pd
 import pytest
+from _paths import fast, on_path, readable
 
 from eyebench import DegenerateGeometryError, baselines, bench, paper, scenes
-from eyebench.paper import _kernels, eye_in_hand, fixed
+from eyebench.paper import _kernels, fixed
 
 # The issue's tolerance between the readable and the fast path: both solve the same
 # least-squares problems by backward-stable methods, so they differ by ~cond * 1e-16; the
 # conditioning swept here (world origin 5 mm from the principal plane, metres) stays below ~1e6.
 REL = 1e-9
-
-
-@contextlib.contextmanager
-def on_path(which: str):
-    """Force the public functions of eyebench.paper onto one path: "readable", "fast" or "c".
-
-    "readable" and "fast" are the numpy paths (the C kernel off): the readable forms of the
-    equations, or the numpy kernels of :mod:`eyebench.paper._kernels`; "c" is the C kernel of
-    :mod:`eyebench.paper._small` at every size.
-    """
-    readable = which == "readable"
-    c = which == "c"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(fixed, "C_TRIALS", 10**12 if c else -1)
-        mp.setattr(fixed, "C_POINTS", 10**12 if c else -1)
-        mp.setattr(eye_in_hand, "C_PIXELS", 10**12 if c else -1)
-        mp.setattr(fixed, "SMALL_TRIALS", 10**12 if readable else 0)
-        mp.setattr(fixed, "SMALL_POINTS", 10**12 if readable else -1)
-        mp.setattr(eye_in_hand, "SMALL_PIXELS", 10**12 if readable else -1)
-        yield
-
-
-def readable(fn, *args, **kwargs):
-    """``fn(*args, **kwargs)`` on the readable path of the equations."""
-    with on_path("readable"):
-        return fn(*args, **kwargs)
-
-
-def fast(fn, *args, **kwargs):
-    """``fn(*args, **kwargs)`` on the fast kernels."""
-    with on_path("fast"):
-        return fn(*args, **kwargs)
 
 
 @pytest.fixture

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 import warnings
 from dataclasses import dataclass
 from typing import Literal, overload
@@ -67,9 +68,10 @@ VARIANTS = ("printed", "corrected")
 # is below this fraction of its length: the cut would then lie ~1e12 ray lengths away.
 PARALLEL_TOL = 1e-12
 #: Largest number of pixels that :func:`backproject` ("corrected") cuts with the C kernel
-#: :mod:`eyebench.paper._small` (float64 C-ordered pixels, a float or float64 (N,) value);
-#: above it, the numpy paths below (docs/performance.md).
-C_PIXELS = 1 << 14
+#: :mod:`eyebench.paper._small` (float64 C-ordered pixels, a float or float64 (N,) value): no
+#: limit, since it was measured no slower than the numpy kernels at every size from 10 to 10^6
+#: pixels (docs/performance.md).
+C_PIXELS = sys.maxsize
 #: Largest number of pixels that the numpy path of :func:`backproject` ("corrected") cuts with
 #: the readable form :func:`corrected_ray_cut`; above it, the kernels (docs/performance.md).
 SMALL_PIXELS = 512

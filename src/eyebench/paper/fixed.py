@@ -25,6 +25,7 @@ and :data:`SMALL_TRIALS`, were chosen by measurement (``docs/performance.md``).
 from __future__ import annotations
 
 import math
+import sys
 from typing import Literal, overload
 
 import numpy as np
@@ -58,11 +59,13 @@ PARALLEL_DET_TOL = 1e-14
 RANK_TOL = 1e-13
 
 #: Largest number of points that :func:`triangulate` solves with the C kernel
-#: :mod:`eyebench.paper._small` (for float64 C-ordered arrays); above it, the numpy paths
-#: below (docs/performance.md).
-C_POINTS = 1 << 14
-#: Largest number of calibrations that :func:`dlt_calibrate` solves with the C kernel.
-C_TRIALS = 64
+#: :mod:`eyebench.paper._small` (for float64 C-ordered arrays): no limit, since it was measured
+#: faster than the numpy kernel at every size from 10 to 10^6 points (docs/performance.md).
+C_POINTS = sys.maxsize
+#: Largest number of points in all (trials x points per trial) that :func:`dlt_calibrate`
+#: solves with the C kernel; above it, the numpy paths (the blocked kernel is faster from about
+#: 200 trials of 100 points on, docs/performance.md).
+C_DLT_POINTS = 16384
 #: Largest number of points that the numpy path of :func:`triangulate` solves with the
 #: readable form :func:`triangulation_equations`; above it, the kernel (docs/performance.md).
 SMALL_POINTS = 1024
@@ -197,8 +200,8 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
 
     Notes
     -----
-    The equations and the failure tests are :func:`dlt_equations`. Up to :data:`C_TRIALS`
-    calibrations of float64 C-ordered arrays are solved by the C kernel
+    The equations and the failure tests are :func:`dlt_equations`. Up to :data:`C_DLT_POINTS`
+    points in all, float64 C-ordered arrays are solved by the C kernel
     :mod:`eyebench.paper._small`, the same equations and tests (the four reflections of the
     columns 1, x, y, z shared by the u and v rows computed once). Other inputs are checked and
     solved by :func:`dlt_equations` up to :data:`SMALL_TRIALS` trials; larger batches go to
@@ -214,8 +217,9 @@ def dlt_calibrate(points, uv, errors: str = "raise"):
         and errors in ERRORS
         and type(points) is np.ndarray
         and points.ndim >= 2
-        and math.prod(batch := points.shape[:-2]) <= C_TRIALS
+        and math.prod(points.shape[:-1]) <= C_DLT_POINTS
     ):
+        batch = points.shape[:-2]
         P = np.empty((*batch, 3, 4))
         code = np.empty(math.prod(batch), np.uint8)
         status = _small.dlt(points, uv, P, code, COPLANAR_TOL, ORIGIN_DEPTH_TOL, RANK_TOL)
