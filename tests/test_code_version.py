@@ -58,7 +58,21 @@ def test_unknown_module_is_refused():
 def test_package_modules_lists_every_source_file():
     mods = _code.package_modules()
     assert "eyebench" in mods and "eyebench.paper.fixed" in mods and "eyebench._code" in mods
-    assert len(mods) == len(list((ROOT / "src" / "eyebench").rglob("*.py")))
+    assert "eyebench.paper._small" in mods  # the compiled module, by its C source
+    sources = [
+        *(ROOT / "src" / "eyebench").rglob("*.py"),
+        *(ROOT / "src" / "eyebench").rglob("*.c"),
+    ]
+    assert len(mods) == len(sources)
+
+
+def test_an_edit_of_the_c_kernels_changes_the_hash_of_the_studies_that_run_them(package):
+    studies = ["eyebench.study.triangulation", "eyebench.study.dlt", "eyebench.study.eye_in_hand"]
+    assert "eyebench.paper._small" in _code.module_closure(studies[0], package)
+    before = {s: _code.code_sha256(s, package) for s in studies}
+    edit(package / "paper" / "_small.c", "#define SAFE_MAX 1e60", "#define SAFE_MAX 1e50")
+    after = {s: _code.code_sha256(s, package) for s in studies}
+    assert all(after[s] != before[s] for s in studies)
 
 
 def test_a_code_change_changes_the_hash_of_every_study_that_runs_it(package):

@@ -304,7 +304,7 @@ def test_c_backproject_equals_readable(cam, seed, n, axis, per_point, psi_zero):
 @pytest.mark.parametrize("psi_zero", [False, True])
 def test_c_backproject_every_axis_and_psi_zero_like_readable(axis, psi_zero):
     rng = np.random.default_rng(6)
-    for cam, uv, _, value in _cases(rng, 20):
+    for cam, uv, value in _cases(rng, 20):
         assert_same(paper.backproject, cam, uv, axis, value, "corrected", psi_zero)
         assert_same(
             paper.backproject, cam, uv, axis, np.full(len(uv), value), "corrected", psi_zero
@@ -312,18 +312,13 @@ def test_c_backproject_every_axis_and_psi_zero_like_readable(axis, psi_zero):
 
 
 def _cases(rng, count):
-    """Random fixed cameras looking at the base origin, pixels also outside the image."""
+    """Random fixed cameras looking near the base origin, pixels also outside the image."""
     for _ in range(count):
         eye = (*rng.uniform(-500.0, 500.0, 2), rng.uniform(100.0, 900.0))
-        cam = scenes.fixed_camera(
-            eye, tuple(rng.uniform(-100, 100, 3)), scenes.FIXED_INTRINSICS, roll=rng.uniform(-1, 1)
-        )
-        yield (
-            cam,
-            rng.uniform(-2000.0, 3000.0, (int(rng.integers(1, 50)), 2)),
-            None,
-            float(rng.uniform(-300.0, 300.0)),
-        )
+        target = tuple(rng.uniform(-100.0, 100.0, 3))
+        cam = scenes.fixed_camera(eye, target, scenes.FIXED_INTRINSICS, roll=rng.uniform(-1, 1))
+        uv = rng.uniform(-2000.0, 3000.0, (int(rng.integers(1, 50)), 2))
+        yield cam, uv, float(rng.uniform(-300.0, 300.0))
 
 
 def test_c_backproject_failure_cases_like_readable():

@@ -8,10 +8,14 @@ its consistency checks and the new triangulators; first captured at f41c902). Th
 (same seeds) rerun
 here on configs/default.yaml with configs/legacy.yaml merged over it. The new
 ``covered_radius`` rows and the hand-eye budget's ``lens`` source are the only rows added.
-Tolerance: 1e-12 relative (plus 1e-15 absolute for exact zeros), far below any difference a
-change of scene or camera makes, and above the last-bit differences of projecting through
-distortion with ``cv2.projectPoints`` instead of the old separate radial distortion of the
-undistorted pixels.
+Tolerance: 1e-12 relative, far below any difference a change of scene or camera makes, and
+above the last-bit differences of projecting through distortion with ``cv2.projectPoints``
+instead of the old separate radial distortion of the undistorted pixels, and of the C kernels of
+``eyebench.paper._small`` (another order of operations than the numpy code of that time); plus
+1e-12 absolute (mm or px) for the errors at zero noise. Those are rounding residues, a few ulp
+of the scene's coordinates (1 ulp of 1000 mm is 1.1e-13 mm): values of 1e-13 to 2e-12 that
+another order of operations changes by up to 100 % of themselves (the C kernels: by at most
+9.3e-14 absolute in the captured rows). Failure flags and reasons must be identical.
 """
 
 from pathlib import Path
@@ -65,4 +69,4 @@ def test_legacy_cameras_reproduce_the_old_rows(study):
     pd.testing.assert_frame_equal(got[KEY], want[KEY])
     assert (got["failed"] == want["failed"]).all()
     assert (got["reason"] == want["reason"]).all()
-    np.testing.assert_allclose(got["value"], want["value"], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(got["value"], want["value"], rtol=1e-12, atol=1e-12)

@@ -4,10 +4,11 @@
 apart during development. :func:`code_sha256` hashes the source of a module and of every eyebench
 module it imports, directly or not (found statically, from the ``import`` statements of the
 source, so nothing is executed), after parsing: a change of a docstring, a comment or the layout
-changes no hash, a change of code does. The provenance of every result file records the hash of
-the code that computed it (:func:`eyebench.study.tidy.provenance`), so that results of different
-code are never merged and the workflow rebuilds the stale ones
-(:func:`eyebench.study.plan.discard_stale_intermediates`).
+changes no hash, a change of code does. A compiled module (``eyebench.paper._small``) counts by
+its C source, ``_small.c`` beside where its ``.py`` would be, byte for byte (its comments too).
+The provenance of every result file records the hash of the code that computed it
+(:func:`eyebench.study.tidy.provenance`), so that results of different code are never merged and
+the workflow rebuilds the stale ones (:func:`eyebench.study.plan.discard_stale_intermediates`).
 """
 
 from __future__ import annotations
@@ -36,13 +37,14 @@ def module_file(name: str, root: Path = PACKAGE_ROOT) -> Path | None:
     Returns
     -------
     Path or None
-        ``root/x/y.py`` or ``root/x/y/__init__.py``; None if neither exists.
+        ``root/x/y.py``, ``root/x/y/__init__.py`` or, for a compiled module, its C source
+        ``root/x/y.c``; None if none exists.
     """
     parts = name.split(".")
     if parts[0] != PACKAGE:
         return None
     base = root.joinpath(*parts[1:])
-    for path in (base.with_suffix(".py"), base / "__init__.py"):
+    for path in (base.with_suffix(".py"), base / "__init__.py", base.with_suffix(".c")):
         if path.is_file():
             return path
     return None
@@ -62,6 +64,8 @@ def _imports(name: str, path: Path) -> frozenset[str]:
 @functools.cache
 def _parsed_imports(name: str, path_text: str, mtime_ns: int) -> frozenset[str]:
     path = Path(path_text)
+    if path.suffix == ".c":  # a compiled module imports no eyebench module
+        return frozenset()
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     out = set()
@@ -120,10 +124,10 @@ def module_closure(name: str, root: Path = PACKAGE_ROOT) -> list[str]:
 
 
 def package_modules(root: Path = PACKAGE_ROOT) -> list[str]:
-    """Every module of the package under ``root``, sorted dotted names."""
+    """Every module of the package under ``root`` (its C sources included), sorted names."""
     root = Path(root).resolve()
     out = []
-    for path in root.rglob("*.py"):
+    for path in [*root.rglob("*.py"), *root.rglob("*.c")]:
         parts = list(path.relative_to(root).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
@@ -150,7 +154,10 @@ class _StripDocstrings(ast.NodeTransformer):
 
 
 def source_digest(path: Path) -> str:
-    """SHA-256 of a source file's syntax tree without docstrings, comments or layout."""
+    """SHA-256 of a source file's syntax tree without docstrings, comments or layout.
+
+    A C source (``.c``) is hashed as it is, byte for byte.
+    """
     path = Path(path)
     return _source_digest(str(path), path.stat().st_mtime_ns)
 
@@ -158,6 +165,8 @@ def source_digest(path: Path) -> str:
 @functools.cache
 def _source_digest(path: str, mtime_ns: int) -> str:
     text = Path(path).read_text(encoding="utf-8")
+    if path.endswith(".c"):
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
     tree = _StripDocstrings().visit(ast.parse(text, filename=path))
     return hashlib.sha256(ast.dump(tree).encode("utf-8")).hexdigest()
 

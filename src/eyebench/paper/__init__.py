@@ -9,9 +9,11 @@ from one image with one known coordinate, and two-image triangulation (3-2).
 
 Each public function shows its equation in plain numpy with the equation number (the readable
 forms ``fixed.dlt_equations``, ``fixed.triangulation_equations``,
-``eye_in_hand.printed_line_cut`` and ``eye_in_hand.corrected_ray_cut``) and solves small inputs
-with it; large inputs go to the private fast kernels of ``eyebench.paper._kernels``, tested
-equal to the readable forms.
+``eye_in_hand.printed_line_cut`` and ``eye_in_hand.corrected_ray_cut``), the reference. The
+computation is chosen by input and size: the private C kernels of ``eyebench.paper._small`` for
+float64 C-ordered input (triangulation, the corrected back-projection, the DLT up to a size),
+else the readable forms for small inputs and the private numpy kernels of
+``eyebench.paper._kernels`` for large ones; all are tested equal to the readable forms.
 
 Conventions: ``docs/conventions.md`` and the docstring of :mod:`eyebench.paper.eye_in_hand`.
 Errata: ``docs/paper-errata.md`` and :mod:`eyebench.paper.errata`.

@@ -28,12 +28,17 @@ the closed form of their difference.
 How to read the back-projection
 -------------------------------
 :func:`printed_line_cut` is eqs. (2-2)-(2-8) line by line, axis by axis, and
-:func:`corrected_ray_cut` the corrected ray, both in plain numpy. :func:`backproject` uses them
-up to :data:`SMALL_PIXELS` pixels (one robot image); for more pixels the corrected variant takes
-the kernels of :mod:`eyebench.paper._kernels` (the cut as one homography of the pixel), which
-compute the same numbers (tested to 1e-9 with identical failure masks,
-``tests/test_kernels_batched.py``). The frame change to OpenCV's camera is written once,
-:data:`PAPER_CAM_FROM_CV`, and applied by :func:`cv_from_paper_pose` / :func:`paper_from_cv_pose`.
+:func:`corrected_ray_cut` the corrected ray, both in plain numpy: the reference. For the corrected
+variant :func:`backproject` hands float64 C-ordered pixels (and a float or float64 (N,) value)
+to the C kernel of :mod:`eyebench.paper._small`, which computes :func:`pixel_to_base_matrix`
+from the camera's angles on every call and then :func:`corrected_ray_cut`, at every size
+(:data:`C_PIXELS`). Other input is checked, with the usual ValueError messages, and cut by
+:func:`corrected_ray_cut` up to :data:`SMALL_PIXELS` pixels, above by the kernels of
+:mod:`eyebench.paper._kernels` (the cut as one homography of the pixel). All paths compute the
+same numbers (tested to 1e-9 with identical failure masks, ``tests/test_kernels_batched.py``,
+``tests/test_kernels_small.py``); the printed variant is numpy only. The frame change to
+OpenCV's camera is written once, :data:`PAPER_CAM_FROM_CV`, and applied by
+:func:`cv_from_paper_pose` / :func:`paper_from_cv_pose`.
 """
 
 from __future__ import annotations

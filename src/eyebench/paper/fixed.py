@@ -14,12 +14,16 @@ of P and are vectorised over points; :func:`dlt_calibrate` also over leading bat
 How to read this module
 -----------------------
 :func:`dlt_equations` and :func:`triangulation_equations` are the paper's equations in plain
-numpy, line by line with the printed ones. The public functions check their input, solve
-small problems (one robot image: 10 to 10^3 points; a few DLT trials) with these readable
-forms, and large ones with the fast kernels of :mod:`eyebench.paper._kernels`, which compute
-the same numbers (tested to 1e-9 relative with identical failure masks,
-``tests/test_kernels_batched.py``). The sizes where the path changes, :data:`SMALL_POINTS`
-and :data:`SMALL_TRIALS`, were chosen by measurement (``docs/performance.md``).
+numpy, line by line with the printed ones: the reference. The public functions hand float64
+C-ordered input to the C kernels of :mod:`eyebench.paper._small` (``_small.c``: the same
+equations and failure tests, one robot image in a few microseconds; :func:`triangulate` at every
+size, :func:`dlt_calibrate` up to :data:`C_DLT_POINTS` points in all). Other input (lists,
+other dtypes or strides, NaN, bad shapes) is checked, with the usual ValueError messages, and
+solved by the readable forms when small (:data:`SMALL_POINTS`, :data:`SMALL_TRIALS`) or by the
+fast numpy kernels of :mod:`eyebench.paper._kernels` when large, as are DLT batches above
+:data:`C_DLT_POINTS`. All paths compute the same numbers (tested to 1e-9 relative with identical
+failure masks, ``tests/test_kernels_batched.py`` and ``tests/test_kernels_small.py``); the
+sizes where the path changes were chosen by measurement (``docs/performance.md``).
 """
 
 from __future__ import annotations
