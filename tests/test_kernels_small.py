@@ -24,6 +24,7 @@ import pytest
 from _paths import compiled, on_path, readable
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from eyebench import bench, paper, scenes
 from eyebench.paper import _kernels, _small, eye_in_hand, fixed
@@ -499,3 +500,57 @@ def test_c_dlt_batches_and_shapes():
     # more points than the C kernel's stack scratch (100)
     d = bench.dlt_scene(2, rng, 150)
     assert_same(paper.dlt_calibrate, d["points"], d["uv"] + rng.normal(0.0, 0.5, d["uv"].shape))
+
+
+# --- extreme coordinates -----------------------------------------------------------------------
+
+_extreme = st.one_of(
+    st.floats(-1e3, 1e3),
+    st.sampled_from([0.0, 1e-300, -1e-300, 1e300, -1e300, 5e-324, 1e200, -1e154, 1e-160]),
+    st.floats(allow_nan=True, allow_infinity=True),
+)
+
+
+def _extreme_array(rows: int, cols: int):
+    return hnp.arrays(np.float64, (rows, cols), elements=_extreme)
+
+
+def _masks_or_message(path, fn, *args, **kwargs):
+    try:
+        return path(fn, *args, errors="mask", **kwargs)[1].tolist()
+    except ValueError as exc:
+        return str(exc)
+
+
+def test_the_largest_float_is_finite_on_both_paths():
+    # found by the test below: cv2.checkRange, the checked path's finiteness test of small
+    # arrays, refused +DBL_MAX ("uv2: contains 0 NaN or infinite value(s)"); the C kernel takes it
+    d = bench.stereo_scene(1, np.random.default_rng(10))
+    uv2 = np.full((1, 2), np.finfo(float).max)
+    for path in (compiled, readable):
+        X, ok = path(paper.triangulate, d["P1"], d["P2"], d["uv1"], uv2, errors="mask")
+        assert not ok.any() and np.isnan(X).all()
+
+
+@SETTINGS
+@given(data=st.data(), n=st.integers(0, 8), axis=st.sampled_from(["x", "y", "z"]))
+def test_c_kernels_on_extreme_coordinates_like_readable(data, n, axis):
+    # huge, tiny, subnormal and non-finite entries: the same failure masks (or the same
+    # ValueError) on both paths; overflowing rows are failures, never silent garbage
+    cam = paper.PaperCamera(0.3, -0.8, 0.1, (200.0, -300.0, 700.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    P1 = paper.projection_matrix(cam)
+    P2 = paper.projection_matrix(
+        paper.PaperCamera(-0.2, -0.8, 0.0, (700.0, -300.0, 700.0), 16.0, 90.0, -95.0, 320.0, 240.0)
+    )
+    uv1, uv2 = data.draw(_extreme_array(n, 2)), data.draw(_extreme_array(n, 2))
+    value = data.draw(st.sampled_from([0.0, 5.0, 1e300, -1e-300]))
+    for fn, args in (
+        (paper.triangulate, (P1, P2, uv1, uv2)),
+        (paper.backproject, (cam, uv1, axis, value, "corrected")),
+    ):
+        assert _masks_or_message(compiled, fn, *args) == _masks_or_message(readable, fn, *args)
+    m = data.draw(st.integers(6, 10))
+    points, uv = data.draw(_extreme_array(m, 3)), data.draw(_extreme_array(m, 2))
+    assert _masks_or_message(compiled, paper.dlt_calibrate, points, uv) == _masks_or_message(
+        readable, paper.dlt_calibrate, points, uv
+    )

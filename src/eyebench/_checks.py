@@ -36,7 +36,9 @@ def _as_float_array(a, name: str) -> np.ndarray:
 
 def _all_finite(arr: np.ndarray) -> bool:
     if arr.ndim <= 2 and 0 < arr.size <= _SMALL_CHECK and arr.flags.c_contiguous:
-        return cv2.checkRange(arr)[0]
+        # checkRange accepts -DBL_MAX <= a < DBL_MAX: it also refuses the finite +DBL_MAX, so
+        # numpy confirms a refusal (rare: a NaN, an infinity or DBL_MAX itself)
+        return cv2.checkRange(arr)[0] or bool(np.isfinite(arr).all())
     return bool(np.isfinite(arr).all())
 
 
