@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -191,6 +192,25 @@ def code_sha256(names: str | Sequence[str] = PACKAGE, root: Path = PACKAGE_ROOT)
     names = [names] if isinstance(names, str) else list(names)
     if not names:
         raise ValueError("names: expected at least one module name")
+    return _code_sha256(tuple(names), root, _source_stamp(root))
+
+
+def _source_stamp(root: Path) -> tuple:
+    """``(folder, name, mtime_ns, size)`` of every source file under ``root``: a change of any
+    (an edit, a new or deleted module) changes the stamp, so the cached hashes are recomputed."""
+    out = []
+    for folder, _, files in os.walk(root):
+        for name in files:
+            if name.endswith((".py", ".c")):
+                st = os.stat(os.path.join(folder, name))
+                out.append((folder, name, st.st_mtime_ns, st.st_size))
+    return tuple(sorted(out))
+
+
+@functools.lru_cache(maxsize=4096)
+def _code_sha256(names: tuple[str, ...], root: Path, stamp: tuple) -> str:
+    # cached per source stamp: the workflow asks for the hash of every job's modules while it
+    # builds the DAG (about 100 calls over the same files; 14 ms each without the cache)
     modules = sorted({mod for name in names for mod in module_closure(name, root)})
     digest = hashlib.sha256()
     for mod in modules:
