@@ -1,11 +1,15 @@
 """Tidy tables: contract, atomic writes, provenance, failures kept as rows."""
 
+import io
 import json
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 
+from eyebench.study import tidy
 from eyebench.study._common import Rows, trial_rms
 from eyebench.study.tidy import (
     COLUMNS,
@@ -202,3 +206,55 @@ def test_config_scope_ignores_the_other_studies():
     )
     with pytest.raises(ValueError, match="study"):
         config_scope(cfg, "triangulation")
+
+
+@pytest.mark.parametrize("n", [0, 1, 7, 8, 9, 1000])
+def test_arrow_columns_from_buffers_equal_pyarrows_own(n):
+    """``tidy.arrow_column`` builds the arrays ``pa.array`` would (it avoids pa.array's pandas
+    import): same type, values, NaN and no nulls, so the chunk files keep their bytes."""
+    rng = np.random.default_rng(n)
+    words = np.array(["", "paper", "ψ = 0", "a longer reason: ray parallel"], dtype=object)
+    columns = {
+        "str": words[rng.integers(0, len(words), n)],
+        "float64": np.where(rng.random(n) < 0.2, np.nan, rng.normal(size=n)),
+        "int64": rng.integers(-(2**40), 2**40, n),
+        "bool": rng.random(n) < 0.5,
+    }
+    for kind, values in columns.items():
+        ours = tidy.arrow_column(values, kind)
+        theirs = pa.array(values, type=tidy._ARROW_TYPES[kind])
+        assert ours.type == theirs.type and ours.null_count == 0, kind
+        got, want = (a.to_numpy(zero_copy_only=False) for a in (ours, theirs))
+        np.testing.assert_array_equal(got, want, err_msg=kind)  # NaN equal to NaN
+    table = lambda make: pa.Table.from_arrays(  # noqa: E731
+        [make(v, k) for k, v in columns.items()], names=list(columns)
+    )
+    a, b = io.BytesIO(), io.BytesIO()
+    pq.write_table(table(tidy.arrow_column), a)
+    pq.write_table(table(lambda v, k: pa.array(v, type=tidy._ARROW_TYPES[k])), b)
+    assert a.getvalue() == b.getvalue()
+
+
+def test_a_chunk_job_writes_its_file_without_importing_pandas(tmp_path):
+    """Start-up: the chunk writer (pyarrow only) imports no pandas, whose import costs a job
+    about as much as numpy's and OpenCV's together."""
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+import numpy as np
+from eyebench.study.tidy import write_rows
+cols = {{"study": np.array(["dlt"] * 3, object), "sweep": np.array(["n_points"] * 3, object),
+        "x": np.full(3, 8.0), "method": np.array(["paper"] * 3, object),
+        "variant": np.array([""] * 3, object), "chunk": np.zeros(3, np.int64),
+        "trial": np.arange(3), "metric": np.array(["err3d_mm"] * 3, object),
+        "value": np.array([0.1, np.nan, 0.3]), "failed": np.array([False, True, False]),
+        "reason": np.array(["", "degenerate", ""], object)}}
+write_rows(cols, {str(tmp_path / "c.parquet")!r}, {{"code_sha256": "x"}})
+raise SystemExit("pandas" in sys.modules)
+"""
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    back = pq.read_table(tmp_path / "c.parquet").to_pandas()
+    assert back["failed"].tolist() == [False, True, False] and np.isnan(back["value"][1])

@@ -315,10 +315,40 @@ def write_rows(columns: Mapping[str, np.ndarray], path: str | os.PathLike, prov:
         Provenance record, stored under ``eyebench_provenance``.
     """
     columns = check_columns(columns)
-    table = pa.table({c: pa.array(columns[c], type=_ARROW_TYPES[t]) for c, t in COLUMNS.items()})
+    arrays = [arrow_column(columns[c], t) for c, t in COLUMNS.items()]
+    table = pa.Table.from_arrays(arrays, names=list(COLUMNS))
     meta = {PROVENANCE_KEY: json.dumps(prov, sort_keys=True).encode("utf-8")}
     table = table.replace_schema_metadata(meta)
     atomic_write(Path(path), lambda tmp: pq.write_table(table, tmp))
+
+
+def arrow_column(values: np.ndarray, kind: str) -> pa.Array:
+    """One column of a contract dtype (:data:`COLUMNS`) as an arrow array, from its buffers.
+
+    The same array as ``pa.array(values, type=...)``, without it: pyarrow's ``pa.array``
+    imports pandas when pandas is installed (its pandas shim), some 0.4 s of every chunk job.
+
+    Parameters
+    ----------
+    values : ndarray, shape (N,)
+        As :func:`check_columns` returns them (strings as an object array of ``str``).
+    kind : {"str", "float64", "int64", "bool"}
+    """
+    n = len(values)
+    if kind == "str":
+        data = [v.encode("utf-8") for v in values]
+        offsets = np.zeros(n + 1, np.int32)
+        lengths = np.fromiter(map(len, data), np.int64, count=n)
+        if lengths.sum() > np.iinfo(np.int32).max:  # beyond a string array's 32-bit offsets
+            return pa.array(values, type=pa.string())
+        np.cumsum(lengths, out=offsets[1:], dtype=np.int32)
+        buffers = [None, pa.py_buffer(offsets), pa.py_buffer(b"".join(data))]
+        return pa.Array.from_buffers(pa.string(), n, buffers)
+    if kind == "bool":  # arrow packs booleans in bits, least significant first
+        bits = np.packbits(np.asarray(values, bool), bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), n, [None, pa.py_buffer(bits)])
+    arr = np.ascontiguousarray(values, dtype=kind)
+    return pa.Array.from_buffers(_ARROW_TYPES[kind], n, [None, pa.py_buffer(arr)])
 
 
 def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> None:
