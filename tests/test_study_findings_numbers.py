@@ -115,3 +115,23 @@ def test_a_long_finding_raises_when_strict_and_warns_otherwise(capsys):
         _bullet(long, strict=True)
     assert _bullet(long, strict=False) == long
     assert "WARNING a finding carries at most 3 numbers" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("ratios", "where"), [((1.0, 5.0), "only at ψ = 0 deg"),
+                                               ((1.0, 1.05, 5.0), "up to ψ = 5 deg")])  # fmt: skip
+def test_the_psi_zero_sentence_names_the_rolls_where_it_holds(ratios, where):
+    """``up to ψ = 0 deg`` would read as a range: with one roll it holds at, it says 'only'."""
+    from eyebench.study.findings import FindingsInput, Table, eye_in_hand_findings
+
+    xs = [0.0, 5.0, 20.0][: len(ratios)] if len(ratios) == 3 else [0.0, 10.0]
+    sweeps = {**yaml.safe_load(open("configs/smoke.yaml"))["eye_in_hand"]["sweeps"], "psi_deg": xs}
+    df = summary("eye_in_hand", sweeps, np.random.default_rng(0))
+    full = (df["variant"] == "corrected") & (df["metric"] == "err3d_mm")
+    psi0 = (df["variant"] == "corrected_psi0") & (df["metric"] == "err3d_mm")
+    for x, ratio in zip(xs, ratios, strict=True):
+        at_x = (df["sweep"] == "psi_deg") & (df["x"] == x)
+        base = float(df.loc[full & at_x, "rmse"].iloc[0])
+        df.loc[psi0 & at_x, "rmse"] = ratio * base
+    config = yaml.safe_load(open("configs/default.yaml"))
+    text = " ".join(eye_in_hand_findings(FindingsInput(Table(df), config["eye_in_hand"])))
+    assert f"stays within 1.1 times the full chain's {where}." in text

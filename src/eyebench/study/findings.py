@@ -224,9 +224,13 @@ def eye_in_hand_findings(inp: FindingsInput) -> list[str]:
         holds = [a for a in xs if ratio[a] <= PSI0_HOLDS]
         fails = [a for a in xs if ratio[a] > PSI0_FAILS]
         if fails and holds and max(holds) < min(fails):
+            where = (  # "up to ψ = 0 deg" would read as a range
+                f"only at ψ = {at('psi_deg', holds[0])}"
+                if len(holds) == 1
+                else f"up to ψ = {at('psi_deg', max(holds))}"
+            )
             out.append(
-                f"The ψ = 0 error stays within {fmt_ratio(PSI0_HOLDS)} the full chain's up to "
-                f"ψ = {at('psi_deg', max(holds))}."
+                f"The ψ = 0 error stays within {fmt_ratio(PSI0_HOLDS)} the full chain's {where}."
             )
             verdict = (
                 f"It exceeds {fmt_ratio(PSI0_FAILS)} the full chain's error from "
