@@ -71,3 +71,16 @@ def stereo_input_files(config: Mapping) -> list[str]:
     for d in data_dirs(config, "stereo"):
         check_stereo(d)
     return input_files(config, "stereo")
+
+
+def uncertainty_real_input_files(config: Mapping) -> list[str]:
+    """The data files the ``uncertainty_real`` job reads (every rig, stereo and eye-in-hand
+    data set): the registry's ``inputs`` of that study, here so that the workflow need not
+    import the uncertainty study (SciPy's statistics, about 0.5 s) while it builds its DAG."""
+    from eyebench.study import real_eye_in_hand
+
+    return (
+        input_files(config, "rig")
+        + input_files(config, "stereo")
+        + real_eye_in_hand.input_files(config, check=False)
+    )

@@ -285,7 +285,7 @@ STUDIES: tuple[Study, ...] = (
         figures=None,
         findings="eyebench.study.uncertainty:real_findings",
         findings_tables=("uncertainty_real",),
-        inputs="eyebench.study.uncertainty:real_input_files",
+        inputs="eyebench.study.real_fixed_inputs:uncertainty_real_input_files",
         outputs={
             "csv": "results/tables/uncertainty_real.csv",
             "csv_sha256": "results/tables/uncertainty_real.csv.sha256",

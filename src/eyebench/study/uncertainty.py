@@ -1412,19 +1412,6 @@ def heldout_eye_in_hand(
     return pd.DataFrame(out)
 
 
-def real_input_files(config: Mapping) -> list[str]:
-    """The data files the ``uncertainty_real`` job reads (every rig, stereo and eye-in-hand
-    data set)."""
-    from eyebench.study import real_eye_in_hand
-    from eyebench.study.real_fixed_inputs import input_files
-
-    return (
-        input_files(config, "rig")
-        + input_files(config, "stereo")
-        + real_eye_in_hand.input_files(config, check=False)
-    )
-
-
 #: Columns of the real-data table ``results/tables/uncertainty_real.csv``.
 REAL_COLUMNS = [
     "dataset",
