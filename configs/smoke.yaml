@@ -21,7 +21,7 @@ real_data:  # the shipped sets, as in the default (both fixed-camera studies tak
   stereo: ["eyebench:opencv_stereo"]
 
 real_eye_in_hand:
-  folds: 4  # of the KUKA set's 30 views (all 30: about 20 s)
+  folds: 2  # of the KUKA set's 30 views (all 30: about 20 s; the tests pin the 30-fold numbers)
 
 psi_map:
   grid_u: 16

@@ -362,10 +362,7 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(source_snapsh
     for study in plan.MC_STUDIES:
         sweep = default[study]["headline"]["sweep"]
         narrow[study] = {"sweeps": {sweep: smoke_cfg[study]["sweeps"][sweep]}}
-    # two KUKA folds, not the smoke run's four: the real tables are not what this test is about
-    (work / "configs" / "narrow.yaml").write_text(
-        yaml.safe_dump({**narrow, "real_eye_in_hand": {"folds": 2}})
-    )
+    (work / "configs" / "narrow.yaml").write_text(yaml.safe_dump(narrow))
     cmd = [SNAKEMAKE, "--configfile", "configs/smoke.yaml", "configs/narrow.yaml"]
     run = subprocess.run(
         [*cmd, "--cores", "2", "-q"],
