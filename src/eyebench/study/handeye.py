@@ -106,51 +106,27 @@ if TYPE_CHECKING:
 STUDY = "handeye"
 #: Variants of the sweep rows.
 SEAM_VARIANTS = SWEPT
+# every source of error off (the true intrinsics and mount, exact joints, pixels and height,
+# the pinhole image); each budget entry switches some on and names its formula
+_NOTHING = dict(K=False, X=False, joints=False, pixels=False, height=False, lens=False)
+_EVERYTHING = dict.fromkeys(_NOTHING, True)
 #: Error budget: source -> what is switched on. ``K``/``X``: estimated intrinsics / mount
 #: (else the truth), ``joints``/``pixels``/``height``: noisy measurement joints / seam pixels
 #: / known height, ``lens``: seam pixels imaged through the lens distortion (else the pinhole
 #: image; the paper's formulas have no lens model), ``variant``: the formula (see
 #: :data:`eyebench.variants.VARIANTS`).
 BUDGET = {
-    "calib_px": dict(
-        K=True, X=False, joints=False, pixels=False, height=False, lens=False, variant="corrected"
-    ),
-    "handeye": dict(
-        K=False, X=True, joints=False, pixels=False, height=False, lens=False, variant="corrected"
-    ),
-    "joint": dict(
-        K=False, X=False, joints=True, pixels=False, height=False, lens=False, variant="corrected"
-    ),
-    "meas_px": dict(
-        K=False, X=False, joints=False, pixels=True, height=False, lens=False, variant="corrected"
-    ),
-    "known_height": dict(
-        K=False, X=False, joints=False, pixels=False, height=True, lens=False, variant="corrected"
-    ),
-    "psi_zero": dict(
-        K=False,
-        X=False,
-        joints=False,
-        pixels=False,
-        height=False,
-        lens=False,
-        variant="corrected_psi0",
-    ),
-    "lens": dict(
-        K=False, X=False, joints=False, pixels=False, height=False, lens=True, variant="corrected"
-    ),
-    "printed": dict(
-        K=False, X=False, joints=False, pixels=False, height=False, lens=False, variant="printed"
-    ),
-    "all": dict(
-        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="printed_psi0"
-    ),
-    "all_noise": dict(
-        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected"
-    ),
-    "all_psi0": dict(
-        K=True, X=True, joints=True, pixels=True, height=True, lens=True, variant="corrected_psi0"
-    ),
+    "calib_px": {**_NOTHING, "K": True, "variant": "corrected"},
+    "handeye": {**_NOTHING, "X": True, "variant": "corrected"},
+    "joint": {**_NOTHING, "joints": True, "variant": "corrected"},
+    "meas_px": {**_NOTHING, "pixels": True, "variant": "corrected"},
+    "known_height": {**_NOTHING, "height": True, "variant": "corrected"},
+    "psi_zero": {**_NOTHING, "variant": "corrected_psi0"},
+    "lens": {**_NOTHING, "lens": True, "variant": "corrected"},
+    "printed": {**_NOTHING, "variant": "printed"},
+    "all": {**_EVERYTHING, "variant": "printed_psi0"},
+    "all_noise": {**_EVERYTHING, "variant": "corrected"},
+    "all_psi0": {**_EVERYTHING, "variant": "corrected_psi0"},
 }
 ORACLE = "oracle"
 #: Refined methods: label -> the closed-form method they start from.
