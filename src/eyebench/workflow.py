@@ -20,7 +20,7 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["ENTRIES", "entry", "run"]
+__all__ = ["ENTRIES", "entry", "run", "run_here"]
 
 
 def run_chunk(smk: Any) -> None:
@@ -183,7 +183,23 @@ def entry(rule: str) -> Callable[[Any], None]:
 
 
 def run(smk: Any) -> None:
-    """Run the job of ``smk.rule`` with its stderr and logging in ``smk.log[0]``."""
+    """Run the job of ``smk``: in a child of the job server if one runs, else in this process.
+
+    The job server (:mod:`eyebench.jobserver`, started by the Snakefile for a local run) has the
+    modules already imported; without one, :func:`run_here` runs the job here. Exits with the
+    child's status when the server ran it.
+    """
+    from eyebench import jobserver
+
+    code = jobserver.submit(smk)
+    if code is None:
+        run_here(smk)
+    elif code != 0:
+        raise SystemExit(code)
+
+
+def run_here(smk: Any) -> None:
+    """Run the job of ``smk.rule`` in this process, with its stderr and logging in ``smk.log[0]``."""
     fn = entry(smk.rule)
     with open(smk.log[0], "w", encoding="utf-8") as log:
         sys.stderr = log

@@ -1,0 +1,489 @@
+"""A warm process that forks the jobs of a local Snakemake run, so that no job pays the imports.
+
+Every job of the workflow is a fresh Python process, and before it computes anything it imports
+numpy, SciPy, OpenCV, pyarrow, pytransform3d and the eyebench modules of its study: 0.5-1.2 s of
+CPU for a job that then computes for 0.5-7 s, about a quarter of the default study's CPU time
+(``docs/performance.md``). For a local run, the Snakefile's ``onstart`` handler calls
+:func:`start`: one server process imports those modules once, and every job's script
+(``workflow/scripts/run.py``, :func:`eyebench.workflow.run`) asks it to run the job
+(:func:`submit`). The server forks a child for each job, which takes the job's working directory,
+environment, ``sys.path`` and standard streams (passed over the socket), runs the job's function
+and exits with its status; the job's script waits for that status and exits with it. Each job is
+still one Snakemake job with its own files, log, retries and resumption; only the imports are
+shared. ``onsuccess`` and ``onerror`` call :func:`stop`.
+
+A job runs in its own process as before (nothing is sent) when any of these holds:
+
+- no server runs for this workflow on this host (``EYEBENCH_JOBSERVER`` unset, or naming another
+  host, as on a cluster node); the server is started for local execution only;
+- ``EYEBENCH_JOBSERVER=off`` in the environment of ``snakemake``;
+- the connection fails, or the server refuses the job because a file of the eyebench package
+  changed since it started (it then stops, so that no job runs old code).
+
+The server watches its parent, the ``snakemake`` process: when that ends, by any means, the server
+ends too and terminates the jobs it still runs. A job's child is terminated when its script dies
+(the connection closes), and the script passes SIGINT, SIGTERM and SIGHUP on to it. The socket lives
+in a private temporary folder (mode 0700), removed when the server stops.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pickle
+import selectors
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ENV", "PRELOAD", "source_stamp", "start", "stop", "submit"]
+
+#: The environment variable that tells a job where the server listens: ``<host>:<socket>``, or
+#: ``off`` (set by the user) for no server.
+ENV = "EYEBENCH_JOBSERVER"
+#: What the server imports before it forks (a module that fails to import is skipped: the job
+#: that needs it imports it, and fails, in its own child as it would in its own process).
+PRELOAD = (
+    "numpy",
+    "scipy.linalg",
+    "scipy.optimize",
+    "scipy.interpolate",
+    "scipy.spatial.transform",
+    "scipy.stats",
+    "cv2",
+    "pyarrow",
+    "pyarrow.parquet",
+    "pandas",
+    "pytransform3d.rotations",
+    "pytransform3d.transformations",
+    "pytransform3d.batch_rotations",
+    "mrcal",
+    "snakemake.script",
+    "snakemake.iocontainers",
+    "eyebench.workflow",
+    "eyebench.study.runner",
+    "eyebench.study.aggregate",
+)
+#: Seconds :func:`start` waits for the server to be ready (its imports take 2-4 s).
+START_TIMEOUT_S = 60.0
+#: Seconds a server waits between checks of its parent.
+POLL_S = 1.0
+#: The single-threaded numerical libraries the jobs of this workflow use (every rule has 1
+#: thread); the server fixes them before it imports numpy, because a child cannot change them.
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+               "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+_HEADER = struct.Struct("!Q")
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def source_stamp(root: Path = _PACKAGE) -> tuple[tuple[str, int, int], ...]:
+    """Path, size and modification time of every source and extension file of the package.
+
+    Parameters
+    ----------
+    root : path
+        The folder of ``eyebench/__init__.py``.
+
+    Returns
+    -------
+    tuple
+        Sorted ``(relative path, size, mtime_ns)`` of every ``.py``, ``.c`` and ``.so`` file.
+    """
+    out = []
+    for folder, dirs, files in os.walk(root):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]
+        for name in files:
+            if name.endswith((".py", ".c", ".so")):
+                st = os.stat(os.path.join(folder, name))
+                out.append((os.path.relpath(os.path.join(folder, name), root), st.st_size,
+                            st.st_mtime_ns))
+    return tuple(sorted(out))
+
+
+# ---------------------------------------------------------------------------------------------
+# the job's side
+
+
+def _address() -> str | None:
+    """The server's socket path for this host, or None."""
+    value = os.environ.get(ENV, "")
+    host, sep, path = value.partition(":")
+    if not sep or host != socket.gethostname() or not path:
+        return None
+    return path
+
+
+def _send(sock: socket.socket, obj: Any, fds: Sequence[int] = ()) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    msg = _HEADER.pack(len(data)) + data
+    if fds:
+        sent = socket.send_fds(sock, [msg[:65536]], list(fds))
+        msg = msg[sent:]
+    sock.sendall(msg)
+
+
+def _recv_exact(sock: socket.socket, n: int, buf: bytes = b"") -> bytes:
+    while len(buf) < n:
+        chunk = sock.recv(min(1 << 20, n - len(buf)))
+        if not chunk:
+            raise ConnectionError("connection closed")
+        buf += chunk
+    return buf
+
+
+def _recv(sock: socket.socket, want_fds: int = 0) -> tuple[Any, list[int]]:
+    fds: list[int] = []
+    if want_fds:
+        first, fds, _flags, _addr = socket.recv_fds(sock, 65536, want_fds)
+        if not first:
+            raise ConnectionError("connection closed")
+    else:
+        first = b""
+    head = _recv_exact(sock, _HEADER.size, first)
+    (n,) = _HEADER.unpack(head[: _HEADER.size])
+    body = _recv_exact(sock, n, head[_HEADER.size :])
+    return pickle.loads(body), fds
+
+
+def submit(smk: Any) -> int | None:
+    """Run the job of ``smk`` in a child of the server; its exit status, or None for no server.
+
+    None means that nothing was run (no server for this workflow on this host, the connection
+    failed, or the server refused the job): the caller runs the job in its own process.
+
+    Parameters
+    ----------
+    smk : snakemake.script.Snakemake
+        The job's ``snakemake`` object.
+
+    Returns
+    -------
+    int or None
+        The child's exit status (0 for success; minus the signal number if a signal ended it).
+    """
+    path = _address()
+    if path is None:
+        return None
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        sock.connect(path)
+        request = {
+            "smk": pickle.dumps(smk, protocol=pickle.HIGHEST_PROTOCOL),
+            "cwd": os.getcwd(),
+            "env": dict(os.environ),
+            "path": list(sys.path),
+        }
+        _send(sock, request, fds=(0, 1, 2))
+        answer, _ = _recv(sock)
+    except (OSError, ConnectionError, EOFError, pickle.PickleError):
+        sock.close()
+        return None
+    if answer[0] != "pid":  # ("refused", reason)
+        sock.close()
+        return None
+    pid = answer[1]
+
+    def forward(signum, _frame):
+        try:
+            os.kill(pid, signum)
+        except ProcessLookupError:
+            pass
+
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, forward)
+    try:
+        while True:
+            try:
+                answer, _ = _recv(sock)
+                break
+            except InterruptedError:
+                continue
+    except (OSError, ConnectionError, EOFError):
+        print(f"eyebench: the job server ended while it ran this job (child {pid})",
+              file=sys.stderr)
+        return 1
+    finally:
+        sock.close()
+    return int(answer[1])
+
+
+# ---------------------------------------------------------------------------------------------
+# the server's side
+
+
+def _preload(names: Iterable[str]) -> list[str]:
+    """Import what can be imported; the names that failed."""
+    failed = []
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except Exception:  # the job that needs it fails in its own child, with its traceback
+            failed.append(name)
+    try:  # every registered study's module (what its chunk or table job imports)
+        from eyebench.study import registry
+
+        for study in registry.STUDIES:
+            importlib.import_module(study.module)
+    except Exception:
+        failed.append("eyebench.study.registry")
+    return failed
+
+
+def _threads() -> int:
+    """Threads of this process (Linux: every thread, native ones too; elsewhere Python's)."""
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        import threading
+
+        return threading.active_count()
+
+
+def _child(request: dict, fds: list[int], job: Callable[[Any], None]) -> int:
+    """Run one job in the forked child; its exit status."""
+    for target, fd in enumerate(fds):
+        os.dup2(fd, target)
+        os.close(fd)
+    sys.stdin = open(0, closefd=False)  # noqa: SIM115  (the job's own streams, never closed here)
+    sys.stdout = open(1, "w", closefd=False, buffering=1)  # noqa: SIM115
+    sys.stderr = sys.__stderr__ = open(2, "w", closefd=False, buffering=1)  # noqa: SIM115
+    try:
+        os.chdir(request["cwd"])
+        os.environ.clear()
+        os.environ.update(request["env"])
+        sys.path[:] = request["path"]
+        smk = pickle.loads(request["smk"])
+        job(smk)
+        return 0
+    except SystemExit as exc:
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else 1)
+    except BaseException:
+        traceback.print_exc()
+        return 1
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except Exception:
+                pass
+
+
+def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
+          preload: Iterable[str] = PRELOAD) -> None:
+    """The server's loop: listen in ``folder``, fork a child per job, until ``parent`` ends.
+
+    Parameters
+    ----------
+    folder : str
+        A private folder; the socket is ``folder/sock``, created once everything is imported.
+    parent : int
+        The pid of the ``snakemake`` process; the server ends when it is no longer its parent.
+    job : callable, optional
+        What a child runs with the job's ``snakemake`` object; default
+        :func:`eyebench.workflow.run_here`.
+    preload : iterable of str
+        Modules imported before the first fork.
+    """
+    t0 = time.perf_counter()
+    failed = _preload(preload)
+    if job is None:
+        from eyebench.workflow import run_here as job
+    threads = _threads()
+    if threads > 1:
+        print(f"eyebench: the job server has {threads} threads after its imports and cannot fork "
+              "safely; every job runs in its own process", file=sys.stderr, flush=True)
+        os.rmdir(folder)
+        return
+    stamp = source_stamp()
+    path = os.path.join(folder, "sock")
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(path + ".new")
+    listener.listen(64)
+    os.rename(path + ".new", path)  # a job sees the socket only once it is listening
+    print(f"eyebench: job server {os.getpid()} ready in {time.perf_counter() - t0:.1f} s "
+          f"(every local job forks from it; {ENV}=off runs each in its own process)"
+          + (f"; not preloaded: {', '.join(failed)}" if failed else ""),
+          file=sys.stderr, flush=True)
+
+    sel = selectors.DefaultSelector()
+    wake_r, wake_w = os.pipe()
+    os.set_blocking(wake_w, False)
+    os.set_blocking(wake_r, False)
+    signal.set_wakeup_fd(wake_w)
+    signal.signal(signal.SIGCHLD, lambda *_: None)
+    stopping = []
+    signal.signal(signal.SIGTERM, lambda *_: stopping.append(True))
+    sel.register(listener, selectors.EVENT_READ, "listen")
+    sel.register(wake_r, selectors.EVENT_READ, "wake")
+    children: dict[int, socket.socket] = {}
+    stale = False
+
+    def reap() -> None:
+        while children:
+            try:
+                pid, status = os.waitpid(-1, os.WNOHANG)
+            except ChildProcessError:
+                return
+            if pid == 0:
+                return
+            conn = children.pop(pid, None)
+            if conn is None:
+                continue
+            sel.unregister(conn)
+            try:
+                _send(conn, ("exit", os.waitstatus_to_exitcode(status)))
+            except OSError:
+                pass
+            conn.close()
+
+    try:
+        while not stopping and os.getppid() == parent and not (stale and not children):
+            for key, _ in sel.select(timeout=POLL_S):
+                if key.data == "wake":
+                    try:
+                        while os.read(wake_r, 512):
+                            pass
+                    except BlockingIOError:
+                        pass
+                    reap()
+                elif key.data == "listen":
+                    conn, _ = listener.accept()
+                    conn.settimeout(30.0)
+                    try:
+                        request, fds = _recv(conn, want_fds=3)
+                    except (OSError, ConnectionError, EOFError, pickle.PickleError):
+                        conn.close()
+                        continue
+                    if stale or source_stamp() != stamp:
+                        stale = True
+                        for fd in fds:
+                            os.close(fd)
+                        _send(conn, ("refused", "the eyebench sources changed"))
+                        conn.close()
+                        continue
+                    pid = os.fork()
+                    if pid == 0:  # the child: nothing of the server's loop survives
+                        code = 1
+                        try:
+                            signal.set_wakeup_fd(-1)
+                            for sig in (signal.SIGCHLD, signal.SIGTERM):
+                                signal.signal(sig, signal.SIG_DFL)
+                            sel.close()
+                            listener.close()
+                            conn.close()
+                            os.close(wake_r)
+                            os.close(wake_w)
+                            for other in children.values():
+                                other.close()
+                            code = _child(request, fds, job)
+                        finally:
+                            os._exit(code)
+                    for fd in fds:
+                        os.close(fd)
+                    children[pid] = conn
+                    sel.register(conn, selectors.EVENT_READ, pid)
+                    _send(conn, ("pid", pid))
+                    reap()  # a child that ended before it was registered
+                else:  # a job's script went away while its child runs: end the child
+                    try:
+                        os.kill(key.data, signal.SIGTERM)
+                    except ProcessLookupError:
+                        pass
+                    sel.unregister(key.fileobj)
+            reap()
+    finally:
+        for pid in children:
+            try:
+                os.kill(pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        listener.close()
+        for name in ("sock", "sock.new"):
+            try:
+                os.unlink(os.path.join(folder, name))
+            except FileNotFoundError:
+                pass
+        try:
+            os.rmdir(folder)
+        except OSError:
+            pass
+
+
+_server: subprocess.Popen | None = None
+
+
+def start(enabled: bool = True) -> str | None:
+    """Start a server for the jobs of this process's run; its address (also set in ``ENV``).
+
+    Called by the Snakefile's ``onstart`` handler in the ``snakemake`` process, for local
+    execution only, before the first job; it returns once the server listens. Does nothing
+    (returns None) when ``enabled`` is false or ``ENV`` is ``off``, and returns None with a
+    message if the server does not start.
+
+    Parameters
+    ----------
+    enabled : bool
+        False to start nothing (the workflow passes whether the execution is local).
+
+    Returns
+    -------
+    str or None
+        ``<host>:<socket path>``.
+    """
+    global _server
+    if not enabled or os.environ.get(ENV, "").lower() == "off":
+        return None
+    folder = tempfile.mkdtemp(prefix="eyebench-jobs-")
+    env = dict(os.environ)
+    for name in THREAD_VARS:
+        env[name] = "1"
+    env.pop(ENV, None)
+    # pyarrow's jemalloc starts a background thread when it loads; a process with a second
+    # thread must not fork (a lock held by that thread would stay locked in the child)
+    env["JE_ARROW_MALLOC_CONF"] = "background_thread:false"
+    _server = subprocess.Popen(
+        [sys.executable, "-m", "eyebench.jobserver", folder, str(os.getpid())],
+        env=env,
+        stdin=subprocess.DEVNULL,
+    )
+    sock = os.path.join(folder, "sock")
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while not os.path.exists(sock):  # the imports take a few seconds; no job waits for them
+        if _server.poll() is not None or time.monotonic() > deadline:
+            print(f"eyebench: the job server did not start; every job runs in its own process",
+                  file=sys.stderr)
+            stop()
+            return None
+        time.sleep(0.05)
+    address = f"{socket.gethostname()}:{sock}"
+    os.environ[ENV] = address
+    return address
+
+
+def stop() -> None:
+    """Stop the server :func:`start` started (it ends its running jobs' children first)."""
+    global _server
+    os.environ.pop(ENV, None)
+    if _server is None:
+        return
+    if _server.poll() is None:
+        _server.terminate()
+        try:
+            _server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            _server.kill()
+            _server.wait()
+    _server = None
+
+
+if __name__ == "__main__":
+    serve(sys.argv[1], int(sys.argv[2]))
