@@ -44,7 +44,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ENV", "PRELOAD", "source_stamp", "start", "stop", "submit"]
+__all__ = ["ENV", "PRELOAD", "exit_with", "source_stamp", "start", "stop", "submit"]
 
 #: The environment variable that tells a job where the server listens: ``<host>:<socket>``, or
 #: ``off`` (set by the user) for no server.
@@ -76,8 +76,8 @@ PRELOAD = (
 START_TIMEOUT_S = 60.0
 #: Seconds a server waits between checks of its parent.
 POLL_S = 1.0
-#: The single-threaded numerical libraries the jobs of this workflow use (every rule has 1
-#: thread); the server fixes them before it imports numpy, because a child cannot change them.
+#: The threads of the numerical libraries: 1, as every rule of the workflow has 1 thread. The
+#: server sets them before it imports numpy, because a child cannot change them.
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 _HEADER = struct.Struct("!Q")
@@ -215,18 +215,35 @@ def submit(smk: Any) -> int | None:
     return int(answer[1])
 
 
+def exit_with(code: int) -> None:
+    """End this process as the child ended: exit status ``code``, or its signal if negative.
+
+    Parameters
+    ----------
+    code : int
+        What :func:`submit` returned (not None).
+    """
+    if code < 0:
+        signal.signal(-code, signal.SIG_DFL)
+        os.kill(os.getpid(), -code)
+        time.sleep(1.0)  # the signal is delivered; a signal that does not end a process:
+    raise SystemExit(code if code >= 0 else 128 - code)
+
+
 # ---------------------------------------------------------------------------------------------
 # the server's side
 
 
-def _preload(names: Iterable[str]) -> list[str]:
-    """Import what can be imported; the names that failed."""
+def _preload(names: Iterable[str], studies: bool) -> list[str]:
+    """Import what can be imported (and the studies' modules); the names that failed."""
     failed = []
     for name in names:
         try:
             importlib.import_module(name)
         except Exception:  # the job that needs it fails in its own child, with its traceback
             failed.append(name)
+    if not studies:
+        return failed
     try:  # every registered study's module (what its chunk or table job imports)
         from eyebench.study import registry
 
@@ -247,8 +264,14 @@ def _threads() -> int:
         return threading.active_count()
 
 
+#: In a child of the server, the server's pid (None in any other process).
+SERVER_PID: int | None = None
+
+
 def _child(request: dict, fds: list[int], job: Callable[[Any], None]) -> int:
     """Run one job in the forked child; its exit status."""
+    global SERVER_PID
+    SERVER_PID = os.getppid()
     for target, fd in enumerate(fds):
         os.dup2(fd, target)
         os.close(fd)
@@ -278,7 +301,7 @@ def _child(request: dict, fds: list[int], job: Callable[[Any], None]) -> int:
 
 
 def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
-          preload: Iterable[str] = PRELOAD) -> None:
+          preload: Iterable[str] | None = None, root: Path = _PACKAGE) -> None:
     """The server's loop: listen in ``folder``, fork a child per job, until ``parent`` ends.
 
     Parameters
@@ -290,11 +313,19 @@ def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
     job : callable, optional
         What a child runs with the job's ``snakemake`` object; default
         :func:`eyebench.workflow.run_here`.
-    preload : iterable of str
-        Modules imported before the first fork.
+    preload : iterable of str, optional
+        Modules imported before the first fork; default :data:`PRELOAD` and the module of
+        every registered study.
+    root : path
+        The folder whose sources must not change (:func:`source_stamp`); default the package.
     """
     t0 = time.perf_counter()
-    failed = _preload(preload)
+    for name in THREAD_VARS:
+        os.environ[name] = "1"
+    # pyarrow's jemalloc starts a background thread when it loads; a process with a second
+    # thread must not fork (a lock held by that thread would stay locked in the child)
+    os.environ["JE_ARROW_MALLOC_CONF"] = "background_thread:false"
+    failed = _preload(PRELOAD if preload is None else preload, studies=preload is None)
     if job is None:
         from eyebench.workflow import run_here as job
     threads = _threads()
@@ -303,7 +334,7 @@ def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
               "safely; every job runs in its own process", file=sys.stderr, flush=True)
         os.rmdir(folder)
         return
-    stamp = source_stamp()
+    stamp = source_stamp(root)
     path = os.path.join(folder, "sock")
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path + ".new")
@@ -363,7 +394,7 @@ def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
                     except (OSError, ConnectionError, EOFError, pickle.PickleError):
                         conn.close()
                         continue
-                    if stale or source_stamp() != stamp:
+                    if stale or source_stamp(root) != stamp:
                         stale = True
                         for fd in fds:
                             os.close(fd)
@@ -444,12 +475,7 @@ def start(enabled: bool = True) -> str | None:
         return None
     folder = tempfile.mkdtemp(prefix="eyebench-jobs-")
     env = dict(os.environ)
-    for name in THREAD_VARS:
-        env[name] = "1"
     env.pop(ENV, None)
-    # pyarrow's jemalloc starts a background thread when it loads; a process with a second
-    # thread must not fork (a lock held by that thread would stay locked in the child)
-    env["JE_ARROW_MALLOC_CONF"] = "background_thread:false"
     _server = subprocess.Popen(
         [sys.executable, "-m", "eyebench.jobserver", folder, str(os.getpid())],
         env=env,

@@ -187,7 +187,7 @@ def run(smk: Any) -> None:
 
     The job server (:mod:`eyebench.jobserver`, started by the Snakefile for a local run) has the
     modules already imported; without one, :func:`run_here` runs the job here. Exits with the
-    child's status when the server ran it.
+    child's status, or by its signal, when the server ran it and it failed.
     """
     from eyebench import jobserver
 
@@ -195,7 +195,7 @@ def run(smk: Any) -> None:
     if code is None:
         run_here(smk)
     elif code != 0:
-        raise SystemExit(code)
+        jobserver.exit_with(code)
 
 
 def run_here(smk: Any) -> None:
@@ -209,6 +209,12 @@ def run_here(smk: Any) -> None:
             stream=log,
             force=True,
         )
+        from eyebench import jobserver
+
+        if jobserver.SERVER_PID is not None:
+            logging.getLogger("eyebench.workflow").info(
+                "job forked from the job server %d (its imports done once)", jobserver.SERVER_PID
+            )
         try:
             fn(smk)
         except BaseException:
