@@ -28,7 +28,9 @@ rule all:
 onstart:
     from eyebench import jobserver
 
-    jobserver.start(enabled=getattr(workflow, "local_exec", False) and workflow.is_main_process)
+    jobserver.start(
+        enabled=getattr(workflow, "local_exec", False) and workflow.is_main_process
+    )
 
 
 onsuccess:

@@ -166,9 +166,9 @@ def baseline(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def second_run(tmp_path_factory):
-    """A second, independent run with -c1."""
+    """A second, independent run with -c1, every job in a process of its own (no job server)."""
     work = make_workdir(tmp_path_factory.mktemp("second"))
-    run_ok(work, cores=1)
+    run_ok(work, cores=1, env={**os.environ, "EYEBENCH_JOBSERVER": "off"})
     return work
 
 
@@ -176,8 +176,22 @@ def second_run(tmp_path_factory):
 
 
 def test_two_runs_with_one_and_two_cores_give_byte_identical_tables(baseline, second_run):
-    """Two independent runs, -c2 and -c1, write byte-identical tidy and summary tables."""
+    """Two independent runs, -c2 and -c1, write byte-identical tidy and summary tables.
+
+    The -c2 run forks its jobs from the job server (eyebench.jobserver), the -c1 run starts a
+    process per job: the server changes no byte of a table.
+    """
     assert_same_tables(second_run, baseline[1])
+
+
+def test_a_local_run_forks_its_jobs_from_the_job_server_unless_told_not_to(baseline, second_run):
+    """Every job log of the -c2 run says it was forked from the server; none of the -c1 run."""
+    forked = "job forked from the job server"
+    for work, want in ((baseline[0], True), (second_run, False)):
+        logs = sorted((work / "logs").rglob("*.log"))
+        assert len(logs) >= N_CHUNKS + 2, logs  # the chunks, the merge and the summary
+        for log in logs:
+            assert (forked in log.read_text()) is want, (log, want)
     for a, b in zip(chunk_files(baseline[0]), chunk_files(second_run), strict=True):
         assert a.relative_to(baseline[0]) == b.relative_to(second_run)
         assert a.read_bytes() == b.read_bytes(), f"chunk {a.name} differs"

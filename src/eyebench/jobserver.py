@@ -78,8 +78,13 @@ START_TIMEOUT_S = 60.0
 POLL_S = 1.0
 #: The threads of the numerical libraries: 1, as every rule of the workflow has 1 thread. The
 #: server sets them before it imports numpy, because a child cannot change them.
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-               "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+THREAD_VARS = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
 _HEADER = struct.Struct("!Q")
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -103,8 +108,9 @@ def source_stamp(root: Path = _PACKAGE) -> tuple[tuple[str, int, int], ...]:
         for name in files:
             if name.endswith((".py", ".c", ".so")):
                 st = os.stat(os.path.join(folder, name))
-                out.append((os.path.relpath(os.path.join(folder, name), root), st.st_size,
-                            st.st_mtime_ns))
+                out.append(
+                    (os.path.relpath(os.path.join(folder, name), root), st.st_size, st.st_mtime_ns)
+                )
     return tuple(sorted(out))
 
 
@@ -207,8 +213,9 @@ def submit(smk: Any) -> int | None:
             except InterruptedError:
                 continue
     except (OSError, ConnectionError, EOFError):
-        print(f"eyebench: the job server ended while it ran this job (child {pid})",
-              file=sys.stderr)
+        print(
+            f"eyebench: the job server ended while it ran this job (child {pid})", file=sys.stderr
+        )
         return 1
     finally:
         sock.close()
@@ -300,8 +307,13 @@ def _child(request: dict, fds: list[int], job: Callable[[Any], None]) -> int:
                 pass
 
 
-def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
-          preload: Iterable[str] | None = None, root: Path = _PACKAGE) -> None:
+def serve(
+    folder: str,
+    parent: int,
+    job: Callable[[Any], None] | None = None,
+    preload: Iterable[str] | None = None,
+    root: Path = _PACKAGE,
+) -> None:
     """The server's loop: listen in ``folder``, fork a child per job, until ``parent`` ends.
 
     Parameters
@@ -330,8 +342,12 @@ def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
         from eyebench.workflow import run_here as job
     threads = _threads()
     if threads > 1:
-        print(f"eyebench: the job server has {threads} threads after its imports and cannot fork "
-              "safely; every job runs in its own process", file=sys.stderr, flush=True)
+        print(
+            f"eyebench: the job server has {threads} threads after its imports and cannot fork "
+            "safely; every job runs in its own process",
+            file=sys.stderr,
+            flush=True,
+        )
         os.rmdir(folder)
         return
     stamp = source_stamp(root)
@@ -340,10 +356,13 @@ def serve(folder: str, parent: int, job: Callable[[Any], None] | None = None,
     listener.bind(path + ".new")
     listener.listen(64)
     os.rename(path + ".new", path)  # a job sees the socket only once it is listening
-    print(f"eyebench: job server {os.getpid()} ready in {time.perf_counter() - t0:.1f} s "
-          f"(every local job forks from it; {ENV}=off runs each in its own process)"
-          + (f"; not preloaded: {', '.join(failed)}" if failed else ""),
-          file=sys.stderr, flush=True)
+    print(
+        f"eyebench: job server {os.getpid()} ready in {time.perf_counter() - t0:.1f} s "
+        f"(every local job forks from it; {ENV}=off runs each in its own process)"
+        + (f"; not preloaded: {', '.join(failed)}" if failed else ""),
+        file=sys.stderr,
+        flush=True,
+    )
 
     sel = selectors.DefaultSelector()
     wake_r, wake_w = os.pipe()
@@ -485,8 +504,10 @@ def start(enabled: bool = True) -> str | None:
     deadline = time.monotonic() + START_TIMEOUT_S
     while not os.path.exists(sock):  # the imports take a few seconds; no job waits for them
         if _server.poll() is not None or time.monotonic() > deadline:
-            print(f"eyebench: the job server did not start; every job runs in its own process",
-                  file=sys.stderr)
+            print(
+                "eyebench: the job server did not start; every job runs in its own process",
+                file=sys.stderr,
+            )
             stop()
             return None
         time.sleep(0.05)
@@ -511,5 +532,7 @@ def stop() -> None:
     _server = None
 
 
-if __name__ == "__main__":
-    serve(sys.argv[1], int(sys.argv[2]))
+if __name__ == "__main__":  # run the module's own copy (python -m runs a second one, __main__)
+    from eyebench import jobserver
+
+    jobserver.serve(sys.argv[1], int(sys.argv[2]))

@@ -199,7 +199,7 @@ def run(smk: Any) -> None:
 
 
 def run_here(smk: Any) -> None:
-    """Run the job of ``smk.rule`` in this process, with its stderr and logging in ``smk.log[0]``."""
+    """Run the job of ``smk.rule`` in this process; its stderr and logging go to ``smk.log[0]``."""
     fn = entry(smk.rule)
     with open(smk.log[0], "w", encoding="utf-8") as log:
         sys.stderr = log
