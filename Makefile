@@ -52,7 +52,8 @@ lint: $(STAMP)
 	$(BIN)/snakefmt --check Snakefile workflow/rules
 
 # kernel benchmarks (results/benchmarks/kernels.csv, kernels_throughput.png) and the cold study
-# timed with 1 and 2 cores (results/benchmarks/study.csv); docs/performance.md
+# timed with 1 and 2 cores, and with 2 cores without the job server (results/benchmarks/study.csv);
+# docs/performance.md
 bench: $(STAMP)
 	$(BIN)/python -m eyebench.bench
 

@@ -27,7 +27,8 @@ points, the entries of P for the DLT).
 
 Study. :func:`time_study` runs ``snakemake --configfile <config>`` cold (a fresh copy of the
 workflow in a temporary directory, no ``--config`` overrides, so the user's ``results/`` is never
-touched) once per core count and records the wall time and the speed-up over one core.
+touched) once per core count, and once more on 2 cores without the job server, and records the
+wall and CPU time and the speed-up over one core.
 
 See ``docs/performance.md`` for the method and the numbers.
 """
@@ -70,7 +71,7 @@ MIN_RUN_S = 2e-3
 SMALL_TOTAL_S = 0.3
 MAX_REPEATS = 51
 #: Columns of ``study.csv``.
-STUDY_COLUMNS = ["config", "cores", "seconds", "speedup", "jobs"]
+STUDY_COLUMNS = ["config", "cores", "job_server", "seconds", "cpu_s", "speedup", "jobs"]
 #: The speed targets of issue 6 at 10^6 points: ``(kernel, largest allowed ratio)``.
 TARGETS = {"triangulate": 0.5, "backproject": 1.0, "dlt_calibrate": 0.2}
 #: The target of issue 12 at every size: no kernel slower than its peer.
@@ -441,11 +442,15 @@ def time_study(
     cores: Sequence[int] = (1, 2),
     timeout: float | None = None,
     log: Callable[[str], None] = print,
+    cores_without_server: Sequence[int] = (2,),
 ) -> pd.DataFrame | None:
-    """Wall time of the whole study run cold, once per core count.
+    """Wall and CPU time of the whole study run cold, once per core count.
 
     Each run is ``snakemake --configfile <config> --cores <c>`` in a fresh temporary copy of the
-    workflow (no ``--config`` overrides; the user's ``results/`` is never touched).
+    workflow (no ``--config`` overrides; the user's ``results/`` is never touched): first as a
+    user runs it (its jobs fork from the job server, :mod:`eyebench.jobserver`), then for
+    ``cores_without_server`` with ``EYEBENCH_JOBSERVER=off`` (a process per job, as on a
+    cluster). ``cpu_s`` is the user and system CPU time of the run and all its processes.
 
     Parameters
     ----------
@@ -457,6 +462,10 @@ def time_study(
         Core counts to time; the first is the reference of the speed-up.
     timeout : float or None, s
         Per run.
+    log : callable
+        Receives a line per run.
+    cores_without_server : sequence of int
+        Core counts to time again without the job server (empty: none).
 
     Returns
     -------
@@ -473,19 +482,31 @@ def time_study(
         log(f"study timing skipped: no Snakefile in {root} (the pipeline is not there yet)")
         return None
     jobs = count_jobs(root, config, timeout)
+    import resource
+
     rows = []
-    for c in cores:
+    runs = [(c, True) for c in cores] + [(c, False) for c in cores_without_server]
+    for c, server in runs:
+        env = {k: v for k, v in os.environ.items() if k != "EYEBENCH_JOBSERVER"}
+        if not server:
+            env["EYEBENCH_JOBSERVER"] = "off"
         with tempfile.TemporaryDirectory(prefix="eyebench-bench-") as tmp:
             copy_workflow(Path(tmp), root)
             cmd = [snakemake_executable(), "--configfile", config, "--cores", str(c), "--quiet"]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
-            proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=timeout)
+            proc = subprocess.run(
+                cmd, cwd=tmp, capture_output=True, text=True, timeout=timeout, env=env
+            )
             seconds = time.perf_counter() - t0
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
             if proc.returncode != 0:
                 tail = "\n".join((proc.stdout + proc.stderr).splitlines()[-30:])
                 raise RuntimeError(f"study run with --cores {c} failed:\n{tail}")
-        rows.append([config, c, seconds, np.nan, jobs])
-        log(f"study {config} --cores {c}: {seconds:.1f} s ({jobs} jobs)")
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        rows.append([config, c, server, seconds, cpu, np.nan, jobs])
+        how = "with the job server" if server else "without the job server"
+        log(f"study {config} --cores {c} {how}: {seconds:.1f} s, {cpu:.0f} s CPU ({jobs} jobs)")
     table = pd.DataFrame(rows, columns=STUDY_COLUMNS)
     table["speedup"] = table["seconds"].iloc[0] / table["seconds"]
     return table
@@ -555,6 +576,13 @@ def main(argv: Sequence[str] | None = None, reexec: bool = False) -> int:
         help="config of the timed study, relative to --root",
     )
     parser.add_argument("--cores", type=int, nargs="+", default=[1, 2], help="core counts to time")
+    parser.add_argument(
+        "--cores-without-server",
+        type=int,
+        nargs="*",
+        default=[2],
+        help="core counts to time again with EYEBENCH_JOBSERVER=off (none: no such run)",
+    )
     parser.add_argument("--root", default=".", help="project root (holding Snakefile)")
     parser.add_argument("--timeout", type=float, default=None, help="per study run, s")
     parser.add_argument(
@@ -583,7 +611,13 @@ def main(argv: Sequence[str] | None = None, reexec: bool = False) -> int:
         print(targets.to_string(index=False))
         print(f"wrote {out / 'kernels.csv'} and {out / 'kernels_throughput.png'}")
     if not args.no_study:
-        study = time_study(Path(args.root), args.study_config, args.cores, args.timeout)
+        study = time_study(
+            Path(args.root),
+            args.study_config,
+            args.cores,
+            args.timeout,
+            cores_without_server=args.cores_without_server,
+        )
         if study is not None:
             study.to_csv(out / "study.csv", index=False)
             print(study.to_string(index=False))
