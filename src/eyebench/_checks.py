@@ -6,6 +6,7 @@ Errors name the argument and what was wrong, e.g.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import cv2
@@ -91,10 +92,15 @@ def check_matrix(m, name: str, shape: tuple[int, int]) -> np.ndarray:
 
 
 def check_scalar(x, name: str, *, positive: bool = False, nonzero: bool = False) -> float:
-    if isinstance(x, bool) or not isinstance(x, numbers.Real | np.number) or np.iscomplexobj(x):
-        raise ValueError(f"{name}: expected a real number, got {type(x).__name__} {x!r}")
-    x = float(x)
-    if not np.isfinite(x):
+    if type(x) is not float:  # a Python float, the common case, needs no type checks
+        if (
+            isinstance(x, bool)
+            or not isinstance(x, numbers.Real | np.number)
+            or np.iscomplexobj(x)
+        ):
+            raise ValueError(f"{name}: expected a real number, got {type(x).__name__} {x!r}")
+        x = float(x)
+    if not math.isfinite(x):
         raise ValueError(f"{name}: expected a finite number, got {x}")
     if positive and x <= 0:
         raise ValueError(f"{name}: expected a positive number, got {x}")

@@ -127,7 +127,8 @@ class PaperCamera:
     @property
     def R(self) -> np.ndarray:
         """Camera-to-base rotation ``T1 T2 T3``, shape (3, 3)."""
-        return rotation(self.theta, self.phi, self.psi)
+        # the angles were checked by __post_init__: the product of :func:`rotation` unchecked
+        return _T1(self.theta) @ _T2(self.phi) @ _T3(self.psi)
 
     @property
     def cam2base(self) -> np.ndarray:

@@ -18,6 +18,11 @@ MAX_LENGTH = 1e9
 #: larger requests are refused instead of attempted (MemoryError).
 MAX_COUNT = 10_000_000
 
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_LAST_ROW.setflags(write=False)
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+
 
 def check_length(x, name: str, *, positive: bool = False, unit: str = "mm") -> float:
     """A finite real number with ``|x| <= MAX_LENGTH`` (``> 0`` with ``positive``).
@@ -58,9 +63,10 @@ def check_transform(T, name: str) -> np.ndarray:
     """A (4, 4) rigid transform: orthonormal proper rotation, last row (0, 0, 0, 1)."""
     T = check_matrix(T, name, (4, 4))
     R = T[:3, :3]
-    if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12, rtol=0.0):
+    # np.allclose(T[3], (0, 0, 0, 1), atol=1e-12, rtol=0) for a finite T, at a fifth of its cost
+    if not (np.abs(T[3] - _LAST_ROW) <= 1e-12).all():
         raise ValueError(f"{name}: last row must be (0, 0, 0, 1), got {T[3]}")
-    err = np.abs(R.T @ R - np.eye(3)).max()
+    err = np.abs(R.T @ R - _EYE3).max()
     if err > 1e-9 or np.linalg.det(R) < 0:
         raise ValueError(
             f"{name}: rotation part is not a proper rotation (|R^T R - I| = {err:.2e}, "

@@ -316,13 +316,14 @@ def camera_points(cam: PaperCamera, points: ArrayLike) -> np.ndarray:
     """
     cam = check_camera(cam)
     points = check_points(points)
-    base2cam = pt.invert_transform(np.asarray(cam.cam2base, dtype=float))
+    # cam2base is built from the camera's angles, a rotation by construction: no check needed
+    base2cam = pt.invert_transform(np.asarray(cam.cam2base, dtype=float), check=False)
     return points @ base2cam[:3, :3].T + base2cam[:3, 3]
 
 
 def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     cam2base_cv = cv_from_paper_pose(cam.cam2base)
-    base2cam_cv = pt.invert_transform(cam2base_cv)
+    base2cam_cv = pt.invert_transform(cam2base_cv, check=False)  # a rotation by construction
     rvec, _ = cv2.Rodrigues(base2cam_cv[:3, :3])
     K = _K_from(cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0)
     return rvec, base2cam_cv[:3, 3].copy(), K

@@ -54,6 +54,13 @@ _RESTART_SIGNS = np.array(
     dtype=float,
 )
 
+# Constants of the Jacobian, read-only: the identity, and the generator of rotation about z.
+_EYE4 = np.eye(4)
+_EYE4.setflags(write=False)
+_DZ = np.zeros((4, 4))
+_DZ[0, 1], _DZ[1, 0] = -1.0, 1.0
+_DZ.setflags(write=False)
+
 
 class DHRobot:
     """A serial arm of revolute joints in standard Denavit-Hartenberg form.
@@ -103,7 +110,10 @@ class DHRobot:
 
     def link_transforms(self, q: ArrayLike) -> np.ndarray:
         """The link matrices ``A_i``, shape (..., n, 4, 4), of joint angles (..., n) in rad."""
-        q = self._check_q(q)
+        return self._link_transforms(self._check_q(q))
+
+    def _link_transforms(self, q: np.ndarray) -> np.ndarray:
+        # q already checked (float64, shape (..., n)): the IK's inner loop skips the check
         theta = q + self.dh[:, 3]
         Rz = pbr.active_matrices_from_angles(2, theta.reshape(-1)).reshape(theta.shape + (3, 3))
         Rz_h = np.zeros(theta.shape + (4, 4))
@@ -123,7 +133,10 @@ class DHRobot:
         -------
         flange2base : ndarray, shape (..., 4, 4), mm
         """
-        A = self.link_transforms(q)
+        return self._fk(self._check_q(q))
+
+    def _fk(self, q: np.ndarray) -> np.ndarray:
+        A = self._link_transforms(q)
         T = A[..., 0, :, :]
         for i in range(1, self.n):
             T = T @ A[..., i, :, :]
@@ -132,13 +145,12 @@ class DHRobot:
     def _fk_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # dA_i/dtheta_i = Q A_i with Q the generator of rotation about z, so
         # dT/dq_i = (A_1..A_{i-1}) Q (A_i..A_n): an exact Jacobian of every matrix entry.
-        A = self.link_transforms(q)
-        Q = np.zeros((4, 4))
-        Q[0, 1], Q[1, 0] = -1.0, 1.0
-        prefix = [np.eye(4)]
+        A = self._link_transforms(q)
+        Q = _DZ
+        prefix = [_EYE4]
         for i in range(self.n):
             prefix.append(prefix[-1] @ A[i])
-        suffix = [np.eye(4)]
+        suffix = [_EYE4]
         for i in reversed(range(self.n)):
             suffix.append(A[i] @ suffix[-1])
         suffix = suffix[::-1]  # suffix[i] = A_i ... A_n (0-based)
@@ -246,7 +258,7 @@ class DHRobot:
         p_t, R_t = target[:3, 3], target[:3, :3]
 
         def residual(q):
-            T = self.fk(q)
+            T = self._fk(q)
             return np.concatenate([T[:3, 3] - p_t, _IK_LENGTH * (T[:3, :3] - R_t).ravel()])
 
         def jacobian(q):
@@ -265,7 +277,7 @@ class DHRobot:
                 gtol=1e-15,
                 max_nfev=max_nfev,
             )
-            T = self.fk(sol.x)
+            T = self._fk(sol.x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))
             rot_err = float(Rotation.from_matrix(R_t.T @ T[:3, :3]).magnitude())
             if pos_err < tol and rot_err < tol:
@@ -350,7 +362,8 @@ def hand_camera(
         raise ValueError(f"robot: expected a DHRobot, got {type(robot).__name__}")
     q = check_array(q, "q", (robot.n,))
     cam2flange = check_transform(cam2flange, "cam2flange")
-    return camera_from_pose(pt.concat(cam2flange, robot.fk(q)), intr)
+    # both transforms are checked rigid (fk builds one from rotations): skip pytransform3d's check
+    return camera_from_pose(pt.concat(cam2flange, robot.fk(q), check=False), intr)
 
 
 def place_hand_camera(
@@ -387,5 +400,8 @@ def place_hand_camera(
         raise ValueError(f"robot: expected a DHRobot, got {type(robot).__name__}")
     cam2base_target = check_transform(cam2base_target, "cam2base_target")
     cam2flange = check_transform(cam2flange, "cam2flange")
-    flange2base = pt.concat(pt.invert_transform(cam2flange), cam2base_target)
+    # both checked by check_transform above: skip pytransform3d's own (slower) check
+    flange2base = pt.concat(
+        pt.invert_transform(cam2flange, check=False), cam2base_target, check=False
+    )
     return robot.ik(flange2base, q0, **ik_options)
