@@ -152,8 +152,10 @@ def summarize_tidy(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) 
         ident = dict(zip(GROUP, key, strict=True))
         rng = np.random.default_rng(group_seed(int(base_seed), "bootstrap", *key))
         s = summarize(g["value"].to_numpy(), g["failed"].to_numpy(), rng, n_boot, level)
-        reasons = g.loc[g["failed"], "reason"]
-        s["top_reason"] = reasons.value_counts().index[0] if len(reasons) else ""
+        s["top_reason"] = ""
+        if s["n_failed"]:  # the selection costs more than the statistics: only when needed
+            reasons = g.loc[g["failed"], "reason"]
+            s["top_reason"] = reasons.value_counts().index[0] if len(reasons) else ""
         out.append({**ident, **s})
     summary = pd.DataFrame(out)
     summary["crlb_rmse"] = np.nan

@@ -23,6 +23,43 @@ def _stats(values: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def _stats_by_selection(values: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`_stats` of finite values without -0.0, for about half of numpy's work.
+
+    ``np.median`` and ``np.percentile`` each partition the bootstrap's (B, N) sample at three or
+    four indices at once, which costs numpy several times a partition at one index. This
+    partitions once at the p95's lower neighbour ``lo``, takes its upper neighbour as the
+    minimum above it, partitions the ``lo`` smallest values once more at the middle and takes
+    the lower middle as a maximum: the same order statistics. Then numpy's own last steps on
+    them: the median the mean of the middle one or two values, ``(a + b) / 2`` (``np.median``'s
+    ``mean``), the p95 numpy's ``_lerp`` with numpy's virtual index ``(N - 1) * 0.95`` and its
+    gamma, the ``t >= 0.5`` branch included (``np.percentile``, method "linear"). So the result
+    is the same bit for bit (tests/test_study_stats.py). With NaN, or with both zeros, an order
+    statistic need not be the same element, hence the preconditions.
+    """
+    n = values.shape[-1]
+    if n < 3:  # the middle would lie above lo: numpy's path, as cheap at this size
+        return _stats(values)
+    virtual = (n - 1) * (95.0 / 100.0)  # numpy's virtual index, n - 2 < virtual < n - 1
+    lo = int(np.floor(virtual))
+    gamma = virtual - lo
+    half = n // 2  # the (upper) middle; half <= lo for n >= 3
+    part = np.partition(values, lo, axis=-1)
+    a = part[..., lo]
+    b = part[..., lo + 1 :].min(axis=-1)
+    below = part if half == lo else np.partition(part[..., :lo], half, axis=-1)
+    middle = a if half == lo else below[..., half]
+    median = middle if n % 2 else (below[..., :half].max(axis=-1) + middle) / 2.0
+    diff = b - a
+    p95 = b - diff * (1.0 - gamma) if gamma >= 0.5 else a + diff * gamma
+    return {
+        "rmse": np.sqrt(np.mean(values**2, axis=-1)),
+        "mean": np.mean(values, axis=-1),
+        "median": median,
+        "p95": p95,
+    }
+
+
 def summarize(
     values,
     failed,
@@ -85,13 +122,15 @@ def summarize(
         for s in STATISTICS:
             out[f"{s}_lo"] = out[f"{s}_hi"] = np.nan
         return out
+    # -0.0 next to 0.0 may swap places between partitions: numpy's own two then
+    stats = _stats if np.any(np.signbit(good) & (good == 0.0)) else _stats_by_selection
     block = max(1, max_boot_elements // good.size)
     boots: dict[str, list[np.ndarray]] = {s: [] for s in STATISTICS}
     done = 0
     while done < n_boot:
         b = min(block, n_boot - done)
         sample = good[rng.integers(0, good.size, size=(b, good.size))]
-        for s, v in _stats(sample).items():
+        for s, v in stats(sample).items():
             boots[s].append(v)
         done += b
     alpha = 100.0 * (1.0 - level) / 2.0
