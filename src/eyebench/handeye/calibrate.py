@@ -525,7 +525,7 @@ def _method_checks(G: np.ndarray, B: np.ndarray) -> dict:
         out = {}
         for m in METHODS:
             try:
-                X, _ = _opencv_mount(G, B, m)
+                X, _ = _mount(G, B, m)
             except RuntimeError:
                 continue
             out[m] = cons.consistency(G, B, X, fit)
@@ -612,6 +612,24 @@ def _opencv_mount(G: np.ndarray, B: np.ndarray, method: str):
     return pt.invert_transform(flange2cam_cv), pt.invert_transform(base2board)
 
 
+#: OpenCV's result of each method on the last data: :func:`calibrate_hand_eye` and
+#: :func:`_method_checks` need the same seven (OpenCV's solvers are deterministic).
+_MOUNT_CACHE: dict = {}
+
+
+def _mount(G: np.ndarray, B: np.ndarray, method: str):
+    """:func:`_opencv_mount`, cached for the last (G, B); a failure is not cached (re-raised)."""
+    key = (G.shape, G.tobytes(), B.tobytes())
+    if key not in _MOUNT_CACHE:
+        _MOUNT_CACHE.clear()
+        _MOUNT_CACHE[key] = {}
+    done = _MOUNT_CACHE[key]
+    if method not in done:
+        done[method] = _opencv_mount(G, B, method)
+    X, Z = done[method]
+    return X.copy(), None if Z is None else Z.copy()
+
+
 def calibrate_hand_eye(
     flange2base,
     board2cam_cv,
@@ -657,7 +675,7 @@ def calibrate_hand_eye(
     B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
     max_mahalanobis = _check_limit(max_mahalanobis)
     check_motion_set(G, parallel_tol, B, noise_factor)
-    cam2flange_cv, board2base = _opencv_mount(G, B, method)
+    cam2flange_cv, board2base = _mount(G, B, method)
     if np.isfinite(max_mahalanobis):
         consensus_factor = check_scalar(consensus_factor, "consensus_factor")
         if not consensus_factor >= 0.0:
