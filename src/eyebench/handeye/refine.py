@@ -181,10 +181,23 @@ class _Problem:
         self.X0, self.Z0, self.K0, self.dist0 = X0, Z0, K0, dist0
         self.free_dist, self.intrinsics = list(free_dist), intrinsics
         self.n_params = 12 + (4 + len(self.free_dist) if intrinsics else 0)
+        self._poses: dict = {}
 
-    def unpack(self, p):
-        X = _perturbed(self.X0, p[0:3], p[3:6])
-        Z = _perturbed(self.Z0, p[6:9], p[9:12])
+    def _pose(self, T0, p):
+        """``(T, inv(T) for the mount, else None)`` of ``_perturbed(T0, p[:3], p[3:])``, cached:
+        a finite-difference step moves the mount or the board, so half of the solver's calls
+        repeat the other pose."""
+        mount = T0 is self.X0
+        key = (mount, p.tobytes())
+        if key not in self._poses:
+            if len(self._poses) >= 64:
+                self._poses.clear()
+            T = _perturbed(T0, p[:3], p[3:])
+            T.setflags(write=False)
+            self._poses[key] = T, np.linalg.inv(T) if mount else None
+        return self._poses[key]
+
+    def _intrinsics(self, p):
         K, dist = self.K0.copy(), self.dist0.copy()
         if self.intrinsics:
             K[0, 0] += p[12]
@@ -192,11 +205,18 @@ class _Problem:
             K[0, 2] += p[14]
             K[1, 2] += p[15]
             dist[self.free_dist] += p[16:]
-        return X, Z, K, dist
+        return K, dist
+
+    def unpack(self, p):
+        X = self._pose(self.X0, p[0:6])[0].copy()
+        Z = self._pose(self.Z0, p[6:12])[0].copy()
+        return (X, Z, *self._intrinsics(p))
 
     def residuals(self, p):
-        X, Z, K, dist = self.unpack(p)
-        board2cam = np.linalg.inv(X) @ self.G_inv @ Z
+        _, X_inv = self._pose(self.X0, p[0:6])
+        Z, _ = self._pose(self.Z0, p[6:12])
+        K, dist = self._intrinsics(p)
+        board2cam = X_inv @ self.G_inv @ Z
         return (_project(K, dist, board2cam, self.points, self.view) - self.uv).ravel()
 
     def jacobian(self, p):
