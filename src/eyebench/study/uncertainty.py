@@ -681,9 +681,12 @@ SUMMARY_COLUMNS = [
 def _arrays(g: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Errors (T, N, k), covariances (T, N, k, k), failed (T,) and reasons of one group."""
 
-    parts = g["metric"].str.split(":", expand=True)
-    point = parts[1].astype(int).to_numpy()
-    kind = parts[2].to_numpy()
+    # a group has few distinct metrics "<quantity>:<point>:<e|c><j>[<m>]" over many rows: each
+    # is parsed once (splitting every row's string cost most of the table's time)
+    codes, names = g["metric"].factorize()
+    parts = [name.split(":") for name in names]
+    point = np.array([int(p[1]) for p in parts])[codes]
+    kind = np.array([p[2] for p in parts], dtype=object)[codes]
     trials = np.sort(g["trial"].unique())
     t_index = np.searchsorted(trials, g["trial"].to_numpy())
     N = int(point.max()) + 1
@@ -794,7 +797,9 @@ def summarize(df: pd.DataFrame, n_boot: int, level: float, base_seed: int) -> pd
     from eyebench.study.seeds import group_seed
 
     df = df.copy()
-    df["quantity"] = df["metric"].str.split(":", n=1).str[0]
+    codes, names = df["metric"].factorize()  # each distinct metric split once, not every row
+    quantities = np.array([name.split(":", 1)[0] for name in names], dtype=object)
+    df["quantity"] = pd.Series(quantities[codes], index=df.index, dtype=df["metric"].dtype)
     out = []
     keys = ["sweep", "x", "method", "variant", "quantity"]
     for key, g in df.groupby(keys, sort=True):
