@@ -136,16 +136,22 @@ class DHRobot:
         return self._fk(self._check_q(q))
 
     def _fk(self, q: np.ndarray) -> np.ndarray:
-        A = self._link_transforms(q)
+        return self._product(self._link_transforms(q))
+
+    def _product(self, A: np.ndarray) -> np.ndarray:
         T = A[..., 0, :, :]
         for i in range(1, self.n):
             T = T @ A[..., i, :, :]
         return T
 
-    def _fk_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _fk_and_jacobian(
+        self, q: np.ndarray, A: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         # dA_i/dtheta_i = Q A_i with Q the generator of rotation about z, so
         # dT/dq_i = (A_1..A_{i-1}) Q (A_i..A_n): an exact Jacobian of every matrix entry.
-        A = self._link_transforms(q)
+        # A: the link matrices of q when the caller has them.
+        if A is None:
+            A = self._link_transforms(q)
         Q = _DZ
         prefix = [_EYE4]
         for i in range(self.n):
@@ -257,12 +263,23 @@ class DHRobot:
         seeds = [q0] + [q0 + restart_step * s for s in signs]
         p_t, R_t = target[:3, 3], target[:3, :3]
 
+        # the solver asks for the Jacobian where it last evaluated the residual: the link
+        # matrices of the last q serve both
+        last: dict = {}
+
+        def links(q):
+            key = q.tobytes()
+            if key not in last:
+                last.clear()
+                last[key] = self._link_transforms(q)
+            return last[key]
+
         def residual(q):
-            T = self._fk(q)
+            T = self._product(links(q))
             return np.concatenate([T[:3, 3] - p_t, _IK_LENGTH * (T[:3, :3] - R_t).ravel()])
 
         def jacobian(q):
-            _, dT = self._fk_and_jacobian(q)
+            _, dT = self._fk_and_jacobian(q, links(q))
             return np.concatenate([dT[:, :3, 3].T, _IK_LENGTH * dT[:, :3, :3].reshape(self.n, 9).T])
 
         best = (np.inf, np.inf)
