@@ -93,11 +93,7 @@ def check_matrix(m, name: str, shape: tuple[int, int]) -> np.ndarray:
 
 def check_scalar(x, name: str, *, positive: bool = False, nonzero: bool = False) -> float:
     if type(x) is not float:  # a Python float, the common case, needs no type checks
-        if (
-            isinstance(x, bool)
-            or not isinstance(x, numbers.Real | np.number)
-            or np.iscomplexobj(x)
-        ):
+        if isinstance(x, bool) or not isinstance(x, numbers.Real | np.number) or np.iscomplexobj(x):
             raise ValueError(f"{name}: expected a real number, got {type(x).__name__} {x!r}")
         x = float(x)
     if not math.isfinite(x):

@@ -310,7 +310,7 @@ def _child(request: dict, fds: list[int], job: Callable[[Any], None]) -> int:
 def serve(
     folder: str,
     parent: int,
-    job: Callable[[Any], None] | None = None,
+    job: Callable[[Any], None],
     preload: Iterable[str] | None = None,
     root: Path = _PACKAGE,
 ) -> None:
@@ -322,9 +322,9 @@ def serve(
         A private folder; the socket is ``folder/sock``, created once everything is imported.
     parent : int
         The pid of the ``snakemake`` process; the server ends when it is no longer its parent.
-    job : callable, optional
-        What a child runs with the job's ``snakemake`` object; default
-        :func:`eyebench.workflow.run_here`.
+    job : callable
+        What a child runs with the job's ``snakemake`` object (the workflow passes
+        :func:`eyebench.workflow.run_here`).
     preload : iterable of str, optional
         Modules imported before the first fork; default :data:`PRELOAD` and the module of
         every registered study.
@@ -338,8 +338,6 @@ def serve(
     # thread must not fork (a lock held by that thread would stay locked in the child)
     os.environ["JE_ARROW_MALLOC_CONF"] = "background_thread:false"
     failed = _preload(PRELOAD if preload is None else preload, studies=preload is None)
-    if job is None:
-        from eyebench.workflow import run_here as job
     threads = _threads()
     if threads > 1:
         print(
@@ -469,6 +467,10 @@ def serve(
 
 
 _server: subprocess.Popen | None = None
+_SERVE = (
+    "from eyebench.jobserver import serve; from eyebench.workflow import run_here; "
+    "serve({folder!r}, {parent}, run_here)"
+)
 
 
 def start(enabled: bool = True) -> str | None:
@@ -496,7 +498,8 @@ def start(enabled: bool = True) -> str | None:
     env = dict(os.environ)
     env.pop(ENV, None)
     _server = subprocess.Popen(
-        [sys.executable, "-m", "eyebench.jobserver", folder, str(os.getpid())],
+        # not ``-m eyebench.jobserver``: that would run a second copy of the module, __main__
+        [sys.executable, "-c", _SERVE.format(folder=folder, parent=os.getpid())],
         env=env,
         stdin=subprocess.DEVNULL,
     )
@@ -530,9 +533,3 @@ def stop() -> None:
             _server.kill()
             _server.wait()
     _server = None
-
-
-if __name__ == "__main__":  # run the module's own copy (python -m runs a second one, __main__)
-    from eyebench import jobserver
-
-    jobserver.serve(sys.argv[1], int(sys.argv[2]))

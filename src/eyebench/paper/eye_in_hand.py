@@ -401,9 +401,7 @@ def image_point_in_base(cam: PaperCamera, uv, psi_zero: bool = False) -> np.ndar
 @overload
 def project(cam: PaperCamera, points, errors: Literal["raise"] = ...) -> np.ndarray: ...
 @overload
-def project(
-    cam: PaperCamera, points, errors: Literal["mask"]
-) -> tuple[np.ndarray, np.ndarray]: ...
+def project(cam: PaperCamera, points, errors: Literal["mask"]) -> tuple[np.ndarray, np.ndarray]: ...
 @quiet_numerics
 def project(cam: PaperCamera, points, errors: str = "raise"):
     """Pixels of base points: the forward model of section 2.
