@@ -28,6 +28,7 @@ in a private temporary folder (mode 0700), removed when the server stops.
 
 from __future__ import annotations
 
+import gc
 import importlib
 import os
 import pickle
@@ -348,6 +349,10 @@ def serve(
         )
         os.rmdir(folder)
         return
+    # the imported objects move to a generation the collector never scans: a child's
+    # collections then do not touch (and copy) the pages it shares with the server
+    gc.collect()
+    gc.freeze()
     stamp = source_stamp(root)
     path = os.path.join(folder, "sock")
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
