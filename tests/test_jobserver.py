@@ -255,3 +255,21 @@ def test_start_and_stop(monkeypatch):
     assert jobserver.ENV not in os.environ
     assert server.poll() is not None
     assert not os.path.exists(os.path.dirname(sock))
+
+
+def test_start_removes_the_folders_that_killed_runs_left(tmp_path):
+    """A run killed by SIGKILL cannot clean up; the next start removes its folder, not others."""
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    stale = tmp_path / f"eyebench-jobs-{int(dead.stdout)}-abc"
+    live = tmp_path / f"eyebench-jobs-{os.getpid()}-def"
+    other = tmp_path / "eyebench-jobs-notapid"
+    for folder in (stale, live, other):
+        folder.mkdir()
+    (stale / "sock").write_text("")
+    assert jobserver._remove_stale_folders(str(tmp_path)) == [str(stale)]
+    assert not stale.exists() and live.exists() and other.exists()

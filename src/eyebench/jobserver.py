@@ -23,7 +23,8 @@ A job runs in its own process as before (nothing is sent) when any of these hold
 The server watches its parent, the ``snakemake`` process: when that ends, by any means, the server
 ends too and terminates the jobs it still runs. A job's child is terminated when its script dies
 (the connection closes), and the script passes SIGINT, SIGTERM and SIGHUP on to it. The socket lives
-in a private temporary folder (mode 0700), removed when the server stops.
+in a private temporary folder (mode 0700), removed when the server stops; the next start removes
+the folders that runs killed by SIGKILL left behind.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ import importlib
 import os
 import pickle
 import selectors
+import shutil
 import signal
 import socket
 import struct
@@ -472,10 +474,35 @@ def serve(
 
 
 _server: subprocess.Popen | None = None
+#: The socket folder of a run: ``<tmp>/eyebench-jobs-<pid of snakemake>-<random>``.
+_FOLDER_PREFIX = "eyebench-jobs-"
 _SERVE = (
     "from eyebench.jobserver import serve; from eyebench.workflow import run_here; "
     "serve({folder!r}, {parent}, run_here)"
 )
+
+
+def _remove_stale_folders(tmp: str | None = None) -> list[str]:
+    """Remove the socket folders of runs that ended without cleaning up (SIGKILL); their names."""
+    tmp = tmp or tempfile.gettempdir()
+    removed = []
+    for entry in os.scandir(tmp):
+        name = entry.name
+        if not name.startswith(_FOLDER_PREFIX) or not entry.is_dir(follow_symlinks=False):
+            continue
+        pid_text = name[len(_FOLDER_PREFIX) :].partition("-")[0]
+        if not pid_text.isdigit() or entry.stat(follow_symlinks=False).st_uid != os.getuid():
+            continue
+        try:
+            os.kill(int(pid_text), 0)
+            continue  # that run is still going
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            continue
+        shutil.rmtree(entry.path, ignore_errors=True)
+        removed.append(entry.path)
+    return removed
 
 
 def start(enabled: bool = True) -> str | None:
@@ -499,7 +526,8 @@ def start(enabled: bool = True) -> str | None:
     global _server
     if not enabled or os.environ.get(ENV, "").lower() == "off":
         return None
-    folder = tempfile.mkdtemp(prefix="eyebench-jobs-")
+    _remove_stale_folders()
+    folder = tempfile.mkdtemp(prefix=f"{_FOLDER_PREFIX}{os.getpid()}-")
     env = dict(os.environ)
     env.pop(ENV, None)
     _server = subprocess.Popen(
