@@ -145,6 +145,9 @@ def test_a_child_whose_script_dies_is_terminated(server, tmp_path):
     client.kill()
     client.wait(timeout=WAIT_S)
     _wait(lambda: not _alive(child), "the child to end")
+    time.sleep(2 * jobserver.POLL_S)  # the server has reaped the child by now
+    assert server[0].poll() is None, "the server ended with the child"
+    assert jobserver.submit({"out": str(out)}) == 0  # and serves the next job
 
 
 def test_a_signal_to_the_script_reaches_the_child(server, tmp_path):

@@ -236,8 +236,8 @@ def exit_with(code: int) -> None:
     if code < 0:
         signal.signal(-code, signal.SIG_DFL)
         os.kill(os.getpid(), -code)
-        time.sleep(1.0)  # the signal is delivered; a signal that does not end a process:
-    raise SystemExit(code if code >= 0 else 128 - code)
+        time.sleep(1.0)  # the signal ends this process here, unless it is one that does not:
+    raise SystemExit(code if code >= 0 else 128 - code)  # then the shell's 128 + n
 
 
 # ---------------------------------------------------------------------------------------------
@@ -393,7 +393,10 @@ def serve(
             conn = children.pop(pid, None)
             if conn is None:
                 continue
-            sel.unregister(conn)
+            try:
+                sel.unregister(conn)
+            except KeyError:  # its script went away before (the child was ended then)
+                pass
             try:
                 _send(conn, ("exit", os.waitstatus_to_exitcode(status)))
             except OSError:
@@ -422,7 +425,10 @@ def serve(
                         stale = True
                         for fd in fds:
                             os.close(fd)
-                        _send(conn, ("refused", "the eyebench sources changed"))
+                        try:
+                            _send(conn, ("refused", "the eyebench sources changed"))
+                        except OSError:
+                            pass
                         conn.close()
                         continue
                     pid = os.fork()
@@ -446,7 +452,10 @@ def serve(
                         os.close(fd)
                     children[pid] = conn
                     sel.register(conn, selectors.EVENT_READ, pid)
-                    _send(conn, ("pid", pid))
+                    try:
+                        _send(conn, ("pid", pid))
+                    except OSError:  # the script went away already: end its child
+                        os.kill(pid, signal.SIGTERM)
                     reap()  # a child that ended before it was registered
                 else:  # a job's script went away while its child runs: end the child
                     try:
