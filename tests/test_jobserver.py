@@ -164,8 +164,10 @@ def test_a_signal_to_the_script_reaches_the_child(server, tmp_path):
     _wait(lambda: out.exists() and out.stat().st_size > 0, "the child")
     child = json.loads(out.read_text())["pid"]
     client.send_signal(signal.SIGTERM)
-    assert client.wait(timeout=WAIT_S) == -signal.SIGTERM  # ended by the child's signal
-    assert not _alive(child)
+    # ended by the child's signal (or, if the signal came before the script passed signals on,
+    # by its own; then the server ends the child when the connection closes)
+    assert client.wait(timeout=WAIT_S) == -signal.SIGTERM
+    _wait(lambda: not _alive(child), "the child to end")
 
 
 def test_the_server_refuses_jobs_once_the_sources_change_and_stops(tmp_path, monkeypatch):
