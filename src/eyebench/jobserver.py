@@ -192,11 +192,19 @@ def submit(smk: Any) -> int | None:
         }
         _send(sock, request, fds=(0, 1, 2))
         answer, _ = _recv(sock)
-    except (OSError, ConnectionError, EOFError, pickle.PickleError):
+    except (OSError, ConnectionError, EOFError, pickle.PickleError) as err:
         sock.close()
+        print(
+            f"eyebench: no job server at {path} ({err!r}); the job runs in its own process",
+            file=sys.stderr,
+        )
         return None
     if answer[0] != "pid":  # ("refused", reason)
         sock.close()
+        print(
+            f"eyebench: the job server refused the job ({answer[1]}); it runs in its own process",
+            file=sys.stderr,
+        )
         return None
     pid = answer[1]
 
