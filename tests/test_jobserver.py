@@ -128,19 +128,24 @@ def test_the_exit_status_and_traceback_are_the_jobs(server, tmp_path, capfd):
     assert jobserver.submit({"out": out}) == 0  # the server still serves after failures
 
 
-def test_a_child_whose_script_dies_is_terminated(server, tmp_path):
-    """SIGKILL to the job's script (nothing can be passed on): the server ends its child."""
-    out = tmp_path / "o.json"
+def _sleeping_job(out: Path):
+    """A job script (a subprocess) whose child sleeps: the script and the child's pid."""
     client = subprocess.Popen(
         [
             sys.executable,
             "-c",
-            "import sys; from eyebench import jobserver; "
-            f"sys.exit(jobserver.submit({{'out': {str(out)!r}, 'sleep': 120}}))",
+            "from eyebench import jobserver; "
+            f"jobserver.exit_with(jobserver.submit({{'out': {str(out)!r}, 'sleep': 120}}))",
         ]
     )
     _wait(lambda: out.exists() and out.stat().st_size > 0, "the child")
-    child = json.loads(out.read_text())["pid"]
+    return client, json.loads(out.read_text())["pid"]
+
+
+def test_a_child_whose_script_dies_is_terminated(server, tmp_path):
+    """SIGKILL to the job's script (nothing can be passed on): the server ends its child."""
+    out = tmp_path / "o.json"
+    client, child = _sleeping_job(out)
     assert _alive(child)
     client.kill()
     client.wait(timeout=WAIT_S)
@@ -152,17 +157,7 @@ def test_a_child_whose_script_dies_is_terminated(server, tmp_path):
 
 def test_a_signal_to_the_script_reaches_the_child(server, tmp_path):
     """SIGTERM to the job's script is passed on: the child ends, the script reports it."""
-    out = tmp_path / "o.json"
-    client = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from eyebench import jobserver; "
-            f"jobserver.exit_with(jobserver.submit({{'out': {str(out)!r}, 'sleep': 120}}))",
-        ]
-    )
-    _wait(lambda: out.exists() and out.stat().st_size > 0, "the child")
-    child = json.loads(out.read_text())["pid"]
+    client, child = _sleeping_job(tmp_path / "o.json")
     client.send_signal(signal.SIGTERM)
     # ended by the child's signal (or, if the signal came before the script passed signals on,
     # by its own; then the server ends the child when the connection closes)
