@@ -192,16 +192,19 @@ def code_sha256(names: str | Sequence[str] = PACKAGE, root: Path = PACKAGE_ROOT)
     names = [names] if isinstance(names, str) else list(names)
     if not names:
         raise ValueError("names: expected at least one module name")
-    return _code_sha256(tuple(names), root, _source_stamp(root))
+    return _code_sha256(tuple(names), root, source_stamp(root))
 
 
-def _source_stamp(root: Path) -> tuple:
-    """``(folder, name, mtime_ns, size)`` of every source file under ``root``: a change of any
-    (an edit, a new or deleted module) changes the stamp, so the cached hashes are recomputed."""
+def source_stamp(root: Path = PACKAGE_ROOT) -> tuple:
+    """``(folder, name, mtime_ns, size)`` of every source and extension file under ``root``.
+
+    A change of any (an edit, a new or deleted module, a rebuilt extension) changes the stamp:
+    the cached hashes are recomputed, and the job server (:mod:`eyebench.jobserver`) stops.
+    """
     out = []
     for folder, _, files in os.walk(root):
         for name in files:
-            if name.endswith((".py", ".c")):
+            if name.endswith((".py", ".c", ".so")):
                 st = os.stat(os.path.join(folder, name))
                 out.append((folder, name, st.st_mtime_ns, st.st_size))
     return tuple(sorted(out))

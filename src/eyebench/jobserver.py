@@ -47,7 +47,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ENV", "PRELOAD", "exit_with", "source_stamp", "start", "stop", "submit"]
+__all__ = ["ENV", "PRELOAD", "exit_with", "start", "stop", "submit"]
 
 #: The environment variable that tells a job where the server listens: ``<host>:<socket>``, or
 #: ``off`` (set by the user) for no server.
@@ -90,31 +90,6 @@ THREAD_VARS = (
 )
 _HEADER = struct.Struct("!Q")
 _PACKAGE = Path(__file__).resolve().parent
-
-
-def source_stamp(root: Path = _PACKAGE) -> tuple[tuple[str, int, int], ...]:
-    """Path, size and modification time of every source and extension file of the package.
-
-    Parameters
-    ----------
-    root : path
-        The folder of ``eyebench/__init__.py``.
-
-    Returns
-    -------
-    tuple
-        Sorted ``(relative path, size, mtime_ns)`` of every ``.py``, ``.c`` and ``.so`` file.
-    """
-    out = []
-    for folder, dirs, files in os.walk(root):
-        dirs[:] = [d for d in dirs if d != "__pycache__"]
-        for name in files:
-            if name.endswith((".py", ".c", ".so")):
-                st = os.stat(os.path.join(folder, name))
-                out.append(
-                    (os.path.relpath(os.path.join(folder, name), root), st.st_size, st.st_mtime_ns)
-                )
-    return tuple(sorted(out))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -340,7 +315,8 @@ def serve(
         Modules imported before the first fork; default :data:`PRELOAD` and the module of
         every registered study.
     root : path
-        The folder whose sources must not change (:func:`source_stamp`); default the package.
+        The folder whose sources must not change (:func:`eyebench._code.source_stamp`);
+        default the package.
     """
     t0 = time.perf_counter()
     for name in THREAD_VARS:
@@ -363,6 +339,8 @@ def serve(
     # collections then do not touch (and copy) the pages it shares with the server
     gc.collect()
     gc.freeze()
+    from eyebench._code import source_stamp
+
     stamp = source_stamp(root)
     path = os.path.join(folder, "sock")
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
