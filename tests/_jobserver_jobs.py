@@ -21,6 +21,14 @@ def job(spec: dict) -> None:
             },
             fh,
         )
+    if "code_hash" in spec:  # what computing a code hash costs in the child: files parsed
+        from eyebench import _code
+
+        before = _code._source_digest.cache_info()
+        digest = _code.code_sha256(spec["code_hash"])
+        after = _code._source_digest.cache_info()
+        with open(spec["out"], "w", encoding="utf-8") as fh:
+            json.dump({"hash": digest, "parsed": after.misses - before.misses}, fh)
     if "print" in spec:
         print(spec["print"])
         print(spec["print"], file=sys.stderr)

@@ -44,7 +44,9 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _serve_code(folder: str, parent: int, preload=(), root: Path | None = None) -> str:
+def _serve_code(
+    folder: str, parent: int, preload=(), root: Path | None = None, warm: bool = False
+) -> str:
     return textwrap.dedent(
         f"""
         import sys
@@ -53,16 +55,22 @@ def _serve_code(folder: str, parent: int, preload=(), root: Path | None = None) 
         from _jobserver_jobs import job
         from eyebench.jobserver import serve
         serve({folder!r}, {parent}, job=job, preload={tuple(preload)!r},
-              root=Path({str(root or jobserver._PACKAGE)!r}))
+              root=Path({str(root or jobserver._PACKAGE)!r}), warm_code_hashes={warm!r})
         """
     )
 
 
-def _start(folder: str, preload=(), root: Path | None = None, parent: int | None = None):
+def _start(
+    folder: str,
+    preload=(),
+    root: Path | None = None,
+    parent: int | None = None,
+    warm: bool = False,
+):
     env = dict(os.environ, JE_ARROW_MALLOC_CONF="background_thread:false")
     env.pop(jobserver.ENV, None)
     return subprocess.Popen(
-        [sys.executable, "-c", _serve_code(folder, parent or os.getpid(), preload, root)],
+        [sys.executable, "-c", _serve_code(folder, parent or os.getpid(), preload, root, warm)],
         env=env,
         stderr=subprocess.PIPE,
         text=True,
@@ -126,6 +134,38 @@ def test_the_exit_status_and_traceback_are_the_jobs(server, tmp_path, capfd):
     assert "RuntimeError: the-job-failed" in err
     assert jobserver.submit({"out": out, "exit": 3}) == 3
     assert jobserver.submit({"out": out}) == 0  # the server still serves after failures
+
+
+@pytest.mark.parametrize("warm", [True, False])
+def test_a_warm_server_has_parsed_the_sources_so_a_childs_code_hash_parses_none(
+    monkeypatch, tmp_path, warm
+):
+    """With ``warm_code_hashes`` (the workflow's server) a job's code hash parses no file.
+
+    The hash is the one computed in a process of its own. Without the warm-up the child parses
+    the modules itself: the count is what the test measures.
+    """
+    from eyebench._code import code_sha256
+
+    folder = tempfile.mkdtemp(prefix="eyebench-test-")
+    proc = _start(folder, warm=warm)
+    sock = os.path.join(folder, "sock")
+    try:
+        _wait(lambda: os.path.exists(sock) or proc.poll() is not None, "the server")
+        assert proc.poll() is None, proc.stderr.read()
+        monkeypatch.setenv(jobserver.ENV, f"{socket.gethostname()}:{sock}")
+        out = tmp_path / "out.json"
+        module = "eyebench.study.triangulation"
+        assert jobserver.submit({"out": str(out), "code_hash": module}) == 0
+        seen = json.loads(out.read_text())
+    finally:
+        proc.terminate()
+        proc.wait(timeout=WAIT_S)
+    assert seen["hash"] == code_sha256(module)
+    if warm:
+        assert seen["parsed"] == 0
+    else:
+        assert seen["parsed"] > 10  # the study, the paper, scenes, baselines, ... each parsed
 
 
 def _sleeping_job(out: Path):

@@ -247,6 +247,24 @@ def _preload(names: Iterable[str], studies: bool) -> list[str]:
     return failed
 
 
+def _warm_code_hashes(root: Path) -> bool:
+    """Parse and digest every source of the package once, before the first fork.
+
+    Every job's provenance records the hash of the code it runs (:func:`eyebench._code.
+    code_sha256`), which parses and digests the sources of its modules: about 0.3 s of CPU, a
+    third of a typical chunk's. Those per-file results are cached by path and modification time,
+    so the children then find them (a job's hash costs about 10 ms) and compute the same value.
+    False if it failed (each job then computes its own).
+    """
+    try:
+        from eyebench._code import code_sha256, package_modules
+
+        code_sha256(package_modules(root), root)
+    except Exception:
+        return False
+    return True
+
+
 def _threads() -> int:
     """Threads of this process (Linux: every thread, native ones too; elsewhere Python's)."""
     try:
@@ -299,6 +317,7 @@ def serve(
     job: Callable[[Any], None],
     preload: Iterable[str] | None = None,
     root: Path = _PACKAGE,
+    warm_code_hashes: bool | None = None,
 ) -> None:
     """The server's loop: listen in ``folder``, fork a child per job, until ``parent`` ends.
 
@@ -317,14 +336,21 @@ def serve(
     root : path
         The folder whose sources must not change (:func:`eyebench._code.source_stamp`);
         default the package.
+    warm_code_hashes : bool, optional
+        Parse and digest the package's sources before the first fork, so that a child's code
+        hash is cheap (:func:`_warm_code_hashes`); default when ``preload`` is the default.
     """
     t0 = time.perf_counter()
+    if warm_code_hashes is None:
+        warm_code_hashes = preload is None
     for name in THREAD_VARS:
         os.environ[name] = "1"
     # pyarrow's jemalloc starts a background thread when it loads; a process with a second
     # thread must not fork (a lock held by that thread would stay locked in the child)
     os.environ["JE_ARROW_MALLOC_CONF"] = "background_thread:false"
     failed = _preload(PRELOAD if preload is None else preload, studies=preload is None)
+    if warm_code_hashes and not _warm_code_hashes(_PACKAGE):
+        failed.append("the code hashes")
     threads = _threads()
     if threads > 1:
         print(
