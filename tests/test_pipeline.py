@@ -384,7 +384,8 @@ def test_a_config_listing_only_the_headline_sweeps_runs_only_those(source_snapsh
     assert_headline_is_the_expected(work / "results")
 
 
-def test_lint_is_clean_but_for_the_conda_notice(tmp_path):
+def test_lint_is_clean(tmp_path):
+    """``--lint`` finds nothing (run blocks need no conda environment: they only start jobs)."""
     copy_workflow(tmp_path)  # never in the user's tree: the Snakefile sees its results/
     run = subprocess.run(
         [SNAKEMAKE, "--lint", "--configfile", "configs/smoke.yaml"],
@@ -396,8 +397,8 @@ def test_lint_is_clean_but_for_the_conda_notice(tmp_path):
     items = [
         ln.strip() for ln in (run.stdout + run.stderr).splitlines() if ln.strip().startswith("* ")
     ]
-    assert items, "expected at least the conda/container notice"
-    assert all(i.startswith("* Specify a conda environment or container") for i in items), items
+    assert run.returncode == 0 and not items, items
+    assert "your workflow is in a good condition" in run.stdout + run.stderr
 
 
 def test_snakefmt_check_passes():

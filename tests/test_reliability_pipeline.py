@@ -309,14 +309,16 @@ def test_a_run_killed_half_way_resumes_to_identical_tables(baseline, tmp_path):
     assert_same_tables(work, baseline[1])
 
 
-# Loaded by every Python process of a run whose PYTHONPATH holds its folder: a Snakemake script
-# job (the first one only) does not exit after its script has written its outputs: it leaves a
-# marker file and waits, so Snakemake has not yet marked those outputs complete.
+# Loaded by every Python process of a run whose PYTHONPATH holds its folder: a job in a process
+# of its own (``python -m eyebench.workflow job``, the first one only) does not exit after it has
+# written its outputs: it leaves a marker file and waits, so Snakemake has not yet marked those
+# outputs complete.
 HANG_AFTER_OUTPUTS = """
 import atexit, os, sys, time
 
 def _hang():
-    if ".snakemake/scripts" not in sys.argv[0].replace(os.sep, "/"):
+    own_job = sys.argv[0].replace(os.sep, "/").endswith("eyebench/workflow.py")
+    if not (own_job and sys.argv[1:2] == ["job"]):
         return
     try:
         fd = os.open(os.path.join(os.environ["EYEBENCH_TEST_HANG"], "hanging"),
@@ -342,7 +344,13 @@ def test_a_plain_restart_needs_no_flags(baseline, tmp_path):
     hook = tmp_path / "hook"
     hook.mkdir()
     (hook / "sitecustomize.py").write_text(HANG_AFTER_OUTPUTS)
-    env = {**os.environ, "PYTHONPATH": str(hook), "EYEBENCH_TEST_HANG": str(hook)}
+    # every job in a process of its own, as on a cluster: the hook holds the first one
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(hook),
+        "EYEBENCH_TEST_HANG": str(hook),
+        "EYEBENCH_JOBSERVER": "off",
+    }
     proc = subprocess.Popen(
         snakemake_cmd(cores=2),
         cwd=work,

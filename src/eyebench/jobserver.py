@@ -1,18 +1,19 @@
 """A warm process that forks the jobs of a local Snakemake run, so that no job pays the imports.
 
-Every job of the workflow is a fresh Python process, and before it computes anything it imports
-numpy, SciPy, OpenCV, pyarrow, pytransform3d and the eyebench modules of its study: 0.5-1.2 s of
-CPU for a job that then computes for 0.5-7 s, about a quarter of the default study's CPU time
+A job in a Python process of its own imports numpy, SciPy, OpenCV, pyarrow, pytransform3d and
+the eyebench modules of its study before it computes anything: 0.5-1.2 s of CPU for a job that
+then computes for 0.5-7 s, about a quarter of the default study's CPU time
 (``docs/performance.md``). For a local run, the Snakefile's ``onstart`` handler calls
-:func:`start`: one server process imports those modules once, and every job's script
-(``workflow/scripts/run.py``, :func:`eyebench.workflow.run`) asks it to run the job
-(:func:`submit`). The server forks a child for each job, which takes the job's working directory,
-environment, ``sys.path`` and standard streams (passed over the socket), runs the job's function
-and exits with its status; the job's script waits for that status and exits with it. Each job is
-still one Snakemake job with its own files, log, retries and resumption; only the imports are
-shared. ``onsuccess`` and ``onerror`` call :func:`stop`.
+:func:`start`: one server process imports those modules once (and parses the package's sources
+for the code hashes), and the ``run:`` block of every rule (:func:`eyebench.workflow.job`, in a
+thread of Snakemake's process) asks it to run the job (:func:`submit`). The server forks a child
+for each job, which takes the job's working directory, environment, ``sys.path`` and standard
+streams (passed over the socket), runs the job's function and exits with its status; the caller
+waits for that status. Each job is still one Snakemake job with its own files, log, retries and
+resumption; only the imports are shared. ``onsuccess`` and ``onerror`` call :func:`stop`.
 
-A job runs in its own process as before (nothing is sent) when any of these holds:
+A job runs in a process of its own (``python -m eyebench.workflow job``; nothing is sent) when
+any of these holds:
 
 - no server runs for this workflow on this host (``EYEBENCH_JOBSERVER`` unset, or naming another
   host, as on a cluster node); the server is started for local execution only;
@@ -21,8 +22,9 @@ A job runs in its own process as before (nothing is sent) when any of these hold
   changed since it started (it then stops, so that no job runs old code).
 
 The server watches its parent, the ``snakemake`` process: when that ends, by any means, the server
-ends too and terminates the jobs it still runs. A job's child is terminated when its script dies
-(the connection closes), and the script passes SIGINT, SIGTERM and SIGHUP on to it. The socket lives
+ends too and terminates the jobs it still runs. A job's child is terminated when its caller dies
+(the connection closes); a caller that is a process's main thread passes SIGINT, SIGTERM and
+SIGHUP on to it (Ctrl-C reaches the children with the terminal's process group). The socket lives
 in a private temporary folder (mode 0700), removed when the server stops; the next start removes
 the folders that runs killed by SIGKILL left behind.
 """
@@ -41,6 +43,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Sequence
@@ -69,7 +72,6 @@ PRELOAD = (
     "pytransform3d.transformations",
     "pytransform3d.batch_rotations",
     "mrcal",
-    "snakemake.script",
     "snakemake.iocontainers",
     "eyebench.workflow",
     "eyebench.study.runner",
@@ -137,7 +139,7 @@ def _recv(sock: socket.socket, want_fds: int = 0) -> tuple[Any, list[int]]:
     return pickle.loads(body), fds
 
 
-def submit(smk: Any) -> int | None:
+def submit(smk: Any, env: dict[str, str] | None = None) -> int | None:
     """Run the job of ``smk`` in a child of the server; its exit status, or None for no server.
 
     None means that nothing was run (no server for this workflow on this host, the connection
@@ -145,8 +147,10 @@ def submit(smk: Any) -> int | None:
 
     Parameters
     ----------
-    smk : snakemake.script.Snakemake
+    smk : snakemake.iocontainers.Snakemake
         The job's ``snakemake`` object.
+    env : dict, optional
+        The job's environment; default this process's.
 
     Returns
     -------
@@ -162,7 +166,7 @@ def submit(smk: Any) -> int | None:
         request = {
             "smk": pickle.dumps(smk, protocol=pickle.HIGHEST_PROTOCOL),
             "cwd": os.getcwd(),
-            "env": dict(os.environ),
+            "env": dict(os.environ if env is None else env),
             "path": list(sys.path),
         }
         _send(sock, request, fds=(0, 1, 2))
@@ -189,8 +193,12 @@ def submit(smk: Any) -> int | None:
         except ProcessLookupError:
             pass
 
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, forward)
+    # A caller in a main thread passes its signals on; a run block (a thread of Snakemake's
+    # process) cannot: Ctrl-C reaches the child with its process group, and the Snakefile's
+    # onerror stops the server, which ends its children.
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, forward)
     try:
         while True:
             try:
@@ -407,7 +415,7 @@ def serve(
                 continue
             try:
                 sel.unregister(conn)
-            except KeyError:  # its script went away before (the child was ended then)
+            except KeyError:  # its caller went away before (the child was ended then)
                 pass
             try:
                 _send(conn, ("exit", os.waitstatus_to_exitcode(status)))
@@ -466,10 +474,10 @@ def serve(
                     sel.register(conn, selectors.EVENT_READ, pid)
                     try:
                         _send(conn, ("pid", pid))
-                    except OSError:  # the script went away already: end its child
+                    except OSError:  # the caller went away already: end its child
                         os.kill(pid, signal.SIGTERM)
                     reap()  # a child that ended before it was registered
-                else:  # a job's script went away while its child runs: end the child
+                else:  # a job's caller went away while its child runs: end the child
                     try:
                         os.kill(key.data, signal.SIGTERM)
                     except ProcessLookupError:

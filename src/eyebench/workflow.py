@@ -1,11 +1,15 @@
 """The Snakemake glue: one function per rule, each taking the ``snakemake`` object of its job.
 
-Every rule of ``workflow/rules`` runs ``workflow/scripts/run.py``, which calls :func:`run`; it
-sends the job's stderr (and logging) to the rule's log file and calls the function named after
-the rule (:data:`ENTRIES`; the rules generated per table study, ``table_<study>``, call
-:func:`table_study`). Each function reads the rule's ``input``, ``output`` and ``params`` by
-name, so every path comes from the rule, and imports only what its job needs (a chunk job
-imports its study's modules, not matplotlib or the other studies).
+Every rule of ``workflow/rules`` has the same ``run:`` block, which builds the job's
+``snakemake`` object (the one a ``script:`` directive would inject) and calls :func:`job`. That
+runs the job in a child of the job server (:mod:`eyebench.jobserver`, a local run) or in a
+Python process of its own (``python -m eyebench.workflow job``, e.g. on a cluster), never in
+Snakemake's process. There :func:`run_here` sends the job's stderr (and logging) to the rule's
+log file and calls the function named after the rule (:data:`ENTRIES`; the rules generated per
+table study, ``table_<study>``, call :func:`table_study`). Each function reads the rule's
+``input``, ``output`` and ``params`` by name, so every path comes from the rule, and imports
+only what its job needs (a chunk job imports its study's modules, not matplotlib or the other
+studies).
 
 ``python -m eyebench.workflow repair [results]`` deletes the damaged intermediate files
 (:func:`eyebench.study.plan.repair`) so that the next run rebuilds them; ``make report`` runs it
@@ -20,7 +24,15 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["ENTRIES", "entry", "run", "run_here"]
+__all__ = [
+    "ENTRIES",
+    "JobFailed",
+    "entry",
+    "job",
+    "job_environment",
+    "run_here",
+    "run_in_own_process",
+]
 
 
 def run_chunk(smk: Any) -> None:
@@ -182,20 +194,107 @@ def entry(rule: str) -> Callable[[Any], None]:
     )
 
 
-def run(smk: Any) -> None:
-    """Run the job of ``smk``: in a child of the job server if one runs, else in this process.
+class JobFailed(RuntimeError):
+    """A job's process (a child of the job server, or a process of its own) failed."""
 
-    The job server (:mod:`eyebench.jobserver`, started by the Snakefile for a local run) has the
-    modules already imported; without one, :func:`run_here` runs the job here. Exits with the
-    child's status, or by its signal, when the server ran it and it failed.
+
+def job(smk: Any) -> None:
+    """Run the job of ``smk``: what the ``run:`` block of every rule calls.
+
+    The job runs in a child of the job server if one runs for this workflow on this host
+    (:mod:`eyebench.jobserver`, started by the Snakefile for a local run), else in a Python
+    process of its own (``python -m eyebench.workflow job``), never in the calling process:
+    Snakemake calls a ``run:`` block in a thread of its own process, beside the other jobs'.
+
+    Parameters
+    ----------
+    smk : snakemake.iocontainers.Snakemake
+        The job's object (the one a ``script:`` directive would inject as ``snakemake``).
+
+    Raises
+    ------
+    JobFailed
+        The job failed or was ended by a signal (its traceback is in its log, ``smk.log[0]``).
     """
     from eyebench import jobserver
 
-    code = jobserver.submit(smk)
+    env = job_environment(smk)
+    code = jobserver.submit(smk, env)
     if code is None:
-        run_here(smk)
-    elif code != 0:
-        jobserver.exit_with(code)
+        code = run_in_own_process(smk, env)
+    if code != 0:
+        how = f"was ended by signal {-code}" if code < 0 else f"failed (exit status {code})"
+        raise JobFailed(f"the job of rule {smk.rule} {how}; its log: {smk.log[0]}")
+
+
+#: What Snakemake's ``shell`` (hence a ``script:`` directive) sets to a job's thread count.
+THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "GOTO_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
+#: ... and to its ``tmpdir`` resource.
+TMPDIR_VARIABLES = ("TMPDIR", "TMP", "TEMPDIR", "TEMP")
+
+
+def job_environment(smk: Any, base: dict[str, str] | None = None) -> dict[str, str]:
+    """The environment of a job: what Snakemake's ``shell`` gives the process of a script job.
+
+    This process's environment (or ``base``) with the BLAS and OpenMP thread variables set to
+    the job's ``threads`` (1 for every rule here: a job's numbers must not depend on how many
+    threads its linear algebra splits into) and the temporary folder variables to its
+    ``tmpdir`` resource, if it has one.
+    """
+    import os
+
+    env = dict(os.environ if base is None else base)
+    threads = str(int(getattr(smk, "threads", 1) or 1))
+    env.update(dict.fromkeys(THREAD_VARIABLES, threads))
+    resources = getattr(smk, "resources", None)
+    tmpdir = resources.get("tmpdir", None) if hasattr(resources, "get") else None
+    if tmpdir:
+        env.update(dict.fromkeys(TMPDIR_VARIABLES, str(tmpdir)))
+    return env
+
+
+def run_in_own_process(smk: Any, env: dict[str, str] | None = None) -> int:
+    """Run the job of ``smk`` in a new Python process (``python -m eyebench.workflow job``).
+
+    The job's object goes through a private temporary file, with this process's ``sys.path``
+    (the job imports what this process would). ``env``: the process's environment, default
+    :func:`job_environment`. Returns the process's exit status (minus the signal number if a
+    signal ended it).
+    """
+    import os
+    import pickle
+    import subprocess
+    import tempfile
+
+    fd, path = tempfile.mkstemp(prefix="eyebench-job-", suffix=".pickle")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            payload = pickle.dumps(smk, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump({"path": list(sys.path), "smk": payload}, fh)
+        cmd = [sys.executable, "-m", "eyebench.workflow", "job", path]
+        return subprocess.run(cmd, env=job_environment(smk) if env is None else env).returncode
+    finally:
+        try:
+            os.unlink(path)
+        except FileNotFoundError:  # removed by the job (it reads it first)
+            pass
+
+
+def _job_from_file(path: str) -> Any:
+    """The job's object that :func:`run_in_own_process` wrote to ``path``; sets ``sys.path``."""
+    import pickle
+
+    with open(path, "rb") as fh:
+        data = pickle.load(fh)
+    sys.path[:] = data["path"] + [p for p in sys.path if p not in data["path"]]
+    return pickle.loads(data["smk"])
 
 
 def run_here(smk: Any) -> None:
@@ -233,7 +332,12 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("repair", help="delete damaged intermediate files so a run rebuilds them")
     rep.add_argument("results", nargs="?", default="results", help="results folder")
+    one = sub.add_parser("job", help="run one workflow job (what a rule's run block starts)")
+    one.add_argument("file", help="the job's file, written by eyebench.workflow.job")
     args = parser.parse_args(argv)
+    if args.command == "job":
+        run_here(_job_from_file(args.file))
+        return 0
     from eyebench.study.plan import repair
 
     for path, problem in repair(args.results):

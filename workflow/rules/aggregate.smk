@@ -24,8 +24,8 @@ rule merge:
         mem_mb=4000,  # every chunk of a study in memory at once
     params:
         code=code_version("eyebench.study.aggregate"),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule study_table:
@@ -48,8 +48,8 @@ rule study_table:
         "logs/tables/{study}.log",
     params:
         code=code_version("eyebench.study.aggregate"),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule headline:
@@ -70,8 +70,8 @@ rule headline:
     params:
         code=code_version("eyebench.study.aggregate"),
         headline=headline_conditions(),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule handeye_budget:
@@ -99,5 +99,5 @@ rule handeye_budget:
         "logs/tables/handeye_budget.log",
     params:
         code=code_version("eyebench.study.budget"),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)

@@ -6,12 +6,23 @@ from pathlib import Path
 
 import yaml
 from snakemake.exceptions import WorkflowError
+from snakemake.iocontainers import Snakemake
 from snakemake.utils import validate
 
 from eyebench.study import plan, registry
+from eyebench.workflow import job
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
-SCRIPT = "../scripts/run.py"
+
+
+def run_job(input, output, params, wildcards, threads, resources, log, rule):
+    """The run block of every rule: its job, in a child of the job server or a process of its own.
+
+    eyebench.workflow.job gets the job's `snakemake` object, the one a script directive would
+    inject, and never runs the job in this (Snakemake's) process.
+    """
+    job_files = (input, output, params, wildcards, threads, resources, log)
+    job(Snakemake(*job_files, config, rule, None))
 
 
 def user_configs():

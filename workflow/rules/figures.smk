@@ -28,8 +28,8 @@ rule sweep_figures:
     params:
         code=code_version("eyebench.study.figures"),
         sweeps=study_sweeps,
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule printed_vs_corrected:
@@ -48,8 +48,8 @@ rule printed_vs_corrected:
         "logs/figures/printed_vs_corrected.log",
     params:
         code=code_version("eyebench.study.figures"),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule psi_map_figure:
@@ -68,8 +68,8 @@ rule psi_map_figure:
         "logs/figures/psi_map.log",
     params:
         code=code_version("eyebench.study.figures"),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule scene_figure:
@@ -85,5 +85,5 @@ rule scene_figure:
     params:
         code=code_version("eyebench.study.figures"),
         seed=config["base_seed"],
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)

@@ -30,8 +30,8 @@ rule verdicts:
         headline=headline_conditions(),
         table_names=glance_table_names(),
         figures=verdict_figures(),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 rule ranking:
@@ -54,5 +54,5 @@ rule ranking:
         code=code_version("eyebench.study.glance"),
         base_seed=config["base_seed"],
         table_names=glance_table_names(),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)

@@ -14,8 +14,8 @@ rule mc_chunk:
         section=study_section,
         seed=job_seed,
         n_trials=job_n_trials,
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
 
 
 for table_study in TABLE_STUDIES:
@@ -33,5 +33,5 @@ for table_study in TABLE_STUDIES:
             code=code_version(table_study.code),
             study=table_study.name,
             section=config.get(table_study.name, {}),
-        script:
-            SCRIPT
+        run:
+            run_job(input, output, params, wildcards, threads, resources, log, rule)

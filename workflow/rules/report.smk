@@ -28,5 +28,5 @@ rule findings:
         studies=list(MC_STUDIES),
         table_names=findings_table_names(),
         headline=headline_conditions(),
-    script:
-        SCRIPT
+    run:
+        run_job(input, output, params, wildcards, threads, resources, log, rule)
