@@ -261,13 +261,17 @@ def _warm_code_hashes(root: Path) -> bool:
     Every job's provenance records the hash of the code it runs (:func:`eyebench._code.
     code_sha256`), which parses and digests the sources of its modules: about 0.3 s of CPU, a
     third of a typical chunk's. Those per-file results are cached by path and modification time,
-    so the children then find them (a job's hash costs about 10 ms) and compute the same value.
-    False if it failed (each job then computes its own).
+    so the children then find them and compute the same value; the hash of each registered
+    study's code (what its chunks' provenance records) is then cached whole. False if it failed
+    (each job then computes its own).
     """
     try:
         from eyebench._code import code_sha256, package_modules
+        from eyebench.study import registry
 
         code_sha256(package_modules(root), root)
+        for study in registry.STUDIES:
+            code_sha256(study.code)
     except Exception:
         return False
     return True
