@@ -58,10 +58,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import pytransform3d.transformations as pt
-from scipy.spatial.transform import Rotation
 
 from eyebench._checks import check_array, check_choice, check_scalar
 from eyebench._errors import DegenerateGeometryError
+from eyebench._rotation import rotation_from_matrix
 from eyebench.baselines import CalibrationResult, calibrate_opencv
 from eyebench.handeye import consistency as cons
 from eyebench.paper import cv_from_paper_pose, paper_from_cv_pose
@@ -171,7 +171,7 @@ def pose_error(T_est, T_true) -> tuple[float, float]:
     """
     T_est = _check_pose(T_est, "T_est")
     T_true = _check_pose(T_true, "T_true")
-    rot = Rotation.from_matrix(T_true[:3, :3].T @ T_est[:3, :3]).magnitude()
+    rot = rotation_from_matrix(T_true[:3, :3].T @ T_est[:3, :3]).magnitude()
     return float(rot), float(np.linalg.norm(T_est[:3, 3] - T_true[:3, 3]))
 
 
@@ -347,6 +347,15 @@ def check_motion_set(
         ``noise_factor``.
     """
     T = check_poses(flange2base, "flange2base")
+    parallel_tol, noise_factor = _check_motion_tolerances(parallel_tol, noise_factor)
+    B = None if board2cam_cv is None else check_poses(board2cam_cv, "board2cam_cv", T.shape[0])
+    flaw = _motion_set_flaw(T, parallel_tol, B, noise_factor)
+    if flaw:
+        raise DegenerateGeometryError(flaw)
+
+
+def _check_motion_tolerances(parallel_tol, noise_factor) -> tuple[float, float]:
+    """:func:`check_motion_set`'s ``parallel_tol`` and ``noise_factor``, checked."""
     parallel_tol = check_scalar(parallel_tol, "parallel_tol")
     # s[1] <= s[0] always: a tolerance of 1 or more would refuse every motion set
     if not 0.0 <= parallel_tol < 1.0:
@@ -354,25 +363,49 @@ def check_motion_set(
     noise_factor = check_scalar(noise_factor, "noise_factor")
     if not noise_factor >= 0.0:
         raise ValueError(f"noise_factor: expected a factor >= 0, got {noise_factor}")
-    B = None if board2cam_cv is None else check_poses(board2cam_cv, "board2cam_cv", T.shape[0])
+    return parallel_tol, noise_factor
+
+
+#: The verdict of :func:`_motion_set_flaw` on the last inputs (the seven methods of a trial
+#: check the same motion set).
+_MOTION_CACHE: dict = {}
+
+
+def _motion_set_flaw(
+    T: np.ndarray, parallel_tol: float, B: np.ndarray | None, noise_factor: float
+) -> str:
+    """Why a checked motion set is degenerate (the error message), or "" when it is not.
+
+    Cached for the last inputs: :func:`check_motion_set` raises a new
+    ``DegenerateGeometryError`` with the cached message on every call.
+    """
+    key = (T.shape, T.tobytes(), None if B is None else B.tobytes(), parallel_tol, noise_factor)
+    if key not in _MOTION_CACHE:
+        flaw = _motion_set_flaw_uncached(T, parallel_tol, B, noise_factor)
+        _MOTION_CACHE.clear()
+        _MOTION_CACHE[key] = flaw
+    return _MOTION_CACHE[key]
+
+
+def _motion_set_flaw_uncached(
+    T: np.ndarray, parallel_tol: float, B: np.ndarray | None, noise_factor: float
+) -> str:
     if T.shape[0] < 3:
-        raise DegenerateGeometryError(
-            f"hand-eye calibration needs at least 3 poses (2 motions), got {T.shape[0]}"
-        )
+        return f"hand-eye calibration needs at least 3 poses (2 motions), got {T.shape[0]}"
     i, j = np.triu_indices(T.shape[0], k=1)
     rel = np.swapaxes(T[i, :3, :3], -1, -2) @ T[j, :3, :3]
-    rotvec = Rotation.from_matrix(rel).as_rotvec()
+    rotvec = rotation_from_matrix(rel).as_rotvec()
     angle = np.linalg.norm(rotvec, axis=1)
     moving = angle > MIN_MOTION
     if np.count_nonzero(moving) < 2:
-        raise DegenerateGeometryError(
+        return (
             f"hand-eye calibration needs at least 2 motions with a rotation, got "
             f"{np.count_nonzero(moving)} (the poses differ only by translations)"
         )
     axes = rotvec[moving] / angle[moving, None]
     s = np.linalg.svd(axes, compute_uv=False)
     if s[1] <= parallel_tol * s[0]:
-        raise DegenerateGeometryError(
+        return (
             "hand-eye calibration: all relative rotations are about parallel axes "
             f"(axis spread {s[1] / s[0]:.2e} <= {parallel_tol:g}); the mount is then not "
             "determined (rotate the wrist about at least two different axes)"
@@ -380,7 +413,7 @@ def check_motion_set(
     if B is not None and noise_factor > 0.0:
         spread = cons.axis_spread(T, _view_fit(T, B))
         if not spread.ratio >= noise_factor:
-            raise DegenerateGeometryError(
+            return (
                 "hand-eye calibration: the rotation axes are parallel within the measurement "
                 f"noise (their spread off the dominant axis, {np.rad2deg(spread.spread):.3g} "
                 f"deg RMS, is {spread.ratio:.2g} times the {np.rad2deg(spread.noise):.3g} deg "
@@ -388,6 +421,7 @@ def check_motion_set(
                 "not determined beyond the noise (rotate the wrist about at least two "
                 "different axes, by more)"
             )
+    return ""
 
 
 #: The last least-squares fit of :func:`_view_fit` (the seven methods of a trial share it).
@@ -406,7 +440,7 @@ def _view_fit(G: np.ndarray, B: np.ndarray) -> cons.ViewFit:
 def _tsai_hazards(G: np.ndarray) -> str:
     """The motions OpenCV's TSAI mishandles (issue #24871), as a clause, or ""."""
     i, j = np.triu_indices(G.shape[0], k=1)
-    angle = Rotation.from_matrix(np.swapaxes(G[i, :3, :3], -1, -2) @ G[j, :3, :3]).magnitude()
+    angle = rotation_from_matrix(np.swapaxes(G[i, :3, :3], -1, -2) @ G[j, :3, :3]).magnitude()
     parts = []
     k = int(np.argmin(angle))
     if angle[k] < TSAI_SMALL_ROTATION:
@@ -579,7 +613,7 @@ def _rigid(R, t, method: str, what: str) -> np.ndarray:
             "not enough informative motions, the rotations between poses are too small)"
         )
     # re-orthonormalise: OpenCV's solutions are orthonormal only to ~1e-12
-    R = Rotation.from_matrix(R).as_matrix()
+    R = rotation_from_matrix(R).as_matrix()
     return pt.transform_from(R, t)
 
 
@@ -674,7 +708,11 @@ def calibrate_hand_eye(
     G = check_poses(flange2base, "flange2base")
     B = check_poses(board2cam_cv, "board2cam_cv", G.shape[0])
     max_mahalanobis = _check_limit(max_mahalanobis)
-    check_motion_set(G, parallel_tol, B, noise_factor)
+    # check_motion_set without its second check of G and B
+    parallel_tol, noise_factor = _check_motion_tolerances(parallel_tol, noise_factor)
+    flaw = _motion_set_flaw(G, parallel_tol, B, noise_factor)
+    if flaw:
+        raise DegenerateGeometryError(flaw)
     cam2flange_cv, board2base = _mount(G, B, method)
     if np.isfinite(max_mahalanobis):
         consensus_factor = check_scalar(consensus_factor, "consensus_factor")

@@ -54,6 +54,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from eyebench._rotation import rotation_from_matrix
+
 __all__ = [
     "CONSENSUS_FACTOR",
     "MAX_MAHALANOBIS",
@@ -110,7 +112,7 @@ def relative_motions(flange2base: np.ndarray, board2cam: np.ndarray):
 
 def _quaternions(R: np.ndarray) -> np.ndarray:
     """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices (K, 3, 3)."""
-    q = Rotation.from_matrix(R).as_quat(scalar_first=True)
+    q = rotation_from_matrix(R).as_quat(scalar_first=True)
     return q * np.where(q[:, :1] < 0, -1.0, 1.0)
 
 
@@ -149,7 +151,7 @@ def _rotation_mean(R: np.ndarray, steps: int = 3) -> np.ndarray:
     U, _, Vt = np.linalg.svd(R.sum(axis=0))
     M = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
     for _ in range(steps):
-        step = Rotation.from_matrix(R @ M.T).as_rotvec().mean(axis=0)
+        step = rotation_from_matrix(R @ M.T).as_rotvec().mean(axis=0)
         M = Rotation.from_rotvec(step).as_matrix() @ M
     return M
 
@@ -176,7 +178,7 @@ def view_costs(G: np.ndarray, B: np.ndarray, X: np.ndarray) -> tuple[float, floa
     R, p = _through(G, X, B)
     RZ = _rotation_mean(R)
     tZ = p.mean(axis=0)
-    cost_rot = float(np.sum(Rotation.from_matrix(R @ RZ.T).as_rotvec() ** 2))
+    cost_rot = float(np.sum(rotation_from_matrix(R @ RZ.T).as_rotvec() ** 2))
     cost_trans = float(np.sum((p - tZ) ** 2))
     Z = np.eye(4)
     Z[:3, :3], Z[:3, 3] = RZ, tZ
@@ -241,10 +243,10 @@ def fit_views(G: np.ndarray, B: np.ndarray) -> ViewFit:
     def residuals(x):
         RX = Rotation.from_rotvec(x[:3]).as_matrix() @ RX0
         RZ = Rotation.from_rotvec(x[3:]).as_matrix() @ RZ0
-        return Rotation.from_matrix(RG @ RX @ RB @ RZ.T).as_rotvec().ravel()
+        return rotation_from_matrix(RG @ RX @ RB @ RZ.T).as_rotvec().ravel()
 
     sol = least_squares(residuals, np.zeros(6), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
-    RX = Rotation.from_matrix(Rotation.from_rotvec(sol.x[:3]).as_matrix() @ RX0).as_matrix()
+    RX = rotation_from_matrix(Rotation.from_rotvec(sol.x[:3]).as_matrix() @ RX0).as_matrix()
     # translation: R_Gi t_X - t_Z = -(R_Gi R_X t_Bi + t_Gi), linear in (t_X, t_Z)
     M = np.concatenate([RG, np.broadcast_to(-np.eye(3), (V, 3, 3))], axis=2).reshape(-1, 6)
     rhs = -(RG @ (B[:, :3, 3] @ RX.T)[..., None])[..., 0] - G[:, :3, 3]
@@ -281,7 +283,7 @@ class AxisSpread:
 def axis_spread(G: np.ndarray, fit: ViewFit) -> AxisSpread:
     """The axis spread of the flange motions of ``G`` against the fit's noise."""
     A = np.linalg.inv(G[1:]) @ G[:-1]
-    rotvec = Rotation.from_matrix(A[:, :3, :3]).as_rotvec()
+    rotvec = rotation_from_matrix(A[:, :3, :3]).as_rotvec()
     s = np.linalg.svd(rotvec, compute_uv=False)
     spread = float(s[1] / np.sqrt(A.shape[0]))
     noise = float(2.0 * fit.s_rot)

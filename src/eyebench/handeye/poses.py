@@ -33,6 +33,7 @@ from scipy.spatial.transform import Rotation
 from eyebench import scenes
 from eyebench._checks import check_array, check_matrix, check_points, check_scalar
 from eyebench._errors import DegenerateGeometryError
+from eyebench._rotation import rotation_from_matrix
 from eyebench.handeye.calibrate import check_poses
 
 #: Default range of the measurement camera's tilt from straight down, rad.
@@ -261,7 +262,7 @@ def rotation_spread(flange2base) -> float:
         return float("nan")
     i, j = np.triu_indices(T.shape[0], k=1)
     rel = np.swapaxes(T[i, :3, :3], -1, -2) @ T[j, :3, :3]
-    angles = Rotation.from_matrix(rel).magnitude()
+    angles = rotation_from_matrix(rel).magnitude()
     return float(np.sqrt(np.mean(angles**2)))
 
 

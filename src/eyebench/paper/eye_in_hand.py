@@ -51,7 +51,6 @@ from dataclasses import dataclass
 from typing import Literal, overload
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from eyebench._checks import (
     AXES,
@@ -65,6 +64,7 @@ from eyebench._checks import (
     check_values,
 )
 from eyebench._failures import ERRORS, finish, finish_lazy, quiet_numerics
+from eyebench._rotation import rotation_from_matrix
 from eyebench.paper import _kernels, _small
 
 VARIANTS = ("printed", "corrected")
@@ -185,6 +185,10 @@ def rotation(theta: float, phi: float, psi: float) -> np.ndarray:
 matrix_from_paper_angles = rotation
 
 
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+
+
 def paper_angles_from_matrix(R) -> tuple[float, float, float]:
     """The paper's (theta, phi, psi) of a camera-to-base rotation matrix.
 
@@ -193,13 +197,15 @@ def paper_angles_from_matrix(R) -> tuple[float, float, float]:
     along base Z) theta and psi are not unique and scipy's choice is returned.
     """
     R = check_matrix(R, "R", (3, 3))
-    if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) <= 0:
+    # np.allclose(R @ R.T, I, atol=1e-9) written out (isclose's test for finite values; inf
+    # and NaN fail both): allclose's overhead is half the cost of a call
+    if not (np.abs(R @ R.T - _EYE3) <= 1e-9 + 1e-5 * _EYE3).all() or np.linalg.det(R) <= 0:
         raise ValueError("R: expected a proper rotation matrix (orthonormal, det = +1)")
     with warnings.catch_warnings():
         # at phi = +-pi/2 scipy warns of gimbal lock; the choice it makes is documented above
         # and round-trips exactly (tests/test_paper_eye_in_hand.py)
         warnings.simplefilter("ignore", UserWarning)
-        theta, phi, minus_psi = Rotation.from_matrix(R).as_euler("ZXY")
+        theta, phi, minus_psi = rotation_from_matrix(R).as_euler("ZXY")
     return float(theta), float(phi), float(-minus_psi)
 
 

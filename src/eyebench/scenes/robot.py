@@ -18,9 +18,9 @@ import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
 from eyebench._checks import check_array, check_scalar
+from eyebench._rotation import rotation_from_matrix
 from eyebench.paper import PaperCamera
 from eyebench.scenes._validate import check_count, check_transform
 from eyebench.scenes.cameras import HAND_INTRINSICS, Intrinsics, camera_from_pose
@@ -296,7 +296,7 @@ class DHRobot:
             )
             T = self._fk(sol.x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))
-            rot_err = float(Rotation.from_matrix(R_t.T @ T[:3, :3]).magnitude())
+            rot_err = float(rotation_from_matrix(R_t.T @ T[:3, :3]).magnitude())
             if pos_err < tol and rot_err < tol:
                 return q0 + (sol.x - q0 + np.pi) % (2.0 * np.pi) - np.pi
             if max(pos_err, rot_err) < max(best):
