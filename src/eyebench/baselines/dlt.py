@@ -184,11 +184,22 @@ def _gold_standard_one(points: np.ndarray, uv: np.ndarray, max_nfev: int) -> np.
     # basis of the complement of p0, so the 11 unknowns are well defined whatever a34 is
     B = np.linalg.svd(p0[None, :])[2][1:].T  # (12, 11)
 
+    # Levenberg-Marquardt asks for the Jacobian where it last evaluated the residuals: one
+    # evaluation of _residuals_and_jacobian serves both
+    last: dict = {}
+
+    def both(delta):
+        key = delta.tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = _residuals_and_jacobian(p0 + B @ delta, Xh, xn)
+        return last[key]
+
     def fun(delta):
-        return _residuals_and_jacobian(p0 + B @ delta, Xh, xn)[0]
+        return both(delta)[0].copy()
 
     def jac(delta):
-        return _residuals_and_jacobian(p0 + B @ delta, Xh, xn)[1] @ B
+        return both(delta)[1] @ B
 
     # residuals in normalised pixels are the pixel residuals times one constant (Tuv is a
     # similarity), so this minimises the reprojection error in pixels

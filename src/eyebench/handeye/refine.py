@@ -67,8 +67,17 @@ def refined_label(start: str) -> str:
     return f"REPROJ({start})"
 
 
-def _project(K, dist, board2cam, points, view):
-    """OpenCV's projection of board points (N, 3), each seen in view ``view[n]``: (N, 2) px."""
+def _project(K, dist, board2cam, points, view, block: int = 0):
+    """OpenCV's projection of board points (N, 3), each seen in view ``view[n]``: (N, 2) px.
+
+    ``block`` > 0 says that the views come in blocks of that many points in view order
+    (``view = repeat(arange(V), block)``): each view's rotation then broadcasts over its block
+    instead of being gathered per point, the same products at half the cost.
+    """
+    if block:
+        P = points.reshape(-1, block, 3, 1)
+        x = (board2cam[:, None, :3, :3] @ P)[..., 0] + board2cam[:, None, :3, 3]
+        return _distort(K, dist, x.reshape(-1, 3))
     R, t = board2cam[view, :3, :3], board2cam[view, :3, 3]
     x = (R @ points[..., None])[..., 0] + t
     return _distort(K, dist, x)
@@ -178,6 +187,10 @@ class _Problem:
     def __init__(self, G, views, X0, Z0, K0, dist0, free_dist, intrinsics):
         self.G_inv = np.linalg.inv(G)
         self.points, self.uv, self.view = views
+        V, N = G.shape[0], self.view.shape[0]
+        block = N // V if V and N % V == 0 else 0
+        regular = block and np.array_equal(self.view, np.repeat(np.arange(V), block))
+        self.block = block if regular else 0
         self.X0, self.Z0, self.K0, self.dist0 = X0, Z0, K0, dist0
         self.free_dist, self.intrinsics = list(free_dist), intrinsics
         self.n_params = 12 + (4 + len(self.free_dist) if intrinsics else 0)
@@ -217,7 +230,7 @@ class _Problem:
         Z, _ = self._pose(self.Z0, p[6:12])
         K, dist = self._intrinsics(p)
         board2cam = X_inv @ self.G_inv @ Z
-        return (_project(K, dist, board2cam, self.points, self.view) - self.uv).ravel()
+        return (_project(K, dist, board2cam, self.points, self.view, self.block) - self.uv).ravel()
 
     def jacobian(self, p):
         """Central differences; steps of 1e-6 rad, 1e-4 mm, 1e-4 px, 1e-7 (distortion)."""
