@@ -19,7 +19,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 from scipy.linalg import rq
-from scipy.optimize import least_squares
+from scipy.optimize import leastsq
 
 from eyebench._checks import (
     check_array,
@@ -203,28 +203,34 @@ def _gold_standard_one(points: np.ndarray, uv: np.ndarray, max_nfev: int) -> np.
 
     # residuals in normalised pixels are the pixel residuals times one constant (Tuv is a
     # similarity), so this minimises the reprojection error in pixels
+    # MINPACK's lmder, as least_squares(method="lm") calls it, without least_squares' wrappers
+    # (and with its one check of the start)
+    if not np.all(np.isfinite(fun(np.zeros(11)))):
+        raise ValueError("Residuals are not finite in the initial point.")
     with np.errstate(all="ignore"):  # a trial step may put a point on the principal plane
-        sol = least_squares(
+        x, _, info, message, status = leastsq(
             fun,
             np.zeros(11),
-            jac=jac,
-            method="lm",
+            Dfun=jac,
+            full_output=True,
             xtol=1e-14,
             ftol=1e-14,
             gtol=1e-14,
-            max_nfev=max_nfev,
+            maxfev=max_nfev,
         )
-    if sol.status <= 0:
+    if status not in (1, 2, 3, 4, 6, 7, 8):  # 6-8: a tolerance met at machine precision
+        if status == 5:
+            message = "The maximum number of function evaluations is exceeded."
         raise RuntimeError(
-            f"dlt_gold_standard: Levenberg-Marquardt did not converge ({sol.message}, "
-            f"{sol.nfev} evaluations)"
+            f"dlt_gold_standard: Levenberg-Marquardt did not converge ({message}, "
+            f"{info['nfev']} evaluations)"
         )
-    if not (np.all(np.isfinite(sol.x)) and np.all(np.isfinite(sol.fun))):
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(info["fvec"]))):
         raise RuntimeError(
             "dlt_gold_standard: Levenberg-Marquardt ended at a camera whose principal plane "
             "passes through a calibration point (non-finite residuals)"
         )
-    Pn = (p0 + B @ sol.x).reshape(3, 4)
+    Pn = (p0 + B @ x).reshape(3, 4)
     return _denormalise(Pn, TX, Tuv)
 
 
@@ -232,7 +238,8 @@ def dlt_gold_standard(points, uv, *, max_nfev: int = 200) -> np.ndarray:
     """Calibrate a camera by the normalised DLT refined by Levenberg-Marquardt ("gold standard").
 
     Minimises the sum of squared reprojection errors in pixels over the 11 degrees of freedom of
-    P (scipy.optimize.least_squares, method "lm", analytic Jacobian, tolerances 1e-14), started
+    P (MINPACK's Levenberg-Marquardt ``lmder`` through scipy.optimize.leastsq, the routine of
+    scipy.optimize.least_squares' method "lm"; analytic Jacobian, tolerances 1e-14), started
     from :func:`dlt_normalized`. Under Gaussian pixel noise and exact 3D points this is the
     maximum-likelihood estimate of P.
 

@@ -17,7 +17,7 @@ import pytransform3d.batch_rotations as pbr
 import pytransform3d.rotations as pr
 import pytransform3d.transformations as pt
 from numpy.typing import ArrayLike
-from scipy.optimize import least_squares
+from scipy.optimize import leastsq
 
 from eyebench._checks import check_array, check_scalar
 from eyebench._rotation import rotation_from_matrix
@@ -220,7 +220,7 @@ class DHRobot:
         restart_step: float = 0.3,
         max_nfev: int = 200,
     ) -> np.ndarray:
-        """Numerical inverse kinematics with ``scipy.optimize.least_squares``.
+        """Numerical inverse kinematics with MINPACK's Levenberg-Marquardt (``leastsq``).
 
         Minimises the position error (mm) and ``100 mm * (R(q) - R_target)`` with the exact
         Jacobian (Levenberg-Marquardt), first from ``q0``, then from ``restarts`` seeds
@@ -284,21 +284,23 @@ class DHRobot:
 
         best = (np.inf, np.inf)
         for seed in seeds:
-            sol = least_squares(
+            # least_squares(method="lm") calls the same MINPACK lmder with these arguments;
+            # leastsq does it without least_squares' wrappers (a fifth of an IK solve)
+            x = leastsq(
                 residual,
                 seed,
-                jac=jacobian,
-                method="lm",
+                Dfun=jacobian,
+                full_output=True,
                 xtol=1e-15,
                 ftol=1e-15,
                 gtol=1e-15,
-                max_nfev=max_nfev,
-            )
-            T = self._fk(sol.x)
+                maxfev=max_nfev,
+            )[0]
+            T = self._fk(x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))
             rot_err = float(rotation_from_matrix(R_t.T @ T[:3, :3]).magnitude())
             if pos_err < tol and rot_err < tol:
-                return q0 + (sol.x - q0 + np.pi) % (2.0 * np.pi) - np.pi
+                return q0 + (x - q0 + np.pi) % (2.0 * np.pi) - np.pi
             if max(pos_err, rot_err) < max(best):
                 best = (pos_err, rot_err)
         raise RuntimeError(
