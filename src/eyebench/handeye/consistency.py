@@ -240,10 +240,24 @@ def fit_views(G: np.ndarray, B: np.ndarray) -> ViewFit:
     RX0 = _rotation_start(*relative_motions(G, B))
     RZ0 = _rotation_mean(RG @ RX0 @ RB)
 
+    # a finite-difference step moves the mount or the board: the other one's part repeats, so
+    # both parts are kept per parameter vector (the same products as RG @ RX @ RB @ RZ.T)
+    parts: dict = {}
+
+    def part(key, build):
+        if key not in parts:
+            if len(parts) >= 64:
+                parts.clear()
+            parts[key] = build()
+        return parts[key]
+
     def residuals(x):
-        RX = Rotation.from_rotvec(x[:3]).as_matrix() @ RX0
-        RZ = Rotation.from_rotvec(x[3:]).as_matrix() @ RZ0
-        return rotation_from_matrix(RG @ RX @ RB @ RZ.T).as_rotvec().ravel()
+        w_X, w_Z = x[:3], x[3:]
+        GXB = part(
+            (0, w_X.tobytes()), lambda: RG @ (Rotation.from_rotvec(w_X).as_matrix() @ RX0) @ RB
+        )
+        RZ_T = part((1, w_Z.tobytes()), lambda: (Rotation.from_rotvec(w_Z).as_matrix() @ RZ0).T)
+        return rotation_from_matrix(GXB @ RZ_T).as_rotvec().ravel()
 
     sol = least_squares(residuals, np.zeros(6), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
     RX = rotation_from_matrix(Rotation.from_rotvec(sol.x[:3]).as_matrix() @ RX0).as_matrix()

@@ -43,6 +43,7 @@ OpenCV's camera is written once, :data:`PAPER_CAM_FROM_CV`, and applied by
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 import sys
@@ -126,16 +127,22 @@ class PaperCamera:
 
     @property
     def R(self) -> np.ndarray:
-        """Camera-to-base rotation ``T1 T2 T3``, shape (3, 3)."""
-        # the angles were checked by __post_init__: the product of :func:`rotation` unchecked
-        return _T1(self.theta) @ _T2(self.phi) @ _T3(self.psi)
+        """Camera-to-base rotation ``T1 T2 T3``, shape (3, 3) (a new array on every call)."""
+        return self._cam2base[:3, :3].copy()
 
     @property
     def cam2base(self) -> np.ndarray:
-        """Camera-to-base homogeneous transform, shape (4, 4)."""
+        """Camera-to-base homogeneous transform, shape (4, 4) (a new array on every call)."""
+        return self._cam2base.copy()
+
+    @functools.cached_property
+    def _cam2base(self) -> np.ndarray:
+        # built once per camera (the fields are frozen): a measurement asks for it many times
         T = np.eye(4)
-        T[:3, :3] = self.R
+        # the angles were checked by __post_init__: the product of :func:`rotation` unchecked
+        T[:3, :3] = _T1(self.theta) @ _T2(self.phi) @ _T3(self.psi)
         T[:3, 3] = self.lens
+        T.setflags(write=False)
         return T
 
 
