@@ -184,3 +184,45 @@ def test_reprojection_error_is_the_euclidean_pixel_distance():
     offset = rng.normal(0.0, 2.0, (10, 2))
     e = bl.reprojection_error(P, X, pixels(rvec, tvec, X) + offset)
     np.testing.assert_allclose(e, np.linalg.norm(offset, axis=1), rtol=1e-9)
+
+
+@pytest.mark.parametrize("n", [6, 25])
+def test_gold_standard_equals_least_squares_lm(n):
+    # dlt_gold_standard calls MINPACK's lmder through scipy.optimize.leastsq; least_squares'
+    # method "lm" is the same routine with the same arguments: the same camera (1e-12 of the
+    # unit-peak entries allows another BLAS on another CPU; the paths share every operation)
+    from scipy.optimize import least_squares
+
+    from eyebench.baselines import dlt as dlt_module
+
+    rng = np.random.default_rng(40 + n)
+    rvec, tvec = camera()
+    X = rig(rng, n)
+    uv = pixels(rvec, tvec, X) + rng.normal(0.0, 1.0, (n, 2))
+    Pn, TX, Tuv = dlt_module._normalised_dlt(X, uv)
+    Xh = bl._common.homogeneous(dlt_module._apply(TX, X))
+    xn = dlt_module._apply(Tuv, uv)
+    p0 = Pn.reshape(12) / np.linalg.norm(Pn)
+    B = np.linalg.svd(p0[None, :])[2][1:].T
+    sol = least_squares(
+        lambda d: dlt_module._residuals_and_jacobian(p0 + B @ d, Xh, xn)[0],
+        np.zeros(11),
+        jac=lambda d: dlt_module._residuals_and_jacobian(p0 + B @ d, Xh, xn)[1] @ B,
+        method="lm",
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+        max_nfev=200,
+    )
+    reference = dlt_module._denormalise((p0 + B @ sol.x).reshape(3, 4), TX, Tuv)
+    P = bl.dlt_gold_standard(X, uv)
+    np.testing.assert_allclose(P / np.abs(P).max(), reference / np.abs(reference).max(), atol=1e-12)
+
+
+def test_gold_standard_budget_exhausted_is_named():
+    rng = np.random.default_rng(44)
+    rvec, tvec = camera()
+    X = rig(rng, 12)
+    uv = pixels(rvec, tvec, X) + rng.normal(0.0, 5.0, (12, 2))
+    with pytest.raises(RuntimeError, match="did not converge .*maximum number of function"):
+        bl.dlt_gold_standard(X, uv, max_nfev=1)

@@ -383,3 +383,60 @@ def test_condition_rejects_unknown_sweeps_and_fractional_pose_counts():
     with pytest.raises(ValueError, match="n_poses"):
         he_study.condition(SECTION, "n_poses", 4.5)
     assert he_study.condition(SECTION, "n_poses", 5.0).n_poses == 5
+
+
+# ---------------------------------------------------------------- the cached motion-set check
+
+
+def _parallel_set(n_poses: int = 4) -> np.ndarray:
+    q = np.tile(scenes.PUMA560_Q_DOWN, (n_poses, 1))
+    q[:, 5] += np.linspace(0.0, 1.0, n_poses)
+    return scenes.PUMA560.fk(q)
+
+
+def test_cached_motion_check_raises_a_new_error_with_the_same_message_every_time():
+    G = _parallel_set()
+    errors = []
+    for _ in range(3):
+        with pytest.raises(DegenerateGeometryError, match="parallel axes") as info:
+            check_motion_set(G)
+        errors.append(info.value)
+    assert len({id(e) for e in errors}) == 3  # a fresh exception each time
+    assert {type(e) for e in errors} == {DegenerateGeometryError}
+    assert len({str(e) for e in errors}) == 1
+
+
+def test_cached_motion_check_serves_no_stale_verdict():
+    poses, _ = _views(21, 6, 30.0)
+    good = poses.flange2base
+    bad = _parallel_set()
+    check_motion_set(good)  # passes
+    with pytest.raises(DegenerateGeometryError, match="parallel axes"):
+        check_motion_set(bad)
+    check_motion_set(good)  # passes again after a failure
+    # a tolerance is part of the question: the same poses fail with a tolerance above their
+    # axis spread, right after passing with the default
+    with pytest.raises(DegenerateGeometryError, match="parallel axes"):
+        check_motion_set(good, parallel_tol=0.999)
+    check_motion_set(good)
+    # so are the board poses: the noise-aware test runs only with them
+    B = np.linalg.inv(cv_from_paper_pose(good @ TRUE_X)) @ BOARD2BASE
+    check_motion_set(good, board2cam_cv=B)
+    with pytest.raises(DegenerateGeometryError, match="within the measurement noise"):
+        check_motion_set(good, board2cam_cv=B, noise_factor=1e12)
+    # a modified copy of the same array is another motion set
+    moved = good.copy()
+    moved[1:] = moved[0]
+    with pytest.raises(DegenerateGeometryError, match="motions with a rotation"):
+        check_motion_set(moved)
+
+
+def test_calibrate_hand_eye_and_check_motion_set_give_the_same_verdict():
+    G = _parallel_set()
+    board2cam_cv = np.linalg.inv(cv_from_paper_pose(G @ TRUE_X)) @ BOARD2BASE
+    with pytest.raises(DegenerateGeometryError) as direct:
+        check_motion_set(G, board2cam_cv=board2cam_cv)
+    for method in ("PARK", "SHAH"):
+        with pytest.raises(DegenerateGeometryError) as through:
+            calibrate_hand_eye(G, board2cam_cv, method)
+        assert str(through.value) == str(direct.value)

@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from eyebench import handeye, scenes
 from eyebench.handeye.calibrate import HandEyeEstimate
-from eyebench.handeye.refine import project_views, refine_hand_eye, refined_label
+from eyebench.handeye.refine import _project, project_views, refine_hand_eye, refined_label
 
 TRUE_X = scenes.CAM2FLANGE_DEFAULT
 CORNERS = scenes.chessboard(8, 11, 8.0)
@@ -48,6 +48,24 @@ def test_projection_equals_opencv():
     for i in range(3):
         cv = cv2.projectPoints(CORNERS, cv2.Rodrigues(T[i, :3, :3])[0], T[i, :3, 3], K, dist)[0]
         np.testing.assert_allclose(ours[i], cv[:, 0], rtol=0, atol=1e-9)
+
+
+def test_blocked_projection_equals_the_per_point_one():
+    # views in blocks of M corners (the same board in every view): the rotation broadcast per
+    # view gives the projection of the per-point gather (same products; 1e-9 px allows another
+    # matrix kernel on another CPU)
+    rng = np.random.default_rng(3)
+    K = np.array([[1500.0, 0.0, 640.0], [0.0, 1480.0, 500.0], [0.0, 0.0, 1.0]])
+    dist = np.array([-0.2, 0.05, 1e-3, -2e-3, 0.01])
+    V, M = 4, CORNERS.shape[0]
+    T = np.tile(np.eye(4), (V, 1, 1))
+    T[:, :3, :3] = Rotation.from_rotvec(rng.normal(0, 0.3, (V, 3))).as_matrix()
+    T[:, :3, 3] = rng.uniform(-30.0, 30.0, (V, 3)) + [0.0, 0.0, 450.0]
+    points = rng.normal(0.0, 40.0, (V * M, 3))
+    view = np.repeat(np.arange(V), M)
+    blocked = _project(K, dist, T, points, view, block=M)
+    gathered = _project(K, dist, T, points, view)
+    np.testing.assert_allclose(blocked, gathered, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("intrinsics", [False, True])

@@ -368,3 +368,21 @@ def test_printed_line_cut_is_eqs_2_3_to_2_8(axis):
         expect = expect.copy()
         expect[k] = value[i]
         np.testing.assert_allclose(X[i], expect, rtol=1e-15)
+
+
+def test_camera_pose_is_built_once_and_handed_out_as_copies():
+    cam = paper.PaperCamera(0.3, -0.8, 0.2, (100.0, -50.0, 400.0), 8.0, 120.0, -120.0, 640, 512)
+    expected = paper.rotation(0.3, -0.8, 0.2)
+    np.testing.assert_array_equal(cam.R, expected)  # the same product, once
+    T = cam.cam2base
+    np.testing.assert_array_equal(T[:3, :3], expected)
+    np.testing.assert_array_equal(T[:3, 3], [100.0, -50.0, 400.0])
+    np.testing.assert_array_equal(T[3], [0.0, 0.0, 0.0, 1.0])
+    T[:] = 0.0
+    R = cam.R
+    R[:] = 0.0  # callers own what they get: the camera is unchanged
+    np.testing.assert_array_equal(cam.R, expected)
+    np.testing.assert_array_equal(cam.cam2base[:3, :3], expected)
+    assert cam == paper.PaperCamera(
+        0.3, -0.8, 0.2, (100.0, -50.0, 400.0), 8.0, 120.0, -120.0, 640, 512
+    )
