@@ -34,6 +34,30 @@ UNDISTORT_TOL = 1e-6  # px
 ON_PLANE_TOL = 1e-9  # relative to 1 mm + |centre coordinate| + |value|
 
 
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_LAST_ROW.setflags(write=False)
+
+
+def _check_rigid(T: np.ndarray) -> np.ndarray:
+    """pytransform3d's ``check_transform(T, strict_check=True)`` of a finite (4, 4) T.
+
+    A pose that passes a stricter form of its tests (``|R R^T - I| <= 0.5e-6 + 1e-5 |I|``
+    against its ``np.allclose(R R^T, I, atol=1e-6)``, ``det R > 0``, the last row exactly
+    ``(0, 0, 0, 1)``) is returned at once; anything else goes to pytransform3d, which raises
+    its own errors. Its allclose calls are most of the cost of a backprojection of a seam.
+    """
+    R = T[:3, :3]
+    if (
+        (np.abs(R @ R.T - _EYE3) <= 0.5e-6 + 1e-5 * _EYE3).all()
+        and np.linalg.det(R) > 0.0
+        and (T[3] == _LAST_ROW).all()
+    ):
+        return T
+    return check_transform(T, strict_check=True)
+
+
 def check_opencv_camera_matrix(K) -> np.ndarray:
     """An OpenCV camera matrix ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]``, fx, fy > 0.
 
@@ -104,7 +128,7 @@ def backproject_opencv(
     dist = np.zeros(0) if dist is None else check_array(np.ravel(dist), "dist", (-1,))
     if dist.size not in (0, 4, 5, 8, 12, 14):
         raise ValueError(f"dist: expected 0, 4, 5, 8, 12 or 14 coefficients, got {dist.size}")
-    T = check_transform(check_matrix(cam2base, "cam2base", (4, 4)), strict_check=True)
+    T = _check_rigid(check_matrix(cam2base, "cam2base", (4, 4)))
     k = check_axis(axis)
     uv = check_uv(uv)
     value = check_values(value, uv.shape[0])

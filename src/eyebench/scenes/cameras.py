@@ -316,17 +316,38 @@ def camera_points(cam: PaperCamera, points: ArrayLike) -> np.ndarray:
     """
     cam = check_camera(cam)
     points = check_points(points)
-    # cam2base is built from the camera's angles, a rotation by construction: no check needed
-    base2cam = pt.invert_transform(np.asarray(cam.cam2base, dtype=float), check=False)
+    base2cam = _poses(cam)[0]
     return points @ base2cam[:3, :3].T + base2cam[:3, 3]
 
 
+#: The camera of the last :func:`_poses` call and its poses: scene builders test a camera's
+#: view several times (one seam draw after another) and then take its pixels.
+_POSE_CACHE: list = [None, None]
+
+
+def _poses(cam: PaperCamera) -> tuple:
+    """``(base2cam, rvec, tvec, K)`` of a camera (read-only), kept for the last camera object.
+
+    Keyed by identity, not equality: equal cameras whose fields differ in the sign of a zero
+    would not give the same bits.
+    """
+    if _POSE_CACHE[0] is not cam:
+        # cam2base is built from the camera's angles, a rotation by construction: no checks
+        base2cam = pt.invert_transform(np.asarray(cam.cam2base, dtype=float), check=False)
+        cam2base_cv = cv_from_paper_pose(cam.cam2base)
+        base2cam_cv = pt.invert_transform(cam2base_cv, check=False)
+        rvec, _ = cv2.Rodrigues(base2cam_cv[:3, :3])
+        K = _K_from(cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0)
+        poses = (base2cam, rvec, base2cam_cv[:3, 3].copy(), K)
+        for a in poses:
+            a.setflags(write=False)
+        _POSE_CACHE[:] = [cam, poses]
+    return _POSE_CACHE[1]
+
+
 def _cv_pose(cam: PaperCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    cam2base_cv = cv_from_paper_pose(cam.cam2base)
-    base2cam_cv = pt.invert_transform(cam2base_cv, check=False)  # a rotation by construction
-    rvec, _ = cv2.Rodrigues(base2cam_cv[:3, :3])
-    K = _K_from(cam.f, cam.Ku, cam.Kv, cam.u0, cam.v0)
-    return rvec, base2cam_cv[:3, 3].copy(), K
+    _, rvec, tvec, K = _poses(cam)
+    return rvec.copy(), tvec.copy(), K.copy()
 
 
 #: Lengths of a distortion vector that ``cv2.projectPoints`` accepts.
