@@ -285,17 +285,20 @@ class DHRobot:
         best = (np.inf, np.inf)
         for seed in seeds:
             # least_squares(method="lm") calls the same MINPACK lmder with these arguments;
-            # leastsq does it without least_squares' wrappers (a fifth of an IK solve)
-            x = leastsq(
-                residual,
-                seed,
-                Dfun=jacobian,
-                full_output=True,
-                xtol=1e-15,
-                ftol=1e-15,
-                gtol=1e-15,
-                maxfev=max_nfev,
-            )[0]
+            # leastsq does it without least_squares' wrappers (a fifth of an IK solve). Its
+            # full output (no warning on a start that does not converge) comes with a
+            # covariance, unused here, whose product may overflow on a hostile start.
+            with np.errstate(all="ignore"):
+                x = leastsq(
+                    residual,
+                    seed,
+                    Dfun=jacobian,
+                    full_output=True,
+                    xtol=1e-15,
+                    ftol=1e-15,
+                    gtol=1e-15,
+                    maxfev=max_nfev,
+                )[0]
             T = self._fk(x)
             pos_err = float(np.linalg.norm(T[:3, 3] - p_t))
             rot_err = float(rotation_from_matrix(R_t.T @ T[:3, :3]).magnitude())
