@@ -244,8 +244,10 @@ def test_figures_have_a_style_for_every_estimator_and_prediction():
         assert pred in S.PREDICTION_LABEL, label
 
 
-def test_real_table_on_the_shipped_rig(tmp_path):
-    """The real-data job writes its table from the Heikkila rig; the findings read it."""
+def test_real_table_on_the_shipped_rig(tmp_path, monkeypatch):
+    """The real-data job writes its table from the Heikkila rig, the stereo pairs and the
+    real eye-in-hand study's fold file (as the workflow runs it: it reads the folds, it does
+    not calibrate them again); the findings read it."""
     from importlib.resources import files
 
     from eyebench.study.findings import FindingsInput
@@ -269,7 +271,22 @@ def test_real_table_on_the_shipped_rig(tmp_path):
         "bootstrap": {"n_resamples": 100},
         "base_seed": 1,
     }
-    S.run_real_table({}, outputs, config)
+    from eyebench.study import real_eye_in_hand
+
+    folds = {"folds": str(tmp_path / "folds.npz"), "folds_sha256": str(tmp_path / "f.sha256")}
+    hands = real_eye_in_hand.load_datasets(config)
+    real_eye_in_hand.write_folds(
+        {d.name: real_eye_in_hand.leave_one_view_out_with_folds(d, views=[0, 14, 29])[1]
+         for d in hands},
+        folds["folds"],
+        real_eye_in_hand.fold_scope(hands, 3),
+    )  # fmt: skip
+
+    def calibrate(*args, **kwargs):
+        raise AssertionError("the job calibrated a fold that the fold file holds")
+
+    monkeypatch.setattr(S, "_eih_calibration", calibrate)
+    S.run_real_table({}, outputs, config, reads={"folds": folds["folds"]})
     verify_checksum(outputs["csv"])
     t = pd.read_csv(outputs["csv"])
     assert list(t.columns) == S.REAL_COLUMNS

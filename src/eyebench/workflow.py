@@ -80,7 +80,8 @@ def table_study(smk: Any) -> None:
     from eyebench.study.registry import study
 
     entry = study(smk.params.study)
-    entry.run_table(smk.params.section, dict(smk.output.items()), smk.config)
+    reads = {key: smk.input[key] for key in entry.reads}
+    entry.run_table(smk.params.section, dict(smk.output.items()), smk.config, reads)
 
 
 def figures(smk: Any) -> None:

@@ -243,3 +243,9 @@ def table_inputs(study):
         return study.input_files(config)
     except ValueError as err:
         raise WorkflowError(str(err)) from None
+
+
+def table_reads(study):
+    """The other table studies' files the job of a table study reads, with their checksum
+    files, by name (its run_table gets them as reads)."""
+    return study.read_files()

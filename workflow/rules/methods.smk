@@ -25,6 +25,7 @@ for table_study in TABLE_STUDIES:
             f"table_{table_study.name}"
         input:
             table_inputs(table_study),
+            **table_reads(table_study),
         output:
             **table_outputs(table_study),
         log:

@@ -84,6 +84,7 @@ KUKA set on one core. Every fold is independent (``views`` runs a subset).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -106,8 +107,10 @@ __all__ = [
     "MAIN_METRIC",
     "STUDY",
     "VARIANTS",
+    "FoldCalibration",
     "board_frame_sign",
     "leave_one_view_out",
+    "leave_one_view_out_with_folds",
     "mean_pose",
     "measurement_frame",
 ]
@@ -268,7 +271,50 @@ class _Rows:
             self.add(method, variant, MAIN_METRIC, reason=reason)
 
 
-def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
+@dataclass(frozen=True)
+class FoldCalibration:
+    """What one fold (held-out view ``view``) calibrated from the other views.
+
+    The intrinsic calibration (step 1) and the ``REPROJ(PARK)`` refinement of the mount and
+    board pose; the arrays are None, and ``reason`` says why, when a step failed.
+
+    Attributes
+    ----------
+    view : int
+        The held-out view.
+    reason : str
+        ``""`` when both steps succeeded, else the failure (which step, the exception).
+    K : ndarray, shape (3, 3), px, or None
+    dist : ndarray, shape (5,) or (1, 5), or None
+        OpenCV distortion ``k1 k2 p1 p2 k3`` (as :func:`eyebench.baselines.calibrate_opencv`).
+    rms : float, px
+        The calibration's reprojection RMS (NaN when it failed).
+    board2cam : ndarray, shape (V - 1, 4, 4), mm, or None
+        The board's pose in each training view (OpenCV camera frame), training views in order.
+    cam2flange, board2base : ndarray, shape (4, 4), mm, or None
+        The refined mount (paper camera frame) and board pose in base.
+    cov : ndarray, shape (12, 12), or None
+        The refinement's Gauss-Newton covariance (:attr:`RefinedHandEye.cov`).
+    """
+
+    view: int
+    reason: str = ""
+    K: np.ndarray | None = None
+    dist: np.ndarray | None = None
+    rms: float = np.nan
+    board2cam: np.ndarray | None = None
+    cam2flange: np.ndarray | None = None
+    board2base: np.ndarray | None = None
+    cov: np.ndarray | None = None
+
+    @property
+    def ok(self) -> bool:
+        return not self.reason
+
+
+def _fold(
+    data: EyeInHandData, i: int, methods: Sequence[str]
+) -> tuple[list[tuple], FoldCalibration]:
     out = _Rows(data.name, i)
     train = [j for j in range(data.n_views) if j != i]
     objs = [data.view_points(j)[0] for j in train]
@@ -280,7 +326,7 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
             out.add(CALIBRATION, "", metric, reason=_reason(exc))
         for m in methods:
             out.fail_method(m, f"calibration failed: {_reason(exc)}")
-        return out.rows
+        return out.rows, FoldCalibration(i, f"calibration failed: {_reason(exc)}")
     K, dist = calib.K, calib.dist
     for metric, value in zip(
         _CALIB_METRICS, (calib.rms, K[0, 0], K[1, 1], K[0, 2], K[1, 2]), strict=True
@@ -358,6 +404,7 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
                 continue
             out.add(m, variant, MAIN_METRIC, np.sqrt(np.mean(np.sum(err**2, axis=1))))
 
+    fold = FoldCalibration(i, f"{REFINED} not run", K, dist, float(calib.rms), board2cam)
     closed_form = {}
     for m in methods:
         if m == REFINED:
@@ -374,6 +421,7 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
         start = closed_form.get(REFINE_START)
         if start is None:
             out.fail_method(REFINED, f"no {REFINE_START} result to start from")
+            fold = replace(fold, reason=f"no {REFINE_START} result to start from")
         else:
             try:
                 ref = refine_hand_eye(
@@ -381,9 +429,14 @@ def _fold(data: EyeInHandData, i: int, methods: Sequence[str]) -> list[tuple]:
                 )
             except (RuntimeError, DegenerateGeometryError, ValueError) as exc:
                 out.fail_method(REFINED, _reason(exc))
+                fold = replace(fold, reason=f"{REFINED} failed: {_reason(exc)}")
             else:
                 measure(REFINED, ref.cam2flange, ref.board2base)
-    return out.rows
+                fold = replace(
+                    fold, reason="", cam2flange=ref.cam2flange, board2base=ref.board2base,
+                    cov=ref.cov,
+                )  # fmt: skip
+    return out.rows, fold
 
 
 def leave_one_view_out(
@@ -408,6 +461,24 @@ def leave_one_view_out(
     pandas.DataFrame
         Tidy rows, columns :data:`COLUMNS` (module docstring).
     """
+    return leave_one_view_out_with_folds(data, methods, views)[0]
+
+
+def leave_one_view_out_with_folds(
+    data: EyeInHandData,
+    methods: Sequence[str] = HANDEYE_LABELS,
+    views: Sequence[int] | None = None,
+) -> tuple[pd.DataFrame, list[FoldCalibration]]:
+    """:func:`leave_one_view_out`, and what each fold calibrated (for other studies to reuse).
+
+    Returns
+    -------
+    rows : pandas.DataFrame
+        As :func:`leave_one_view_out`.
+    folds : list of FoldCalibration
+        One per held-out view, in the order of ``views``; without ``REPROJ(PARK)`` in
+        ``methods`` every fold's ``reason`` says the refinement did not run.
+    """
     if not isinstance(data, EyeInHandData):
         raise ValueError(f"data: expected an EyeInHandData, got {type(data).__name__}")
     methods = list(methods)
@@ -420,8 +491,10 @@ def leave_one_view_out(
     bad = [v for v in views if not 0 <= v < data.n_views]
     if bad:
         raise ValueError(f"views: {bad} outside 0 .. {data.n_views - 1}")
-    rows = [r for i in views for r in _fold(data, i, methods)]
+    results = [_fold(data, i, methods) for i in views]
+    rows = [r for fold_rows, _ in results for r in fold_rows]
     df = pd.DataFrame(rows, columns=list(COLUMNS))
-    return df.astype(
+    df = df.astype(
         {"x": "float64", "chunk": "int64", "trial": "int64", "value": "float64", "failed": "bool"}
     )
+    return df, [fold for _, fold in results]

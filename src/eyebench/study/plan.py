@@ -385,10 +385,12 @@ def checksummed_files(results: str | Path = "results") -> list[str]:
     """Every file under ``results`` that has (or must have) a checksum file, whatever the config.
 
     The chunks ``raw/<study>/<sweep>/<x>/chunk<k>.parquet``, the tidy tables and the psi map
-    ``tidy/*.parquet`` and the summary tables ``tables/<study>.parquet`` with their CSV.
+    ``tidy/*.parquet``, the real eye-in-hand study's fold file ``tidy/*.npz`` and the summary
+    tables ``tables/<study>.parquet`` with their CSV.
     """
     root = Path(results)
     out = sorted(root.glob("raw/*/*/*/chunk*.parquet")) + sorted(root.glob("tidy/*.parquet"))
+    out += sorted(root.glob("tidy/*.npz"))
     for summary in sorted(root.glob("tables/*.parquet")):
         out += [summary, summary.with_suffix(".csv")]
     return [str(p) for p in out]

@@ -17,11 +17,20 @@ and the figure. This module turns the tidy rows into
   the chain's reprojection error against the calibration's RMS, and psi;
 - :func:`findings_lines`: sentences whose every number is read from the summary table (and,
   when given, from the synthetic hand-eye study's summary).
+
+The job also writes what each fold calibrated (the intrinsics, the training views' board poses
+and the ``REPROJ(PARK)`` refinement with its covariance, :class:`FoldCalibration`) to the fold
+file ``results/tidy/real_eye_in_hand_folds.npz`` (:func:`write_folds`: exact float64 arrays,
+a checksum file, the data's file hashes, the folds and the code hash), which the
+``uncertainty_real`` job reads (:func:`read_folds`) instead of calibrating the same folds again.
 """
 
 from __future__ import annotations
 
+import io
+import json
 import os
+import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -34,7 +43,8 @@ from eyebench.real.eye_in_hand import (
     MAIN_METRIC,
     STUDY,
     VARIANTS,
-    leave_one_view_out,
+    FoldCalibration,
+    leave_one_view_out_with_folds,
 )
 from eyebench.real.eye_in_hand import HANDEYE_LABELS as METHODS
 from eyebench.real.eye_in_hand_data import EyeInHandData, load_eye_in_hand
@@ -47,10 +57,13 @@ __all__ = [
     "SUMMARY_COLUMNS",
     "data_dirs",
     "findings_lines",
+    "fold_scope",
     "load_datasets",
     "per_view_figure",
     "input_files",
+    "read_folds",
     "run_table",
+    "write_folds",
     "select_folds",
     "summary_table",
 ]
@@ -466,22 +479,194 @@ def findings_lines(summary: pd.DataFrame, handeye_summary: pd.DataFrame | None =
     return lines
 
 
-def _scope(config: Mapping, datasets: Sequence[EyeInHandData], folds: int | None) -> dict:
-    """What determines the study's files: each data set's name and the SHA-256 of the files it
-    was read from (not their paths, which depend on where the project lies), the folds and the
-    bootstrap."""
+def _data_hashes(datasets: Sequence[EyeInHandData]) -> dict:
+    """Each data set's name -> the SHA-256 of every file of its directory (not their paths,
+    which depend on where the project lies)."""
     from eyebench.study.tidy import file_sha256
 
-    data = {
+    return {
         d.name: {p.name: file_sha256(p) for p in sorted(d.directory.iterdir()) if p.is_file()}
         for d in datasets
     }
+
+
+def _scope(config: Mapping, data: Mapping, folds: int | None) -> dict:
+    """What determines the study's files: the data (:func:`_data_hashes`), the folds and the
+    bootstrap."""
     return {
         "base_seed": config.get("base_seed"),
         "bootstrap": config.get("bootstrap"),
         "real_data": {"eye_in_hand": data},
         "real_eye_in_hand": {"folds": folds},
     }
+
+
+def fold_scope(datasets: Sequence[EyeInHandData], folds: int | None) -> dict:
+    """What determines the fold file: each data set's file hashes and the ``folds`` setting."""
+    return {
+        "real_data": {"eye_in_hand": _data_hashes(datasets)},
+        "real_eye_in_hand": {"folds": folds},
+    }
+
+
+#: Format tag of the fold file (:func:`write_folds`).
+FOLDS_FORMAT = "eyebench real_eye_in_hand folds 1"
+#: The arrays of a fold that succeeded, as stored, and their shapes (``V``: views of the set).
+_FOLD_ARRAYS = ("K", "dist", "rms", "board2cam", "cam2flange", "board2base", "cov")
+_ZIP_TIME = (1980, 1, 1, 0, 0, 0)  # fixed member times: the same folds give the same bytes
+
+
+def write_folds(
+    folds: Mapping[str, Sequence[FoldCalibration]], path: str | os.PathLike, scope: Mapping
+) -> None:
+    """Write every data set's fold calibrations to ``path`` (an ``.npz``), then its checksum.
+
+    An uncompressed NumPy ``.npz`` archive (``numpy.load`` reads it): ``index.json`` (format
+    tag, ``scope``, the provenance record with this module's code hash, and per fold its
+    data set, held-out view and failure reason), and per fold that succeeded its arrays
+    ``<k>_<name>.npy`` (:class:`FoldCalibration`'s ``K``, ``dist``, ``rms``, ``board2cam``,
+    ``cam2flange``, ``board2base``, ``cov``) in their own dtype, so that they read back bit for
+    bit. Member times are fixed: the same folds give the same bytes.
+
+    Parameters
+    ----------
+    folds : mapping of str to sequence of FoldCalibration
+        Data set name -> its folds.
+    path : path-like
+    scope : mapping
+        :func:`fold_scope` of the data sets and the folds setting.
+    """
+    from eyebench.study.tidy import atomic_write, provenance, write_checksum
+
+    flat = [(name, f) for name, fs in folds.items() for f in fs]
+    index = {
+        "format": FOLDS_FORMAT,
+        "scope": scope,
+        "provenance": provenance(scope, code=[__name__]),
+        "folds": [{"dataset": name, "view": int(f.view), "reason": f.reason} for name, f in flat],
+    }
+
+    def write(tmp: Path) -> None:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED) as z:
+            text = json.dumps(index, sort_keys=True, indent=1, default=str)
+            z.writestr(zipfile.ZipInfo("index.json", _ZIP_TIME), text.encode("utf-8"))
+            for k, (_, f) in enumerate(flat):
+                if not f.ok:
+                    continue
+                for name in _FOLD_ARRAYS:
+                    buf = io.BytesIO()
+                    np.lib.format.write_array(buf, np.asarray(getattr(f, name)), allow_pickle=False)
+                    z.writestr(zipfile.ZipInfo(f"{k}_{name}.npy", _ZIP_TIME), buf.getvalue())
+
+    atomic_write(Path(path), write)
+    write_checksum(path)
+
+
+def _fold_shapes(n_views: int) -> dict[str, tuple[int, ...]]:
+    return {
+        "K": (3, 3),
+        "rms": (),
+        "board2cam": (n_views - 1, 4, 4),
+        "cam2flange": (4, 4),
+        "board2base": (4, 4),
+        "cov": (12, 12),
+    }
+
+
+def read_folds(
+    path: str | os.PathLike, datasets: Sequence[EyeInHandData], folds: int | None
+) -> dict[str, dict[int, FoldCalibration]]:
+    """The fold calibrations of :func:`write_folds`, checked against the data and the code.
+
+    Parameters
+    ----------
+    path : path-like
+        The fold file.
+    datasets : sequence of EyeInHandData
+        The data sets the caller works on (:func:`load_datasets`).
+    folds : int or None
+        The ``real_eye_in_hand.folds`` setting the caller works with.
+
+    Returns
+    -------
+    dict
+        Data set name -> held-out view -> :class:`FoldCalibration`, every view of
+        :func:`select_folds`.
+
+    Raises
+    ------
+    ValueError
+        Naming ``path``: it fails its checksum (damaged, or no checksum file), is not a fold
+        file, was computed from other data or another ``folds`` setting, or by other code (its
+        code hash), or lacks a fold or an array of the expected shape and dtype.
+    """
+    from eyebench._code import code_sha256
+    from eyebench.study.tidy import _differences, verify_checksum
+
+    where = os.fspath(path)
+    rebuild = (
+        "rebuild it: rerun snakemake (the real_eye_in_hand job reruns when its data, folds or "
+        "code change) or snakemake --forcerun table_real_eye_in_hand"
+    )
+    verify_checksum(path)
+    try:
+        with zipfile.ZipFile(path) as z:
+            index = json.loads(z.read("index.json").decode("utf-8"))
+            if not isinstance(index, dict) or index.get("format") != FOLDS_FORMAT:
+                raise ValueError(f"format tag is not {FOLDS_FORMAT!r}")
+            arrays = {}
+            for k, entry in enumerate(index["folds"]):
+                if entry["reason"]:
+                    continue
+                for name in _FOLD_ARRAYS:
+                    with z.open(f"{k}_{name}.npy") as fh:
+                        arrays[k, name] = np.lib.format.read_array(fh, allow_pickle=False)
+    except (zipfile.BadZipFile, KeyError, TypeError, ValueError, OSError) as exc:
+        raise ValueError(
+            f"{where}: not a fold file of the real_eye_in_hand study ({type(exc).__name__}: "
+            f"{exc}); {rebuild}"
+        ) from None
+    diff = _differences(fold_scope(datasets, folds), index.get("scope") or {})
+    if diff:
+        raise ValueError(
+            f"{where}: computed from other data or folds than this config's ({'; '.join(diff)}); "
+            f"{rebuild}"
+        )
+    code = code_sha256([__name__])
+    if (index.get("provenance") or {}).get("code_sha256") != code:
+        raise ValueError(
+            f"{where}: computed by other code (its code_sha256 is not {code}); {rebuild}"
+        )
+    by_name = {d.name: d for d in datasets}
+    out: dict[str, dict[int, FoldCalibration]] = {name: {} for name in by_name}
+    for k, entry in enumerate(index["folds"]):
+        name, view = entry["dataset"], int(entry["view"])
+        if name not in by_name:
+            raise ValueError(f"{where}: fold {k} belongs to data set {name!r}, not in the config")
+        if entry["reason"]:
+            out[name][view] = FoldCalibration(view, str(entry["reason"]))
+            continue
+        got = {a: arrays[k, a] for a in _FOLD_ARRAYS}
+        for a, shape in _fold_shapes(by_name[name].n_views).items():
+            if got[a].shape != shape or got[a].dtype != np.float64:
+                raise ValueError(
+                    f"{where}: fold {k} ({name}, view {view}): {a} has shape {got[a].shape} and "
+                    f"dtype {got[a].dtype}, expected {shape} float64; {rebuild}"
+                )
+        if got["dist"].size != 5 or got["dist"].dtype != np.float64:
+            raise ValueError(
+                f"{where}: fold {k} ({name}, view {view}): dist has {got['dist'].size} "
+                f"{got['dist'].dtype} terms, expected 5 float64; {rebuild}"
+            )
+        got["rms"] = float(got["rms"])
+        out[name][view] = FoldCalibration(view, "", **got)
+    for d in datasets:
+        missing = sorted(set(select_folds(d.n_views, folds)) - set(out[d.name]))
+        if missing:
+            raise ValueError(
+                f"{where}: no fold of {d.name} for held-out view(s) {missing}; {rebuild}"
+            )
+    return out
 
 
 def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> pd.DataFrame:
@@ -498,7 +683,8 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
     outputs : mapping of str to path
         ``tidy`` (parquet, with its checksum, CSV copy ``tidy_csv`` and provenance sidecar),
         ``csv`` and ``parquet`` (the summary table, each with its checksum), ``provenance``
-        (JSON), ``html``, ``figure`` (PNG, :func:`per_view_figure`).
+        (JSON), ``html``, ``figure`` (PNG, :func:`per_view_figure`), and ``folds`` (the fold
+        file, :func:`write_folds`, with its checksum; optional).
     config : mapping
         The whole experiment config (``real_data``, ``bootstrap``, ``base_seed``).
 
@@ -520,11 +706,17 @@ def run_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> 
 
     datasets = load_datasets(config)
     folds = (section or {}).get("folds")
-    tidy = pd.concat(
-        [leave_one_view_out(d, views=select_folds(d.n_views, folds)) for d in datasets],
-        ignore_index=True,
-    )
-    prov = provenance(_scope(config, datasets, folds), code=[__name__])
+    runs = [
+        leave_one_view_out_with_folds(d, views=select_folds(d.n_views, folds)) for d in datasets
+    ]
+    tidy = pd.concat([rows for rows, _ in runs], ignore_index=True)
+    data = _data_hashes(datasets)
+    if "folds" in outputs:
+        scope = {"real_data": {"eye_in_hand": data}, "real_eye_in_hand": {"folds": folds}}
+        write_folds(
+            {d.name: fs for d, (_, fs) in zip(datasets, runs, strict=True)}, outputs["folds"], scope
+        )
+    prov = provenance(_scope(config, data, folds), code=[__name__])
     write_tidy(tidy, outputs["tidy"], outputs.get("tidy_csv"), prov=prov)
     boot = config.get("bootstrap", {})
     summary = summary_table(

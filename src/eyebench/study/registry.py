@@ -33,6 +33,11 @@ Two kinds of study:
     paths``: they are its job's input (a change of them, or of their list, reruns it), and the
     function raises ValueError for a directory that is not a data set, before any job runs. An
     output ending in ``.png`` is a figure of the report (caption ``report/<name>_figure.rst``).
+    A study that reuses what another table study computed names those files by
+    :attr:`Study.reads` (name -> path, each an output of that study with its checksum file):
+    its rule lists them and their checksum files as inputs (so Snakemake runs the other study
+    first, and a rebuilt or repaired file reruns this one) and passes them to its
+    ``run_table(section, outputs, config, reads)``, which verifies them on read.
 
 Findings functions take a :class:`eyebench.study.findings.FindingsInput` (the study's summary
 table, its config section and the tables named in :attr:`Study.findings_tables`) and return
@@ -111,6 +116,10 @@ class Study:
         table kind: name -> path of every file its job writes.
     inputs : str or None
         table kind: ``inputs(config) -> list[str]``, the files its job reads (None: none).
+    reads : mapping of str to str
+        table kind: name -> path of another table study's output that its job reads
+        (passed to ``run_table`` as ``reads``; each must have its checksum file among that
+        study's outputs).
     readable : str
         ``readable(summary) -> DataFrame``, the display version of its summary for the HTML
         page (monte_carlo; by default that of the bootstrap summary).
@@ -132,6 +141,7 @@ class Study:
     findings_tables: tuple[str, ...] = ()
     outputs: Mapping[str, str] = field(default_factory=dict)
     inputs: str | None = None
+    reads: Mapping[str, str] = field(default_factory=dict)
     readable: str = READABLE
     table_note: str | None = None
     in_headline: bool = True
@@ -176,9 +186,27 @@ class Study:
         """The module's ``run_chunk`` (monte_carlo): the rows as a tidy pandas frame."""
         return self._module().run_chunk(section, sweep, x, chunk, n_trials, rng)
 
-    def run_table(self, section: Mapping, outputs: Mapping[str, str], config: Mapping):
-        """The module's ``run_table`` (table)."""
-        return self._module().run_table(section, outputs, config)
+    def run_table(
+        self,
+        section: Mapping,
+        outputs: Mapping[str, str],
+        config: Mapping,
+        reads: Mapping[str, str] | None = None,
+    ):
+        """The module's ``run_table`` (table); ``reads`` (by default :attr:`reads`) goes to a
+        study that names files it reads."""
+        if not self.reads:
+            return self._module().run_table(section, outputs, config)
+        reads = dict(self.reads if reads is None else reads)
+        return self._module().run_table(section, outputs, config, reads=reads)
+
+    def read_files(self) -> dict[str, str]:
+        """:attr:`reads` and their checksum files (``<name>_sha256``), the rule's named inputs."""
+        out = {}
+        for key, path in self.reads.items():
+            out[key] = path
+            out[f"{key}_sha256"] = f"{path}.sha256"
+        return out
 
     def input_files(self, config: Mapping) -> list[str]:
         """The files its job reads (table), from :attr:`inputs`; ``[]`` if it names none."""
@@ -286,6 +314,7 @@ STUDIES: tuple[Study, ...] = (
         findings="eyebench.study.uncertainty:real_findings",
         findings_tables=("uncertainty_real",),
         inputs="eyebench.study.real_fixed_inputs:uncertainty_real_input_files",
+        reads={"folds": "results/tidy/real_eye_in_hand_folds.npz"},
         outputs={
             "csv": "results/tables/uncertainty_real.csv",
             "csv_sha256": "results/tables/uncertainty_real.csv.sha256",
@@ -363,6 +392,8 @@ STUDIES: tuple[Study, ...] = (
             "tidy_csv": "results/tidy/real_eye_in_hand.csv",
             "tidy_provenance": "results/tidy/real_eye_in_hand.provenance.json",
             "figure": "results/figures/real_eye_in_hand.png",
+            "folds": "results/tidy/real_eye_in_hand_folds.npz",
+            "folds_sha256": "results/tidy/real_eye_in_hand_folds.npz.sha256",
         },
     ),
     Study(
@@ -420,6 +451,14 @@ STUDIES: tuple[Study, ...] = (
 _BY_NAME = {s.name: s for s in STUDIES}
 if len(_BY_NAME) != len(STUDIES):
     raise RuntimeError("registry: two studies share a name")
+_OUTPUTS = {p for s in STUDIES for p in s.outputs.values()}
+for _s in STUDIES:
+    for _path in _s.reads.values():
+        if _path not in _OUTPUTS or f"{_path}.sha256" not in _OUTPUTS:
+            raise RuntimeError(
+                f"registry: {_s.name} reads {_path}, not an output with its checksum file of a "
+                "table study"
+            )
 
 
 def study(name: str) -> Study:

@@ -1247,17 +1247,13 @@ EIH_STEPS = np.array([1e-6] * 3 + [1e-3] * 3 + [1e-6] * 3 + [1e-3] * 3)
 EIH_METHODS = ("reproj_park/pixel", "reproj_park/pixel_mount_board")
 
 
-def _eih_fold(data, i: int):
-    """One held-out view: errors (N, 3) mm, the two predictions (N, 3, 3) mm^2, sigma px.
-
-    Returns ``None, reason`` when the fold's calibration or refinement fails.
-    """
+def _eih_calibration(data, i: int):
+    """What fold ``i`` calibrates (as the ``real_eye_in_hand`` study does): OpenCV's intrinsics
+    of the other views and REPROJ(PARK)'s mount and board pose, a
+    :class:`eyebench.real.eye_in_hand.FoldCalibration` (its ``reason`` when a step fails)."""
     import cv2
     import pytransform3d.transformations as pt
-    from scipy.spatial.transform import Rotation
 
-    from eyebench.baselines.backprojection import undistort_to_normalised
-    from eyebench.handeye import estimated_camera
     from eyebench.handeye.calibrate import calibrate_hand_eye
     from eyebench.handeye.refine import refine_hand_eye
     from eyebench.real import eye_in_hand as eih
@@ -1265,7 +1261,7 @@ def _eih_fold(data, i: int):
     train = [j for j in range(data.n_views) if j != i]
     objs = [data.view_points(j)[0] for j in train]
     imgs = [data.uv[j] for j in train]
-    G, f = data.flange2base, data.image_distance_mm
+    G = data.flange2base
     try:
         calib = baselines.calibrate_opencv(objs, imgs, data.image_size, eih.DISTORTION)
         board2cam = np.array(
@@ -1280,11 +1276,37 @@ def _eih_fold(data, i: int):
             distortion=eih.DISTORTION,
         )  # fmt: skip
     except (RuntimeError, DegenerateGeometryError, ValueError) as exc:
-        return None, f"{type(exc).__name__}: {exc}"
-    K = calib.K
+        return eih.FoldCalibration(i, f"{type(exc).__name__}: {exc}")
+    return eih.FoldCalibration(
+        i, "", calib.K, calib.dist, float(calib.rms), board2cam, ref.cam2flange, ref.board2base,
+        ref.cov,
+    )  # fmt: skip
+
+
+def _eih_fold(data, i: int, fold=None):
+    """One held-out view: errors (N, 3) mm, the two predictions (N, 3, 3) mm^2, sigma px.
+
+    ``fold`` is what the fold calibrated (:func:`_eih_calibration`, or the ``real_eye_in_hand``
+    study's fold file); None: calibrate here. Returns ``None, reason`` when the fold's
+    calibration or refinement failed.
+    """
+    import pytransform3d.transformations as pt
+    from scipy.spatial.transform import Rotation
+
+    from eyebench.baselines.backprojection import undistort_to_normalised
+    from eyebench.handeye import estimated_camera
+    from eyebench.real import eye_in_hand as eih
+
+    if fold is None:
+        fold = _eih_calibration(data, i)
+    if not fold.ok:
+        return None, fold.reason
+    G, f = data.flange2base, data.image_distance_mm
+    board2cam, ref = fold.board2cam, fold
+    K = fold.K
     meas2board = eih.measurement_frame(eih.board_frame_sign(board2cam))
     obj_i, uv_i = data.view_points(i)
-    xy, ok = undistort_to_normalised(K, calib.dist, uv_i)
+    xy, ok = undistort_to_normalised(K, fold.dist, uv_i)
     if not ok.all():
         return None, f"undistortion did not converge for {int(np.sum(~ok))} corner(s)"
     uv_und = xy @ K[:2, :2].T + K[:2, 2]
@@ -1307,7 +1329,7 @@ def _eih_fold(data, i: int):
     p0 = np.zeros(12)
     err = located(p0) - truth
     # sigma per pixel coordinate from the calibration's RMS (a Euclidean RMS per corner)
-    sigma = float(calib.rms) / np.sqrt(2.0)
+    sigma = float(fold.rms) / np.sqrt(2.0)
     c_pix = unc.cov_backprojection(camera(p0), uv_und, "y", 0.0, sigma)
     J = np.stack(
         [
@@ -1321,7 +1343,7 @@ def _eih_fold(data, i: int):
 
 
 def heldout_eye_in_hand(
-    data, rng: np.random.Generator, n_boot: int = 1000, views=None
+    data, rng: np.random.Generator, n_boot: int = 1000, views=None, folds=None
 ) -> pd.DataFrame:
     """Held-out views of a real eye-in-hand set: located corners against their error bars.
 
@@ -1357,6 +1379,10 @@ def heldout_eye_in_hand(
     n_boot : int
     views : sequence of int or None
         Held-out views (folds); None: all.
+    folds : mapping of int to FoldCalibration, or None
+        What each held-out view's fold calibrated (the ``real_eye_in_hand`` study's fold file,
+        :func:`eyebench.study.real_eye_in_hand.read_folds`); None: calibrate here (the same
+        steps, :func:`_eih_calibration`).
 
     Returns
     -------
@@ -1384,8 +1410,10 @@ def heldout_eye_in_hand(
     dof = np.zeros((len(EIH_METHODS), len(views), width), dtype=int)
     e2, tr = [[] for _ in EIH_METHODS], [[] for _ in EIH_METHODS]
     sig = []
+    if folds is not None and not set(views) <= set(folds):
+        raise ValueError(f"folds: no calibration of view(s) {sorted(set(views) - set(folds))}")
     for t, v in enumerate(views):
-        res, _ = _eih_fold(data, v)
+        res, _ = _eih_fold(data, v, None if folds is None else folds[v])
         if res is None:
             continue
         err, c_pix, c_all, s = res
@@ -1434,14 +1462,22 @@ REAL_COLUMNS = [
 ]
 
 
-def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping) -> None:
+def run_real_table(
+    section: Mapping,
+    outputs: Mapping[str, str],
+    config: Mapping,
+    reads: Mapping[str, str] | None = None,
+) -> None:
     """The ``uncertainty_real`` job: held-out residuals of the real rigs against their error bars.
 
     Every rig of ``config["real_data"]["rig"]`` (validated by :func:`eyebench.real.rig.load_rig`,
     all before anything is written), the folds of the ``real_rig`` study (same k and seed), and
     :func:`heldout_rig`; every stereo set by :func:`heldout_stereo`; every eye-in-hand set of
     ``real_data.eye_in_hand`` by :func:`heldout_eye_in_hand`, over the folds of the
-    ``real_eye_in_hand`` study (its ``folds`` setting: all views by default). Writes ``csv``
+    ``real_eye_in_hand`` study (its ``folds`` setting: all views by default), whose fold
+    calibrations it reads from that study's fold file ``reads["folds"]``
+    (:func:`eyebench.study.real_eye_in_hand.read_folds`, checked against the data, the folds
+    and the code before anything is computed; without it, calibrated here). Writes ``csv``
     (with its checksum), ``provenance`` (hashing the data files, the folds and the bootstrap
     settings) and ``html``.
     """
@@ -1466,6 +1502,9 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     pairs = [stereo.load_stereo(d) for d in data_dirs(config, "stereo")]
     hands = real_eye_in_hand.load_datasets(config)
     eih_folds = (config.get("real_eye_in_hand") or {}).get("folds")
+    calibrated = {}
+    if reads and reads.get("folds"):
+        calibrated = real_eye_in_hand.read_folds(reads["folds"], hands, eih_folds)
     boot = config.get("bootstrap") or {}
     n_boot = int(boot.get("n_resamples", 1000))
     tables = []
@@ -1486,7 +1525,7 @@ def run_real_table(section: Mapping, outputs: Mapping[str, str], config: Mapping
     for d in hands:
         rng = np.random.default_rng(group_seed(int(config.get("base_seed", 0)), STUDY, d.name))
         views = real_eye_in_hand.select_folds(d.n_views, eih_folds)
-        t = heldout_eye_in_hand(d, rng, n_boot, views)
+        t = heldout_eye_in_hand(d, rng, n_boot, views, calibrated.get(d.name))
         t.insert(0, "dataset", d.name)
         t.insert(1, "kind", "eye_in_hand")
         tables.append(t)
