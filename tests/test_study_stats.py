@@ -109,14 +109,17 @@ def test_statistics_by_selection_equal_numpys_bit_for_bit(sample):
     # The same IEEE-754 operations (the mean of the same order statistics, numpy's _lerp on the
     # same neighbours and gamma) after a different selection of them: equal to the last bit on
     # any CPU, not merely close, which the study's byte-identical tables rely on.
+    # overwrite=True (the bootstrap's path) partitions a copy in place: the same bits.
     with np.errstate(all="ignore"):  # squares of 1e308 overflow alike in both
-        fast, ref = _stats_by_selection(sample), _stats(sample)
-    assert fast.keys() == ref.keys()
-    for name in ref:
-        assert fast[name].shape == ref[name].shape, name
-        nan = np.isnan(ref[name])
-        assert np.array_equal(np.isnan(fast[name]), nan), name
-        assert np.array_equal(_bits(fast[name])[~nan], _bits(ref[name])[~nan]), name
+        ref = _stats(sample)
+        fasts = [_stats_by_selection(sample), _stats_by_selection(sample.copy(), overwrite=True)]
+    for fast in fasts:
+        assert fast.keys() == ref.keys()
+        for name in ref:
+            assert fast[name].shape == ref[name].shape, name
+            nan = np.isnan(ref[name])
+            assert np.array_equal(np.isnan(fast[name]), nan), name
+            assert np.array_equal(_bits(fast[name])[~nan], _bits(ref[name])[~nan]), name
 
 
 def test_summarize_with_signed_zeros_uses_numpys_statistics():
@@ -136,6 +139,7 @@ def test_statistics_by_selection_equal_numpys_on_large_samples(n):
     # The sizes of the study's pooled samples (20 points x 400 trials), with ties (rounding).
     rng = np.random.default_rng(n)
     sample = np.round(rng.exponential(size=(30, n)), 2)
-    fast, ref = _stats_by_selection(sample), _stats(sample)
-    for name in ref:
-        assert np.array_equal(_bits(fast[name]), _bits(ref[name])), name
+    ref = _stats(sample)
+    for fast in (_stats_by_selection(sample), _stats_by_selection(sample.copy(), overwrite=True)):
+        for name in ref:
+            assert np.array_equal(_bits(fast[name]), _bits(ref[name])), name

@@ -23,7 +23,7 @@ def _stats(values: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def _stats_by_selection(values: np.ndarray) -> dict[str, np.ndarray]:
+def _stats_by_selection(values: np.ndarray, overwrite: bool = False) -> dict[str, np.ndarray]:
     """:func:`_stats` of finite values without -0.0, for about half of numpy's work.
 
     ``np.median`` and ``np.percentile`` each partition the bootstrap's (B, N) sample at three or
@@ -36,6 +36,10 @@ def _stats_by_selection(values: np.ndarray) -> dict[str, np.ndarray]:
     gamma, the ``t >= 0.5`` branch included (``np.percentile``, method "linear"). So the result
     is the same bit for bit (tests/test_study_stats.py). With NaN, or with both zeros, an order
     statistic need not be the same element, hence the preconditions.
+
+    ``overwrite=True`` partitions ``values`` itself (a C-contiguous array the caller owns, such
+    as the bootstrap's resamples), after the mean and the RMSE are taken (their sums depend on
+    the order): the same partitions, without two copies of the sample.
     """
     n = values.shape[-1]
     if n < 3:  # the middle would lie above lo: numpy's path, as cheap at this size
@@ -44,20 +48,27 @@ def _stats_by_selection(values: np.ndarray) -> dict[str, np.ndarray]:
     lo = int(np.floor(virtual))
     gamma = virtual - lo
     half = n // 2  # the (upper) middle; half <= lo for n >= 3
-    part = np.partition(values, lo, axis=-1)
+    rmse = np.sqrt(np.mean(values**2, axis=-1))
+    mean = np.mean(values, axis=-1)
+    if overwrite:  # np.partition is a copy, then this same in-place partition
+        values.partition(lo, axis=-1)
+        part = values
+    else:
+        part = np.partition(values, lo, axis=-1)
     a = part[..., lo]
     b = part[..., lo + 1 :].min(axis=-1)
-    below = part if half == lo else np.partition(part[..., :lo], half, axis=-1)
+    if half == lo:
+        below = part
+    elif overwrite:
+        below = part[..., :lo]
+        below.partition(half, axis=-1)
+    else:
+        below = np.partition(part[..., :lo], half, axis=-1)
     middle = a if half == lo else below[..., half]
     median = middle if n % 2 else (below[..., :half].max(axis=-1) + middle) / 2.0
     diff = b - a
     p95 = b - diff * (1.0 - gamma) if gamma >= 0.5 else a + diff * gamma
-    return {
-        "rmse": np.sqrt(np.mean(values**2, axis=-1)),
-        "mean": np.mean(values, axis=-1),
-        "median": median,
-        "p95": p95,
-    }
+    return {"rmse": rmse, "mean": mean, "median": median, "p95": p95}
 
 
 def summarize(
@@ -123,14 +134,16 @@ def summarize(
             out[f"{s}_lo"] = out[f"{s}_hi"] = np.nan
         return out
     # -0.0 next to 0.0 may swap places between partitions: numpy's own two then
-    stats = _stats if np.any(np.signbit(good) & (good == 0.0)) else _stats_by_selection
+    signed_zeros = bool(np.any(np.signbit(good) & (good == 0.0)))
     block = max(1, max_boot_elements // good.size)
     boots: dict[str, list[np.ndarray]] = {s: [] for s in STATISTICS}
     done = 0
     while done < n_boot:
         b = min(block, n_boot - done)
         sample = good[rng.integers(0, good.size, size=(b, good.size))]
-        for s, v in stats(sample).items():
+        # the resamples are this function's own: partitioned in place
+        stats = _stats(sample) if signed_zeros else _stats_by_selection(sample, overwrite=True)
+        for s, v in stats.items():
             boots[s].append(v)
         done += b
     alpha = 100.0 * (1.0 - level) / 2.0

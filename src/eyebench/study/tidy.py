@@ -351,15 +351,79 @@ def arrow_column(values: np.ndarray, kind: str) -> pa.Array:
     return pa.Array.from_buffers(_ARROW_TYPES[kind], n, [None, pa.py_buffer(arr)])
 
 
+#: How floats are written to CSV: 17 significant digits, so that they round-trip.
+CSV_FLOAT_FORMAT = "%.17g"
+
+
+def _csv_fields(df: pd.DataFrame) -> list[list] | None:
+    """The fields pandas' ``to_csv(index=False, float_format=CSV_FLOAT_FORMAT)`` hands to the
+    csv module, column by column, or None for a frame with a column of another kind.
+
+    float64 columns as ``CSV_FLOAT_FORMAT % value`` (NaN as ``""``), as pandas' float
+    formatter does per value; integer and bool columns as Python ints and bools and string
+    columns as their strings, which the csv module turns into text as it does for pandas.
+    """
+    import pandas as pd
+
+    if not all(isinstance(c, str) for c in df.columns) or df.columns.has_duplicates:
+        return None
+    fmt = CSV_FLOAT_FORMAT
+    out = []
+    for name in df.columns:
+        col = df[name]
+        dtype = col.dtype
+        if isinstance(dtype, np.dtype) and dtype == np.float64:
+            values = col.to_numpy()
+            # a column of few distinct values (x, most summary columns) formats each once;
+            # distinct by their bits, so that -0.0 stays apart from 0.0
+            codes, uniques = pd.factorize(values.view(np.int64))
+            if 2 * len(uniques) < len(values):
+                text = ["" if v != v else fmt % v for v in uniques.view(np.float64).tolist()]
+                out.append(np.asarray(text, dtype=object)[codes].tolist())
+            else:
+                out.append(["" if v != v else fmt % v for v in values.tolist()])
+        elif isinstance(dtype, np.dtype) and dtype.kind in "iub":
+            out.append(col.to_numpy().tolist())
+        elif pd.api.types.is_string_dtype(dtype) and not isinstance(dtype, np.dtype):
+            if col.isna().any():
+                return None
+            codes, uniques = pd.factorize(col)
+            out.append(np.asarray(list(uniques), dtype=object)[codes].tolist())
+        elif dtype == object and pd.api.types.infer_dtype(col, skipna=False) == "string":
+            out.append(col.tolist())
+        else:
+            return None
+    return out
+
+
+def _write_csv_fields(df: pd.DataFrame, tmp: Path) -> None:
+    """Write a frame as pandas' ``to_csv(tmp, index=False, float_format=CSV_FLOAT_FORMAT)``
+    does, the same bytes (tests/test_study_tidy.py), about ten times faster: pandas formats
+    every float through a Python lambda and a NaN test and hands the rows over one by one."""
+    import csv
+
+    fields = _csv_fields(df)
+    if fields is None:
+        df.to_csv(tmp, index=False, float_format=CSV_FLOAT_FORMAT)
+        return
+    # pandas' own writer: the csv module, its default dialect, os.linesep, UTF-8, newline=""
+    with open(tmp, "w", encoding="utf-8", newline="") as fh:
+        writer = csv.writer(fh, lineterminator=os.linesep, quoting=csv.QUOTE_MINIMAL)
+        writer.writerow(list(df.columns))
+        writer.writerows(zip(*fields, strict=True))
+
+
 def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> None:
     """Write a frame to CSV atomically (floats with 17 significant digits, so they round-trip).
+
+    The bytes of pandas' ``df.to_csv(path, index=False, float_format="%.17g")``.
 
     Parameters
     ----------
     df : pandas.DataFrame
     path : path-like
     """
-    atomic_write(Path(path), lambda tmp: df.to_csv(tmp, index=False, float_format="%.17g"))
+    atomic_write(Path(path), lambda tmp: _write_csv_fields(df, tmp))
 
 
 def write_text(text: str, path: str | os.PathLike) -> None:
