@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_real_eye_in_hand import _synthetic_set
 
 from eyebench.real.eye_in_hand import leave_one_view_out_with_folds
 from eyebench.real.eye_in_hand_data import load_eye_in_hand
@@ -24,8 +25,6 @@ from eyebench.study import real_eye_in_hand as R
 from eyebench.study import registry
 from eyebench.study import uncertainty as S
 from eyebench.study.tidy import write_checksum
-
-from test_real_eye_in_hand import _synthetic_set
 
 #: The ``folds`` setting and its held-out views (R.select_folds(8, 3)).
 FOLDS, VIEWS = 3, [0, 4, 7]

@@ -389,7 +389,7 @@ def _csv_fields(df: pd.DataFrame) -> list[list] | None:
                 return None
             codes, uniques = pd.factorize(col)
             out.append(np.asarray(list(uniques), dtype=object)[codes].tolist())
-        elif dtype == object and pd.api.types.infer_dtype(col, skipna=False) == "string":
+        elif dtype == np.dtype(object) and pd.api.types.infer_dtype(col, skipna=False) == "string":
             out.append(col.tolist())
         else:
             return None
