@@ -8,6 +8,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 from eyebench.study import tidy
 from eyebench.study._common import Rows, trial_rms
@@ -258,3 +260,76 @@ raise SystemExit("pandas" in sys.modules)
     assert res.returncode == 0, res.stdout + res.stderr
     back = pq.read_table(tmp_path / "c.parquet").to_pandas()
     assert back["failed"].tolist() == [False, True, False] and np.isnan(back["value"][1])
+
+
+# ---- CSV: the bytes of pandas' to_csv, written faster ---------------------------------------
+
+_floats = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 0.1, 1.0, 1e17, np.nan]),
+)
+_texts = st.one_of(
+    st.text(max_size=8),
+    st.sampled_from(["", "a,b", 'say "x"', "two\nlines", "cr\rhere", " pad ", "ü", "nan"]),
+)
+
+
+@st.composite
+def _frames(draw):
+    n = draw(st.integers(0, 12))
+    return pd.DataFrame(
+        {
+            "f": draw(st.lists(_floats, min_size=n, max_size=n)),
+            # few distinct values: the path that formats each distinct float once
+            "x": draw(st.lists(st.sampled_from([0.0, -0.0, 2.5, np.nan]), min_size=n, max_size=n)),
+            "i": np.asarray(
+                draw(st.lists(st.integers(-(2**63), 2**63 - 1), min_size=n, max_size=n)), np.int64
+            ),
+            "b": np.asarray(draw(st.lists(st.booleans(), min_size=n, max_size=n)), bool),
+            "s": pd.array(draw(st.lists(_texts, min_size=n, max_size=n)), dtype="str"),
+            "o": pd.Series(draw(st.lists(_texts, min_size=n, max_size=n)), dtype=object),
+        }
+    )
+
+
+@given(_frames())
+@settings(deadline=None)
+@example(pd.DataFrame({"f": [-0.0, 0.0, -0.0], "s": pd.array(["a", "b,c", ""], dtype="str")}))
+@example(
+    pd.DataFrame(
+        {"f": [np.nan, np.inf, -np.inf, 1e308], "s": pd.array(["", "", "", ""], dtype="str")}
+    )
+)
+@example(pd.DataFrame({"f": np.zeros(0), "s": pd.array([], dtype="str")}))  # header only
+def test_write_csv_writes_the_bytes_of_pandas_to_csv(tmp_path_factory, df):
+    # The study's tables must not change by a bit: the same text for every value, quoting and
+    # line end as pandas' df.to_csv(index=False, float_format="%.17g").
+    d = tmp_path_factory.mktemp("csv")
+    tidy.write_csv(df, d / "fast.csv")
+    df.to_csv(d / "pandas.csv", index=False, float_format="%.17g")
+    assert (d / "fast.csv").read_bytes() == (d / "pandas.csv").read_bytes()
+
+
+@pytest.mark.parametrize(
+    "column",
+    [
+        pd.array([1, None, 3], dtype="Int64"),  # a nullable integer column
+        pd.Series([1.5, "a", None], dtype=object),  # mixed objects
+        pd.array(["a", None, "c"], dtype="str"),  # a missing string
+        np.array([1.5, 2.5, 3.5], dtype=np.float32),
+    ],
+)
+def test_write_csv_hands_other_columns_to_pandas(tmp_path, column):
+    df = pd.DataFrame({"c": column, "v": [0.1, 0.2, 0.3]})
+    assert tidy._csv_fields(df) is None
+    tidy.write_csv(df, tmp_path / "fast.csv")
+    df.to_csv(tmp_path / "pandas.csv", index=False, float_format="%.17g")
+    assert (tmp_path / "fast.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+
+
+def test_check_frame_keeps_string_columns_read_from_parquet(tmp_path):
+    # strings already of the contract's dtype are kept, the others cast: equal frames either way
+    df = _frame()
+    as_objects = df.astype({c: object for c, t in COLUMNS.items() if t == "str"})
+    pd.testing.assert_frame_equal(check_frame(df), check_frame(as_objects), check_exact=True)
+    assert all(check_frame(df)[c].dtype == df[c].dtype for c in COLUMNS)

@@ -21,6 +21,7 @@ that editing one study does not invalidate the unchanged files of the others.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -208,16 +209,16 @@ def check_columns(columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     sizes = {arr.shape for arr in out.values()}
     if len(sizes) != 1 or len(next(iter(sizes))) != 1:
         raise ValueError(f"tidy columns: expected 1-D columns of one length, got shapes {sizes}")
-    _check_failures(out["value"], out["failed"], out["reason"])
+    _check_failures(out["value"], out["failed"], out["reason"] != "")
     return out
 
 
-def _check_failures(value: np.ndarray, failed: np.ndarray, reason: np.ndarray) -> None:
+def _check_failures(value: np.ndarray, failed: np.ndarray, has_reason: np.ndarray) -> None:
     if np.any(failed & np.isfinite(value)):
         raise ValueError("tidy frame: rows with failed=True must have value NaN")
     if np.any(~failed & ~np.isfinite(value)):
         raise ValueError("tidy frame: rows with a NaN value must have failed=True")
-    if np.any(~failed & (reason != "")):
+    if np.any(~failed & has_reason):
         raise ValueError("tidy frame: rows with failed=False must have an empty reason")
 
 
@@ -245,14 +246,31 @@ def check_frame(df: pd.DataFrame) -> pd.DataFrame:
     extra = [c for c in df.columns if c not in COLUMNS]
     if extra:
         raise ValueError(f"tidy frame: unexpected column(s) {extra}")
-    out = pd.DataFrame(
-        {c: df[c].astype(object if t == "str" else t).to_numpy() for c, t in COLUMNS.items()}
-    )
+    str_dtype = _str_dtype()
+    cols, cast = {}, []
     for c, t in COLUMNS.items():
-        if t == "str":
-            out[c] = out[c].astype(str)
-    _check_failures(out["value"].to_numpy(), out["failed"].to_numpy(), out["reason"].to_numpy())
+        col = df[c]
+        if t == "str" and col.dtype == str_dtype and not col.isna().any():
+            # already the contract's strings (as read from parquet): the same values and dtype
+            # as the cast below gives, without turning every row into a Python object and back
+            cols[c] = col.array
+        else:
+            cols[c] = col.astype(object if t == "str" else t).to_numpy()
+            cast += [c] if t == "str" else []
+    out = pd.DataFrame(cols)
+    for c in cast:
+        out[c] = out[c].astype(str)
+    has_reason = (out["reason"] != "").to_numpy(dtype=bool)  # compared by arrow, no objects
+    _check_failures(out["value"].to_numpy(), out["failed"].to_numpy(), has_reason)
     return out
+
+
+@functools.cache
+def _str_dtype():
+    """The dtype :func:`check_frame` gives a string column (``astype(str)`` of objects)."""
+    import pandas as pd
+
+    return pd.Series(["a"], dtype=object).astype(str).dtype
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:

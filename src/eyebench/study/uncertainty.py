@@ -682,21 +682,22 @@ def _arrays(g: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[s
     """Errors (T, N, k), covariances (T, N, k, k), failed (T,) and reasons of one group."""
 
     # a group has few distinct metrics "<quantity>:<point>:<e|c><j>[<m>]" over many rows: each
-    # is parsed once (splitting every row's string cost most of the table's time)
+    # is parsed once, then indexed by the rows' codes (parsing every row's string, or looping
+    # over the rows, cost most of the table's time)
     codes, names = g["metric"].factorize()
     parts = [name.split(":") for name in names]
+    kinds = [p[2] for p in parts]
     point = np.array([int(p[1]) for p in parts])[codes]
-    kind = np.array([p[2] for p in parts], dtype=object)[codes]
     trials = np.sort(g["trial"].unique())
     t_index = np.searchsorted(trials, g["trial"].to_numpy())
     N = int(point.max()) + 1
-    k = int(max(int(c[1]) for c in kind if c[0] == "e")) + 1
+    k = int(max(int(c[1]) for c in kinds if c[0] == "e")) + 1
     E = np.full((trials.size, N, k), np.nan)
     C = np.full((trials.size, N, k, k), np.nan)
     value = g["value"].to_numpy()
-    e = np.char.startswith(kind.astype(str), "e")
-    j = np.array([int(c[1]) for c in kind])
-    m = np.array([int(c[2]) if c[0] == "c" else 0 for c in kind])
+    e = np.array([c.startswith("e") for c in kinds], dtype=bool)[codes]
+    j = np.array([int(c[1]) for c in kinds])[codes]
+    m = np.array([int(c[2]) if c[0] == "c" else 0 for c in kinds])[codes]
     E[t_index[e], point[e], j[e]] = value[e]
     c = ~e
     C[t_index[c], point[c], j[c], m[c]] = value[c]
