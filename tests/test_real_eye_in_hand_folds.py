@@ -10,6 +10,7 @@ calibrating. Data: the noise-free synthetic set of tests/test_real_eye_in_hand.p
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import zipfile
 from pathlib import Path
@@ -150,3 +151,11 @@ def test_the_uncertainty_rule_reads_the_fold_file_with_its_checksum():
         "folds_sha256": source.outputs["folds_sha256"],
     }
     assert source.outputs["folds_sha256"] == source.outputs["folds"] + ".sha256"
+
+
+def test_a_study_may_read_only_a_checksummed_output_of_another():
+    base = registry.study("uncertainty_real")
+    odd = dataclasses.replace(base, name="odd", reads={"folds": "results/tidy/nowhere.npz"})
+    with pytest.raises(RuntimeError, match="odd reads results/tidy/nowhere.npz, which no table"):
+        registry._check_reads((*registry.STUDIES, odd))
+    registry._check_reads(registry.STUDIES)

@@ -451,14 +451,21 @@ STUDIES: tuple[Study, ...] = (
 _BY_NAME = {s.name: s for s in STUDIES}
 if len(_BY_NAME) != len(STUDIES):
     raise RuntimeError("registry: two studies share a name")
-_OUTPUTS = {p for s in STUDIES for p in s.outputs.values()}
-for _s in STUDIES:
-    for _path in _s.reads.values():
-        if _path not in _OUTPUTS or f"{_path}.sha256" not in _OUTPUTS:
-            raise RuntimeError(
-                f"registry: {_s.name} reads {_path}, not an output with its checksum file of a "
-                "table study"
-            )
+
+
+def _check_reads(studies: tuple[Study, ...]) -> None:
+    """Every file a study reads is another study's output, with its checksum file."""
+    outputs = {p for s in studies for p in s.outputs.values()}
+    for s in studies:
+        for path in s.reads.values():
+            if path not in outputs or f"{path}.sha256" not in outputs:
+                raise RuntimeError(
+                    f"registry: {s.name} reads {path}, which no table study writes with its "
+                    "checksum file"
+                )
+
+
+_check_reads(STUDIES)
 
 
 def study(name: str) -> Study:
