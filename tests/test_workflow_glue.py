@@ -107,16 +107,18 @@ def test_without_a_server_a_run_block_runs_the_job_in_a_process_of_its_own(tmp_p
         raise AssertionError("the job ran in the calling process")
 
     monkeypatch.setattr(workflow, "run_here", not_here)
+    private_tmp = tmp_path / "tmp"  # not the shared /tmp, where other runs' jobs come and go
+    private_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(private_tmp))
     config = copy.deepcopy(CONFIG)
     config["triangulation"].update(trials=6, chunks=2)
     smk = _chunk_job(tmp_path, config)
-    before = set(Path(tempfile.gettempdir()).glob("eyebench-job-*"))
     workflow.job(smk)
     out = Path(smk.output.parquet)
     assert checksum_problem(out) is None
     assert sorted(set(pd.read_parquet(out)["trial"])) == [3, 4, 5]
     assert "triangulation/sigma_px/0.5/chunk1: 3 trials" in Path(smk.log[0]).read_text()
-    assert set(Path(tempfile.gettempdir()).glob("eyebench-job-*")) == before
+    assert list(private_tmp.iterdir()) == []  # its job file is removed
 
 
 def test_a_job_runs_with_its_thread_count_and_tmpdir_as_snakemakes_shell_would_set(
