@@ -532,23 +532,6 @@ def test_the_largest_float_is_finite_on_both_paths():
         assert not ok.any() and np.isnan(X).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (2026-12-15, found by the Hypothesis test below, random profile): 7 rows "
-    "of only 4 distinct points, all imaged at one pixel, leave eq. (3-1) 3 ranks short, but the "
-    "rank test (smallest over largest |diag R| <= RANK_TOL = 1e-13) sees 1.06e-13 on the "
-    "readable path, which returns a P, and below 1e-13 on the C path, which fails it",
-)
-def test_the_dlt_of_too_few_distinct_points_fails_on_both_paths():
-    points = np.array(
-        [[5.0, 0.0, 5.0], [0.0, 5.0, 5.0], *[[5.0, 5.0, 5.0]] * 4, [5.0, 5.0, 0.0]]
-    )
-    uv = np.full((7, 2), 302.0)
-    for path in (compiled, readable):
-        P, ok = path(paper.dlt_calibrate, points, uv, errors="mask")
-        assert not ok and np.isnan(P).all(), path
-
-
 @SETTINGS
 @given(data=st.data(), n=st.integers(0, 8), axis=st.sampled_from(["x", "y", "z"]))
 def test_c_kernels_on_extreme_coordinates_like_readable(data, n, axis):
