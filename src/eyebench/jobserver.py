@@ -81,10 +81,13 @@ PRELOAD = (
 START_TIMEOUT_S = 60.0
 #: Seconds a server waits between checks of its parent.
 POLL_S = 1.0
-#: The threads of the numerical libraries: 1, as every rule of the workflow has 1 thread. The
-#: server sets them before it imports numpy, because a child cannot change them.
+#: The threads of the numerical libraries, the variables Snakemake's ``shell`` (hence a
+#: ``script:`` job) sets to a job's thread count: 1, as every rule of the workflow has 1 thread.
+#: The server sets them before it imports numpy, because a child cannot change them; a job's
+#: own process gets them from :func:`eyebench.workflow.job_environment`.
 THREAD_VARS = (
     "OMP_NUM_THREADS",
+    "GOTO_NUM_THREADS",
     "OPENBLAS_NUM_THREADS",
     "MKL_NUM_THREADS",
     "VECLIB_MAXIMUM_THREADS",

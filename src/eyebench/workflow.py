@@ -24,6 +24,8 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
+from eyebench import jobserver
+
 __all__ = [
     "ENTRIES",
     "JobFailed",
@@ -217,8 +219,6 @@ def job(smk: Any) -> None:
     JobFailed
         The job failed or was ended by a signal (its traceback is in its log, ``smk.log[0]``).
     """
-    from eyebench import jobserver
-
     env = job_environment(smk)
     code = jobserver.submit(smk, env)
     if code is None:
@@ -228,15 +228,9 @@ def job(smk: Any) -> None:
         raise JobFailed(f"the job of rule {smk.rule} {how}; its log: {smk.log[0]}")
 
 
-#: What Snakemake's ``shell`` (hence a ``script:`` directive) sets to a job's thread count.
-THREAD_VARIABLES = (
-    "OMP_NUM_THREADS",
-    "GOTO_NUM_THREADS",
-    "OPENBLAS_NUM_THREADS",
-    "MKL_NUM_THREADS",
-    "VECLIB_MAXIMUM_THREADS",
-    "NUMEXPR_NUM_THREADS",
-)
+#: What Snakemake's ``shell`` (hence a ``script:`` directive) sets to a job's thread count: the
+#: job server's list (:data:`eyebench.jobserver.THREAD_VARS`).
+THREAD_VARIABLES = jobserver.THREAD_VARS
 #: ... and to its ``tmpdir`` resource.
 TMPDIR_VARIABLES = ("TMPDIR", "TMP", "TEMPDIR", "TEMP")
 
@@ -309,8 +303,6 @@ def run_here(smk: Any) -> None:
             stream=log,
             force=True,
         )
-        from eyebench import jobserver
-
         if jobserver.SERVER_PID is not None:
             logging.getLogger("eyebench.workflow").info(
                 "job forked from the job server %d (its imports done once)", jobserver.SERVER_PID
